@@ -1,0 +1,133 @@
+//! `symdyn-derive`: emit, count or evaluate the generated dynamics of one description file.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use symdyn_derive::{derive, eval, load, stats};
+
+#[derive(Parser)]
+#[command(name = "symdyn-derive", version, about = "Derive robot dynamics from a description and emit Rust")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print the generated Rust of a description.
+    Emit { file: PathBuf },
+    /// Print the graph size and the operations of each generated function.
+    Stats {
+        file: PathBuf,
+        /// One JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate M, C, g, τ and the regressors at one state with the nominal parameters.
+    Eval {
+        file: PathBuf,
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
+        q: Vec<f64>,
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        qd: Vec<f64>,
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        qdd: Vec<f64>,
+        /// Slotine–Li reference velocity (with --a).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, requires = "a")]
+        v: Option<Vec<f64>>,
+        /// Slotine–Li reference acceleration (with --v).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, requires = "v")]
+        a: Option<Vec<f64>>,
+        /// Gravity acceleration vector, overriding the description's.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        gravity: Option<Vec<f64>>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn vector(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, String> {
+    if v.is_empty() {
+        return Ok(vec![0.0; n]);
+    }
+    if v.len() != n {
+        return Err(format!("--{name} has {} values; the robot has {n} joints", v.len()));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(format!("--{name} contains the non-finite value {x}"));
+    }
+    Ok(v)
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Emit { file } => {
+            let model = load(&file).map_err(|e| e.to_string())?;
+            print!("{}", symdyn_derive::generate(&model));
+        }
+        Command::Stats { file, json } => {
+            let model = load(&file).map_err(|e| e.to_string())?;
+            let d = derive(&model);
+            let code = symdyn_derive::generate(&model);
+            let counts = stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
+            let functions: std::collections::BTreeMap<_, _> =
+                counts.into_iter().filter(|(name, _)| name != "frame_pose").collect();
+            if json {
+                let out = serde_json::json!({
+                    "robot": model.name, "dof": model.dof(), "params": model.param_count(),
+                    "graph_nodes": d.graph.len(), "functions": functions,
+                });
+                println!("{out}");
+            } else {
+                println!("robot {}: {} joints, {} parameters, {} graph nodes", model.name, model.dof(), model.param_count(), d.graph.len());
+                println!("{:<18} {:>8} {:>8} {:>6}", "function", "mul", "add", "trig");
+                for (name, c) in &functions {
+                    println!("{name:<18} {:>8} {:>8} {:>6}", c.mul, c.add, c.trig);
+                }
+            }
+        }
+        Command::Eval { file, q, qd, qdd, v, a, gravity, json } => {
+            let mut model = load(&file).map_err(|e| e.to_string())?;
+            if let Some(g) = gravity {
+                let g = vector("gravity", g, 3)?;
+                model.gravity = [g[0], g[1], g[2]];
+            }
+            let n = model.dof();
+            let q = vector("q", q, n)?;
+            let qd = vector("qd", qd, n)?;
+            let qdd = vector("qdd", qdd, n)?;
+            let va = match (v, a) {
+                (Some(v), Some(a)) => Some((vector("v", v, n)?, vector("a", a, n)?)),
+                _ => None,
+            };
+            let theta = model.nominal_params();
+            let d = derive(&model);
+            let state = eval::State {
+                q: &q,
+                qd: &qd,
+                qdd: &qdd,
+                va: va.as_ref().map(|(v, a)| (v.as_slice(), a.as_slice())),
+                theta: &theta,
+            };
+            let e = eval::evaluate(&model, &d, &state);
+            if json {
+                println!("{}", serde_json::to_string(&e).map_err(|e| e.to_string())?);
+            } else {
+                println!("{}", serde_json::to_string_pretty(&e).map_err(|e| e.to_string())?);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! The symbolic derivation: recursive Newton–Euler on the expression graph gives τ(q, q̇, q̈; θ);
+//! M, g, the Christoffel C and both regressors follow from it by differentiation and substitution.
+//!
+//! Everything is expressed in body frames, so each joint transform is a constant rotation times
+//! an elementary rotation about a constant axis, and constant folding removes its zeros and ones.
+
+use crate::expr::{Graph, Id, Var};
+use crate::model::{JointKind, Model, Transform, PARAMS_PER_BODY};
+
+type V3 = [Id; 3];
+type M3 = [[Id; 3]; 3];
+
+/// The derived quantities of one robot, as nodes of one shared graph.
+pub struct Derivation {
+    pub graph: Graph,
+    pub dof: usize,
+    pub params: usize,
+    /// τ_i(q, q̇, q̈; θ).
+    pub tau: Vec<Id>,
+    /// M_ij(q; θ), row-major, symmetric by construction.
+    pub mass: Vec<Vec<Id>>,
+    /// C_ij(q, q̇; θ), Christoffel form.
+    pub coriolis: Vec<Vec<Id>>,
+    /// g_i(q; θ).
+    pub gravity: Vec<Id>,
+    /// Y_ij(q, q̇, q̈) with τ = Y θ.
+    pub regressor: Vec<Vec<Id>>,
+    /// Y_ij(q, q̇, v, a) with M a + C v + g = Y θ.
+    pub regressor_sl: Vec<Vec<Id>>,
+    /// World pose of every body frame (rotation, translation).
+    pub body_poses: Vec<(M3, V3)>,
+    /// World pose of every named frame.
+    pub frame_poses: Vec<(M3, V3)>,
+}
+
+struct Ctx<'g> {
+    g: &'g mut Graph,
+}
+
+impl Ctx<'_> {
+    fn c(&mut self, x: f64) -> Id {
+        self.g.constant(x)
+    }
+    fn vconst(&mut self, v: [f64; 3]) -> V3 {
+        v.map(|x| self.c(x))
+    }
+    fn mconst(&mut self, m: [[f64; 3]; 3]) -> M3 {
+        m.map(|r| r.map(|x| self.c(x)))
+    }
+    fn dot(&mut self, a: V3, b: V3) -> Id {
+        let t = [0, 1, 2].map(|i| self.g.mul(a[i], b[i]));
+        self.g.sum(t)
+    }
+    fn vadd(&mut self, a: V3, b: V3) -> V3 {
+        [0, 1, 2].map(|i| self.g.add(a[i], b[i]))
+    }
+    fn scale(&mut self, a: V3, s: Id) -> V3 {
+        a.map(|x| self.g.mul(x, s))
+    }
+    fn cross(&mut self, a: V3, b: V3) -> V3 {
+        let mut r = [a[0]; 3];
+        for (i, (j, k)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+            let p = self.g.mul(a[j], b[k]);
+            let q = self.g.mul(a[k], b[j]);
+            r[i] = self.g.sub(p, q);
+        }
+        r
+    }
+    fn mat_vec(&mut self, m: &M3, v: V3) -> V3 {
+        [0, 1, 2].map(|i| self.dot(m[i], v))
+    }
+    fn mat_t_vec(&mut self, m: &M3, v: V3) -> V3 {
+        [0, 1, 2].map(|i| {
+            let col = [m[0][i], m[1][i], m[2][i]];
+            self.dot(col, v)
+        })
+    }
+    fn mat_mul(&mut self, a: &M3, b: &M3) -> M3 {
+        [0, 1, 2].map(|i| [0, 1, 2].map(|j| {
+            let col = [b[0][j], b[1][j], b[2][j]];
+            self.dot(a[i], col)
+        }))
+    }
+    /// Rotation by angle q about the constant unit axis k (Rodrigues), written as
+    /// k kᵀ + (E − k kᵀ) cos q + [k]× sin q so that constant folding sees the zero coefficients.
+    fn axis_rotation(&mut self, k: [f64; 3], q: Id) -> M3 {
+        let s = self.g.sin(q);
+        let c = self.g.cos(q);
+        let skew = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
+        [0, 1, 2].map(|i| {
+            [0, 1, 2].map(|j| {
+                let kk = k[i] * k[j];
+                let delta = if i == j { 1.0 } else { 0.0 };
+                let a = self.c(kk);
+                let bc = self.c(delta - kk);
+                let b = self.g.mul(bc, c);
+                let sc = self.c(skew[i][j]);
+                let d = self.g.mul(sc, s);
+                let ab = self.g.add(a, b);
+                self.g.add(ab, d)
+            })
+        })
+    }
+}
+
+/// Body-frame joint transform: rotation of body i in its parent and the origin of body i there.
+fn joint_transform(cx: &mut Ctx, origin: &Transform, kind: JointKind, axis: [f64; 3], q: Id) -> (M3, V3) {
+    let r0 = cx.mconst(origin.rotation);
+    let p0 = cx.vconst(origin.translation);
+    match kind {
+        JointKind::Revolute => {
+            let rq = cx.axis_rotation(axis, q);
+            (cx.mat_mul(&r0, &rq), p0)
+        }
+        JointKind::Prismatic => {
+            let k = cx.vconst(axis);
+            let kq = cx.scale(k, q);
+            let off = cx.mat_vec(&r0, kq);
+            (r0, cx.vadd(p0, off))
+        }
+    }
+}
+
+/// Derives every quantity of `model`.
+pub fn derive(model: &Model) -> Derivation {
+    let n = model.dof();
+    let p = model.param_count();
+    let mut graph = Graph::new();
+    let mut cx = Ctx { g: &mut graph };
+    let var = |cx: &mut Ctx, f: fn(u16) -> Var, i: usize| cx.g.var(f(i as u16));
+
+    let q: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Q, i)).collect();
+    let qd: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Qd, i)).collect();
+    let qdd: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Qdd, i)).collect();
+
+    let transforms: Vec<(M3, V3)> =
+        model.bodies.iter().enumerate().map(|(i, b)| joint_transform(&mut cx, &b.origin, b.kind, b.axis, q[i])).collect();
+
+    // Forward pass: velocities and accelerations of each body frame, in that frame. Gravity
+    // enters as an upward acceleration of the base, so the bodies need no separate weight term.
+    let zero = cx.g.zero();
+    let z3 = [zero; 3];
+    let base_acc = cx.vconst(model.gravity.map(|x| -x));
+    let mut omega = vec![z3; n];
+    let mut omega_dot = vec![z3; n];
+    let mut acc = vec![z3; n];
+    for (i, body) in model.bodies.iter().enumerate() {
+        let (w_p, wd_p, a_p) = match body.parent {
+            Some(pi) => (omega[pi], omega_dot[pi], acc[pi]),
+            None => (z3, z3, base_acc),
+        };
+        let (r, pos) = transforms[i];
+        let k = cx.vconst(body.axis);
+        let w_in = cx.mat_t_vec(&r, w_p);
+        let wd_in = cx.mat_t_vec(&r, wd_p);
+        // Acceleration of the joint origin as a point of the parent body.
+        let wd_x_p = cx.cross(wd_p, pos);
+        let w_x_p = cx.cross(w_p, pos);
+        let w_x_w_x_p = cx.cross(w_p, w_x_p);
+        let a1 = cx.vadd(a_p, wd_x_p);
+        let a1 = cx.vadd(a1, w_x_w_x_p);
+        let a_in = cx.mat_t_vec(&r, a1);
+        match body.kind {
+            JointKind::Revolute => {
+                let kqd = cx.scale(k, qd[i]);
+                let kqdd = cx.scale(k, qdd[i]);
+                omega[i] = cx.vadd(w_in, kqd);
+                let coupling = cx.cross(w_in, kqd);
+                let t = cx.vadd(wd_in, kqdd);
+                omega_dot[i] = cx.vadd(t, coupling);
+                acc[i] = a_in;
+            }
+            JointKind::Prismatic => {
+                omega[i] = w_in;
+                omega_dot[i] = wd_in;
+                let kqd = cx.scale(k, qd[i]);
+                let kqdd = cx.scale(k, qdd[i]);
+                let cor = cx.cross(w_in, kqd);
+                let two = cx.c(2.0);
+                let cor = cx.scale(cor, two);
+                let t = cx.vadd(a_in, cor);
+                acc[i] = cx.vadd(t, kqdd);
+            }
+        }
+    }
+
+    // Body wrenches about the body origin, linear in the body's ten parameters.
+    let mut force = vec![z3; n];
+    let mut moment = vec![z3; n];
+    for i in 0..n {
+        let th: Vec<Id> = (0..PARAMS_PER_BODY).map(|k| var(&mut cx, Var::Theta, i * PARAMS_PER_BODY + k)).collect();
+        let m = th[0];
+        let h = [th[1], th[2], th[3]];
+        let inertia = [[th[4], th[5], th[7]], [th[5], th[6], th[8]], [th[7], th[8], th[9]]];
+        let (w, wd, a) = (omega[i], omega_dot[i], acc[i]);
+        let ma = cx.scale(a, m);
+        let wd_x_h = cx.cross(wd, h);
+        let w_x_h = cx.cross(w, h);
+        let w_x_w_x_h = cx.cross(w, w_x_h);
+        let f = cx.vadd(ma, wd_x_h);
+        force[i] = cx.vadd(f, w_x_w_x_h);
+        let i_wd = cx.mat_vec(&inertia, wd);
+        let i_w = cx.mat_vec(&inertia, w);
+        let gyro = cx.cross(w, i_w);
+        let h_x_a = cx.cross(h, a);
+        let t = cx.vadd(i_wd, gyro);
+        moment[i] = cx.vadd(t, h_x_a);
+    }
+
+    // Backward pass: children (later in the order) push their wrench into the parent.
+    let mut tau = vec![zero; n];
+    for i in (0..n).rev() {
+        let body = &model.bodies[i];
+        let k = cx.vconst(body.axis);
+        tau[i] = match body.kind {
+            JointKind::Revolute => cx.dot(k, moment[i]),
+            JointKind::Prismatic => cx.dot(k, force[i]),
+        };
+        if let Some(pi) = body.parent {
+            let (r, pos) = transforms[i];
+            let f = cx.mat_vec(&r, force[i]);
+            let nm = cx.mat_vec(&r, moment[i]);
+            let p_x_f = cx.cross(pos, f);
+            let nm = cx.vadd(nm, p_x_f);
+            force[pi] = cx.vadd(force[pi], f);
+            moment[pi] = cx.vadd(moment[pi], nm);
+        }
+    }
+
+    // Forward kinematics of the body frames and named frames.
+    let mut body_poses: Vec<(M3, V3)> = Vec::with_capacity(n);
+    for (i, body) in model.bodies.iter().enumerate() {
+        let (r, pos) = transforms[i];
+        let pose = match body.parent {
+            None => (r, pos),
+            Some(pi) => {
+                let (rp, pp) = body_poses[pi];
+                let rot = cx.mat_mul(&rp, &r);
+                let off = cx.mat_vec(&rp, pos);
+                (rot, cx.vadd(pp, off))
+            }
+        };
+        body_poses.push(pose);
+    }
+    let frame_poses = model
+        .frames
+        .iter()
+        .map(|f| {
+            let r = cx.mconst(f.transform.rotation);
+            let t = cx.vconst(f.transform.translation);
+            match f.body {
+                None => (r, t),
+                Some(b) => {
+                    let (rb, pb) = body_poses[b];
+                    let rot = cx.mat_mul(&rb, &r);
+                    let off = cx.mat_vec(&rb, t);
+                    (rot, cx.vadd(pb, off))
+                }
+            }
+        })
+        .collect();
+
+    // g = τ(q, 0, 0); M_ij = ∂τ_i/∂q̈_j (τ is linear in q̈, so this is free of q̇ and q̈).
+    let gravity = graph.substitute(&tau, |v| matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero));
+    let mut mass = vec![vec![zero; n]; n];
+    for j in 0..n {
+        // The lower triangle only; the upper is the same node, so symmetry is exact.
+        let rows: Vec<Id> = tau[j..].to_vec();
+        let col = graph.partial(&rows, Var::Qdd(j as u16));
+        for (k, id) in col.into_iter().enumerate() {
+            mass[j + k][j] = id;
+            mass[j][j + k] = id;
+        }
+    }
+
+    // Christoffel C from the momentum p = M q̇:  C = ½ (Ṁ + ∂p/∂q − (∂p/∂q)ᵀ).
+    // Then Ṁ − 2C = (∂p/∂q)ᵀ − ∂p/∂q is skew by construction, and C q̇ = Ṁ q̇ − ½ ∂(q̇ᵀ M q̇)/∂q.
+    let momentum: Vec<Id> = (0..n)
+        .map(|i| {
+            let terms: Vec<Id> = (0..n).map(|j| graph.mul(mass[i][j], qd[j])).collect();
+            graph.sum(terms)
+        })
+        .collect();
+    let flat_mass: Vec<Id> = mass.iter().flatten().copied().collect();
+    let mass_dot = graph.derivative(&flat_mass, |v| match v {
+        Var::Q(i) => Some(qd[i as usize]),
+        _ => None,
+    });
+    let dp_dq: Vec<Vec<Id>> = (0..n).map(|j| graph.partial(&momentum, Var::Q(j as u16))).collect(); // dp_dq[j][i] = ∂p_i/∂q_j
+    let half = graph.constant(0.5);
+    let mut coriolis = vec![vec![zero; n]; n];
+    for i in 0..n {
+        for j in 0..n {
+            let a = graph.add(mass_dot[i * n + j], dp_dq[j][i]);
+            let b = graph.sub(a, dp_dq[i][j]);
+            coriolis[i][j] = graph.mul(half, b);
+        }
+    }
+
+    // Regressors: τ and M a + C v + g are linear in θ, so their θ-gradients are the regressors.
+    let regressor = theta_jacobian(&mut graph, &tau, p);
+    let v: Vec<Id> = (0..n).map(|i| graph.var(Var::V(i as u16))).collect();
+    let a: Vec<Id> = (0..n).map(|i| graph.var(Var::A(i as u16))).collect();
+    let sl: Vec<Id> = (0..n)
+        .map(|i| {
+            let mut terms = vec![gravity[i]];
+            for j in 0..n {
+                terms.push(graph.mul(mass[i][j], a[j]));
+                terms.push(graph.mul(coriolis[i][j], v[j]));
+            }
+            graph.sum(terms)
+        })
+        .collect();
+    let regressor_sl = theta_jacobian(&mut graph, &sl, p);
+
+    Derivation {
+        graph,
+        dof: n,
+        params: p,
+        tau,
+        mass,
+        coriolis,
+        gravity,
+        regressor,
+        regressor_sl,
+        body_poses,
+        frame_poses,
+    }
+}
+
+fn theta_jacobian(graph: &mut Graph, rows: &[Id], p: usize) -> Vec<Vec<Id>> {
+    let zero = graph.zero();
+    let mut y = vec![vec![zero; p]; rows.len()];
+    for j in 0..p {
+        let col = graph.partial(rows, Var::Theta(j as u16));
+        for (i, id) in col.into_iter().enumerate() {
+            y[i][j] = id;
+        }
+    }
+    y
+}

@@ -1,0 +1,159 @@
+//! symdyn's TOML description format: URDF's links, joints and origins written as TOML, plus
+//! gravity and named frames. Reading turns it into a [`RobotSpec`] with source positions.
+
+use std::path::Path;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::error::{Error, Location, Result};
+use crate::model::{At, FrameSpec, InertialSpec, JointSpec, JointType, LinkSpec, RobotSpec, Transform, Vec3};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    name: Spanned<String>,
+    gravity: Vec3,
+    #[serde(default)]
+    links: Vec<Spanned<Link>>,
+    #[serde(default)]
+    joints: Vec<Spanned<Joint>>,
+    #[serde(default)]
+    frames: Vec<Spanned<Frame>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Link {
+    name: Spanned<String>,
+    inertial: Option<Inertial>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Inertial {
+    mass: Spanned<f64>,
+    com: Vec3,
+    inertia: Spanned<Inertia>,
+}
+
+/// Inertia about the centre of mass, link-frame axes; products of inertia default to zero.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Inertia {
+    ixx: f64,
+    iyy: f64,
+    izz: f64,
+    #[serde(default)]
+    ixy: f64,
+    #[serde(default)]
+    ixz: f64,
+    #[serde(default)]
+    iyz: f64,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum Kind {
+    Revolute,
+    Continuous,
+    Prismatic,
+    Fixed,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct Origin {
+    #[serde(default)]
+    xyz: Vec3,
+    #[serde(default)]
+    rpy: Vec3,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Joint {
+    name: Spanned<String>,
+    #[serde(rename = "type")]
+    kind: Kind,
+    parent: Spanned<String>,
+    child: Spanned<String>,
+    #[serde(default)]
+    origin: Origin,
+    axis: Option<Spanned<Vec3>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Frame {
+    name: Spanned<String>,
+    link: Spanned<String>,
+    #[serde(default)]
+    origin: Origin,
+}
+
+fn at<T: Clone>(source: &str, s: &Spanned<T>) -> At<T> {
+    At::new(s.get_ref().clone(), Some(Location::from_offset(source, s.span().start)))
+}
+
+/// Parses a TOML description; `path` is used in messages only.
+pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
+    let file: File = toml::from_str(source).map_err(|e| {
+        let location = e.span().map(|s| Location::from_offset(source, s.start));
+        Error::syntax(path, location, e.message().trim().to_owned())
+    })?;
+    let links = file
+        .links
+        .iter()
+        .map(|l| {
+            let l = l.get_ref();
+            LinkSpec {
+                name: at(source, &l.name),
+                inertial: l.inertial.as_ref().map(|i| {
+                    let t = i.inertia.get_ref();
+                    InertialSpec {
+                        mass: at(source, &i.mass),
+                        com: i.com,
+                        inertia_frame: Transform::IDENTITY.rotation,
+                        inertia: At::new(
+                            [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]],
+                            Some(Location::from_offset(source, i.inertia.span().start)),
+                        ),
+                    }
+                }),
+            }
+        })
+        .collect();
+    let joints = file
+        .joints
+        .iter()
+        .map(|j| {
+            let j = j.get_ref();
+            JointSpec {
+                name: at(source, &j.name),
+                kind: match j.kind {
+                    Kind::Revolute | Kind::Continuous => JointType::Revolute,
+                    Kind::Prismatic => JointType::Prismatic,
+                    Kind::Fixed => JointType::Fixed,
+                },
+                parent: at(source, &j.parent),
+                child: at(source, &j.child),
+                origin: Transform::from_xyz_rpy(j.origin.xyz, j.origin.rpy),
+                axis: j.axis.as_ref().map(|a| at(source, a)),
+            }
+        })
+        .collect();
+    let frames = file
+        .frames
+        .iter()
+        .map(|f| {
+            let f = f.get_ref();
+            FrameSpec {
+                name: at(source, &f.name),
+                link: at(source, &f.link),
+                origin: Transform::from_xyz_rpy(f.origin.xyz, f.origin.rpy),
+            }
+        })
+        .collect();
+    Ok(RobotSpec { path: path.to_owned(), name: at(source, &file.name), gravity: file.gravity, links, joints, frames })
+}

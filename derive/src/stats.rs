@@ -1,0 +1,59 @@
+//! Operation counts of generated code, taken from the emitted Rust itself (parsed back with syn)
+//! so that the figures describe what the compiler sees.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+use syn::visit::Visit;
+
+/// Operations in one function: each binary `*` and each binary `+`/`-` on f64 counts once;
+/// `sin`, `cos` and `sin_cos` calls count once each.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct OpCount {
+    pub mul: usize,
+    pub add: usize,
+    pub trig: usize,
+}
+
+#[derive(Default)]
+struct Counter(OpCount);
+
+impl<'ast> Visit<'ast> for Counter {
+    fn visit_bin_op(&mut self, op: &'ast syn::BinOp) {
+        match op {
+            syn::BinOp::Mul(_) | syn::BinOp::MulAssign(_) => self.0.mul += 1,
+            syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::AddAssign(_) | syn::BinOp::SubAssign(_) => {
+                self.0.add += 1
+            }
+            _ => {}
+        }
+    }
+
+    fn visit_expr_method_call(&mut self, call: &'ast syn::ExprMethodCall) {
+        if matches!(call.method.to_string().as_str(), "sin" | "cos" | "sin_cos") {
+            self.0.trig += 1;
+        }
+        syn::visit::visit_expr_method_call(self, call);
+    }
+}
+
+/// Counts per function (methods of impl blocks and free functions) of a generated file.
+pub fn count(code: &str) -> Result<BTreeMap<String, OpCount>, syn::Error> {
+    let file: syn::File = syn::parse_str(code)?;
+    let mut out = BTreeMap::new();
+    struct Fns<'a>(&'a mut BTreeMap<String, OpCount>);
+    impl<'ast> Visit<'ast> for Fns<'_> {
+        fn visit_impl_item_fn(&mut self, f: &'ast syn::ImplItemFn) {
+            let mut c = Counter::default();
+            c.visit_block(&f.block);
+            self.0.insert(f.sig.ident.to_string(), c.0);
+        }
+        fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
+            let mut c = Counter::default();
+            c.visit_block(&f.block);
+            self.0.insert(f.sig.ident.to_string(), c.0);
+        }
+    }
+    Fns(&mut out).visit_file(&file);
+    Ok(out)
+}
