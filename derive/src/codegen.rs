@@ -350,6 +350,7 @@ pub fn robot_module(model: &Model, d: &Derivation) -> TokenStream {
             #[allow(unused_variables, clippy::all)]
             impl crate::Robot<#n, #p> for #ty {
                 const NAME: &'static str = #name;
+                const SOURCE: &'static str = #source;
                 const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
                 const PARAM_NAMES: [&'static str; #p] = [#(#param_names),*];
                 const NOMINAL_PARAMS: [f64; #p] = [#(#nominal),*];

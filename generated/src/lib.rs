@@ -48,6 +48,8 @@ pub struct FrameInfo {
 /// Every function is straight-line code; θ is an argument so parameters may change at run time.
 pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 'static {
     const NAME: &'static str;
+    /// File name of the description in `generated/robots/`.
+    const SOURCE: &'static str;
     const JOINT_NAMES: [&'static str; N];
     const PARAM_NAMES: [&'static str; P];
     /// θ of the description.

@@ -1,0 +1,218 @@
+//! The numeric oracle: recursive Newton–Euler, composite-rigid-body and energies written
+//! directly with nalgebra, in world coordinates, from the generated tree data alone.
+//!
+//! It shares no code with the symbolic derivation (which works in body frames), so agreement
+//! between the two is evidence that both are right. Used in tests and benchmarks only.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+use crate::{BodyInfo, JointKind, Pose};
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn m3(a: [[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| a[i][j])
+}
+
+fn axis_angle(axis: Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle).into_inner()
+}
+
+/// World placement of one body: rotation, origin, and joint axis in world coordinates.
+#[derive(Clone, Copy, Debug)]
+pub struct Placement {
+    pub rotation: Matrix3<f64>,
+    pub origin: Vector3<f64>,
+    pub axis: Vector3<f64>,
+}
+
+/// Forward kinematics of every body.
+pub fn placements(bodies: &[BodyInfo], q: &[f64]) -> Vec<Placement> {
+    let mut out: Vec<Placement> = Vec::with_capacity(bodies.len());
+    for (i, b) in bodies.iter().enumerate() {
+        let (pr, po) = match b.parent {
+            Some(p) => (out[p].rotation, out[p].origin),
+            None => (Matrix3::identity(), Vector3::zeros()),
+        };
+        let r0 = m3(b.origin.rotation);
+        let p0 = v3(b.origin.translation);
+        let k = v3(b.axis);
+        let (rot, origin) = match b.kind {
+            JointKind::Revolute => (pr * r0 * axis_angle(k, q[i]), po + pr * p0),
+            JointKind::Prismatic => (pr * r0, po + pr * (p0 + r0 * k * q[i])),
+        };
+        out.push(Placement { rotation: rot, origin, axis: rot * k });
+    }
+    out
+}
+
+/// World pose of a point-attached frame `offset` on body `body` (`None`: the root).
+pub fn frame_pose(bodies: &[BodyInfo], q: &[f64], body: Option<usize>, offset: &Pose) -> (Matrix3<f64>, Vector3<f64>) {
+    let (r, o) = match body {
+        Some(b) => {
+            let p = placements(bodies, q)[b];
+            (p.rotation, p.origin)
+        }
+        None => (Matrix3::identity(), Vector3::zeros()),
+    };
+    (r * m3(offset.rotation), o + r * v3(offset.translation))
+}
+
+/// The parameters of body `i` in world coordinates: mass, first moment about the body origin,
+/// inertia about the body origin.
+fn world_inertial(p: &Placement, theta: &[f64], i: usize) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    let t = &theta[10 * i..10 * i + 10];
+    let h = Vector3::new(t[1], t[2], t[3]);
+    let inertia = Matrix3::new(t[4], t[5], t[7], t[5], t[6], t[8], t[7], t[8], t[9]);
+    (t[0], p.rotation * h, p.rotation * inertia * p.rotation.transpose())
+}
+
+/// Joint velocities of every body: (angular velocity, velocity of the body origin), world frame.
+fn velocities(bodies: &[BodyInfo], pl: &[Placement], qd: &[f64]) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+    let mut out: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(bodies.len());
+    for (i, b) in bodies.iter().enumerate() {
+        let (wp, vp, op) = match b.parent {
+            Some(p) => (out[p].0, out[p].1, pl[p].origin),
+            None => (Vector3::zeros(), Vector3::zeros(), Vector3::zeros()),
+        };
+        let v = vp + wp.cross(&(pl[i].origin - op));
+        out.push(match b.kind {
+            JointKind::Revolute => (wp + pl[i].axis * qd[i], v),
+            JointKind::Prismatic => (wp, v + pl[i].axis * qd[i]),
+        });
+    }
+    out
+}
+
+/// Kinetic energy Σ ½ m v² + v·(ω × h) + ½ ωᵀ I ω, from body velocities.
+pub fn kinetic_energy(bodies: &[BodyInfo], q: &[f64], qd: &[f64], theta: &[f64]) -> f64 {
+    let pl = placements(bodies, q);
+    let vel = velocities(bodies, &pl, qd);
+    (0..bodies.len())
+        .map(|i| {
+            let (m, h, inertia) = world_inertial(&pl[i], theta, i);
+            let (w, v) = vel[i];
+            0.5 * m * v.dot(&v) + v.dot(&w.cross(&h)) + 0.5 * w.dot(&(inertia * w))
+        })
+        .sum()
+}
+
+/// Potential energy −Σ g·(m o + h) of the bodies in the gravity field.
+pub fn potential_energy(bodies: &[BodyInfo], gravity: [f64; 3], q: &[f64], theta: &[f64]) -> f64 {
+    let pl = placements(bodies, q);
+    let g = v3(gravity);
+    (0..bodies.len())
+        .map(|i| {
+            let (m, h, _) = world_inertial(&pl[i], theta, i);
+            -g.dot(&(pl[i].origin * m + h))
+        })
+        .sum()
+}
+
+/// Inverse dynamics τ by the recursive Newton–Euler algorithm in world coordinates.
+pub fn rnea(bodies: &[BodyInfo], gravity: [f64; 3], q: &[f64], qd: &[f64], qdd: &[f64], theta: &[f64]) -> Vec<f64> {
+    let n = bodies.len();
+    let pl = placements(bodies, q);
+    let mut w = vec![Vector3::zeros(); n];
+    let mut wd = vec![Vector3::zeros(); n];
+    let mut a = vec![Vector3::zeros(); n];
+    for (i, b) in bodies.iter().enumerate() {
+        let (wp, wdp, ap, op) = match b.parent {
+            Some(p) => (w[p], wd[p], a[p], pl[p].origin),
+            None => (Vector3::zeros(), Vector3::zeros(), -v3(gravity), Vector3::zeros()),
+        };
+        let r = pl[i].origin - op;
+        let z = pl[i].axis;
+        let a_point = ap + wdp.cross(&r) + wp.cross(&wp.cross(&r));
+        match b.kind {
+            JointKind::Revolute => {
+                w[i] = wp + z * qd[i];
+                wd[i] = wdp + wp.cross(&(z * qd[i])) + z * qdd[i];
+                a[i] = a_point;
+            }
+            JointKind::Prismatic => {
+                w[i] = wp;
+                wd[i] = wdp;
+                a[i] = a_point + wp.cross(&(z * qd[i])) * 2.0 + z * qdd[i];
+            }
+        }
+    }
+    let mut f = vec![Vector3::zeros(); n];
+    let mut nm = vec![Vector3::zeros(); n];
+    for i in 0..n {
+        let (m, h, inertia) = world_inertial(&pl[i], theta, i);
+        f[i] = a[i] * m + wd[i].cross(&h) + w[i].cross(&w[i].cross(&h));
+        nm[i] = inertia * wd[i] + w[i].cross(&(inertia * w[i])) + h.cross(&a[i]);
+    }
+    let mut tau = vec![0.0; n];
+    for i in (0..n).rev() {
+        tau[i] = match bodies[i].kind {
+            JointKind::Revolute => pl[i].axis.dot(&nm[i]),
+            JointKind::Prismatic => pl[i].axis.dot(&f[i]),
+        };
+        if let Some(p) = bodies[i].parent {
+            let r = pl[i].origin - pl[p].origin;
+            let (fi, ni) = (f[i], nm[i]);
+            f[p] += fi;
+            nm[p] += ni + r.cross(&fi);
+        }
+    }
+    tau
+}
+
+fn skew(v: Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// The joint-space inertia matrix by the composite-rigid-body algorithm, with spatial inertias
+/// and motion axes taken about the world origin (angular part first).
+pub fn crba(bodies: &[BodyInfo], q: &[f64], theta: &[f64]) -> Vec<Vec<f64>> {
+    let n = bodies.len();
+    let pl = placements(bodies, q);
+    let mut composite: Vec<Matrix6<f64>> = (0..n)
+        .map(|i| {
+            let (m, h, inertia) = world_inertial(&pl[i], theta, i);
+            let o = pl[i].origin;
+            let ho = o * m + h;
+            let io = inertia - skew(o) * skew(o) * m - skew(o) * skew(h) - skew(h) * skew(o);
+            let mut s = Matrix6::zeros();
+            s.fixed_view_mut::<3, 3>(0, 0).copy_from(&io);
+            s.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(ho));
+            s.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(ho).transpose());
+            s.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * m));
+            s
+        })
+        .collect();
+    for i in (0..n).rev() {
+        if let Some(p) = bodies[i].parent {
+            let c = composite[i];
+            composite[p] += c;
+        }
+    }
+    let motion: Vec<Vector6<f64>> = (0..n)
+        .map(|i| {
+            let z = pl[i].axis;
+            match bodies[i].kind {
+                JointKind::Revolute => {
+                    let lin = pl[i].origin.cross(&z);
+                    Vector6::new(z.x, z.y, z.z, lin.x, lin.y, lin.z)
+                }
+                JointKind::Prismatic => Vector6::new(0.0, 0.0, 0.0, z.x, z.y, z.z),
+            }
+        })
+        .collect();
+    let mut m = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        let f = composite[i] * motion[i];
+        let mut j = Some(i);
+        while let Some(k) = j {
+            let v = motion[k].dot(&f);
+            m[i][k] = v;
+            m[k][i] = v;
+            j = bodies[k].parent;
+        }
+    }
+    m
+}

@@ -1,0 +1,296 @@
+//! The per-robot proofs that the generated dynamics are right, instantiated for every robot in
+//! `generated/robots/` by `for_each_robot!`: a new description is tested with no code change.
+
+use symdyn::{reference, Robot};
+
+use crate::common::*;
+
+/// Random states per property.
+const SAMPLES: u64 = 25;
+
+fn mat_vec<const N: usize>(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
+    std::array::from_fn(|i| (0..N).map(|j| m[i][j] * v[j]).sum())
+}
+
+fn y_theta<const N: usize, const P: usize>(y: &[[f64; P]; N], theta: &[f64; P]) -> [f64; N] {
+    std::array::from_fn(|i| (0..P).map(|j| y[i][j] * theta[j]).sum())
+}
+
+fn add<const N: usize>(a: &[f64; N], b: &[f64; N], s: f64) -> [f64; N] {
+    std::array::from_fn(|i| a[i] + s * b[i])
+}
+
+/// M is the Hessian of the kinetic energy in q̇ (computed from body velocities, not from M).
+/// T is quadratic in q̇, so central second differences with a large step are exact up to
+/// rounding, which is ~1e-16·T/h²: with h = 0.5 a 1e-10 relative bound is generous.
+pub fn mass_is_kinetic_hessian<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(1);
+    for _ in 0..SAMPLES {
+        let q = vector::<N>(&mut rng, 3.0);
+        let qd = vector::<N>(&mut rng, 2.0);
+        let theta = physical_params::<P>(&mut rng);
+        let t = |v: &[f64; N]| reference::kinetic_energy(&R::BODIES, &q, v, &theta);
+        let h = 0.5;
+        let mut hess = vec![0.0; N * N];
+        for i in 0..N {
+            for j in 0..N {
+                let e = |si: f64, sj: f64| {
+                    let mut v = qd;
+                    v[i] += si * h;
+                    v[j] += sj * h;
+                    t(&v)
+                };
+                hess[i * N + j] = (e(1.0, 1.0) - e(1.0, -1.0) - e(-1.0, 1.0) + e(-1.0, -1.0)) / (4.0 * h * h);
+            }
+        }
+        let m = R::mass_matrix(&q, &theta);
+        assert_close("M vs ∂²T/∂q̇²", &flat(&m), &hess, 1e-10, None);
+    }
+}
+
+/// g is the gradient of the potential energy. Central differences with h = 1e-5 have
+/// truncation error ~h²·U''' ≈ 1e-10·|U| and rounding ~1e-16·|U|/h ≈ 1e-11·|U|, so 1e-7 of
+/// the energy scale bounds both with margin.
+pub fn gravity_is_potential_gradient<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(2);
+    for _ in 0..SAMPLES {
+        let q = vector::<N>(&mut rng, 3.0);
+        let theta = physical_params::<P>(&mut rng);
+        let u = |q: &[f64; N]| reference::potential_energy(&R::BODIES, R::GRAVITY, q, &theta);
+        let h = 1e-5;
+        let grad: Vec<f64> = (0..N)
+            .map(|i| {
+                let (mut a, mut b) = (q, q);
+                a[i] += h;
+                b[i] -= h;
+                (u(&a) - u(&b)) / (2.0 * h)
+            })
+            .collect();
+        let scale = max_abs(&grad).max(theta[0] * 9.81);
+        assert_close("g vs ∂U/∂q", &R::gravity(&q, &theta), &grad, 1e-7, Some(scale));
+    }
+}
+
+/// d/dt ∂L/∂q̇ − ∂L/∂q = τ along a smooth trajectory, with L = T − U from body velocities and
+/// positions. ∂L/∂q̇ by exact quadratic differences, time and q derivatives by central
+/// differences (h = 1e-4: truncation ~1e-8 relative, rounding ~1e-12/h ≈ 1e-8): bound 1e-6.
+pub fn euler_lagrange_residual_vanishes<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(3);
+    for _ in 0..5 {
+        let theta = physical_params::<P>(&mut rng);
+        let amp = vector::<N>(&mut rng, 1.5);
+        let freq = vector::<N>(&mut rng, 2.0);
+        let phase = vector::<N>(&mut rng, 3.0);
+        let traj = |t: f64| -> ([f64; N], [f64; N], [f64; N]) {
+            (
+                std::array::from_fn(|i| amp[i] * (freq[i] * t + phase[i]).sin()),
+                std::array::from_fn(|i| amp[i] * freq[i] * (freq[i] * t + phase[i]).cos()),
+                std::array::from_fn(|i| -amp[i] * freq[i] * freq[i] * (freq[i] * t + phase[i]).sin()),
+            )
+        };
+        let lagrangian = |q: &[f64; N], qd: &[f64; N]| {
+            reference::kinetic_energy(&R::BODIES, q, qd, &theta) - reference::potential_energy(&R::BODIES, R::GRAVITY, q, &theta)
+        };
+        let dl_dqd = |q: &[f64; N], qd: &[f64; N]| -> [f64; N] {
+            std::array::from_fn(|i| {
+                let (mut a, mut b) = (*qd, *qd);
+                a[i] += 0.5;
+                b[i] -= 0.5;
+                lagrangian(q, &a) - lagrangian(q, &b)
+            })
+        };
+        for k in 0..8 {
+            let t = 0.37 * k as f64;
+            let h = 1e-4;
+            let (q, qd, qdd) = traj(t);
+            let (qa, qda, _) = traj(t + h);
+            let (qb, qdb, _) = traj(t - h);
+            let (pa, pb) = (dl_dqd(&qa, &qda), dl_dqd(&qb, &qdb));
+            let dp: Vec<f64> = (0..N).map(|i| (pa[i] - pb[i]) / (2.0 * h)).collect();
+            let dl_dq: Vec<f64> = (0..N)
+                .map(|i| {
+                    let (mut a, mut b) = (q, q);
+                    a[i] += h;
+                    b[i] -= h;
+                    (lagrangian(&a, &qd) - lagrangian(&b, &qd)) / (2.0 * h)
+                })
+                .collect();
+            let residual_free: Vec<f64> = (0..N).map(|i| dp[i] - dl_dq[i]).collect();
+            let tau = R::inverse_dynamics(&q, &qd, &qdd, &theta);
+            assert_close("d/dt ∂L/∂q̇ − ∂L/∂q vs τ", &residual_free, &tau, 1e-6, None);
+        }
+    }
+}
+
+/// M symmetric positive definite (Cholesky succeeds); Ṁ − 2C skew, Ṁ by central differences
+/// along q̇ (h = 1e-6: error ~1e-10 relative); and τ = M q̈ + C q̇ + g.
+pub fn structure<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(4);
+    for _ in 0..SAMPLES {
+        let q = vector::<N>(&mut rng, 3.0);
+        let qd = vector::<N>(&mut rng, 2.0);
+        let qdd = vector::<N>(&mut rng, 2.0);
+        let theta = physical_params::<P>(&mut rng);
+        let m = R::mass_matrix(&q, &theta);
+        let mm = nalgebra::DMatrix::from_fn(N, N, |i, j| m[i][j]);
+        assert_eq!(mm, mm.transpose(), "M is not symmetric");
+        assert!(mm.clone().cholesky().is_some(), "M is not positive definite at q = {q:?}");
+        let h = 1e-6;
+        let ma = R::mass_matrix(&add(&q, &qd, h), &theta);
+        let mb = R::mass_matrix(&add(&q, &qd, -h), &theta);
+        let c = R::coriolis_matrix(&q, &qd, &theta);
+        let mut n = vec![0.0; N * N];
+        for i in 0..N {
+            for j in 0..N {
+                n[i * N + j] = (ma[i][j] - mb[i][j]) / (2.0 * h) - 2.0 * c[i][j];
+            }
+        }
+        let nt: Vec<f64> = (0..N * N).map(|k| -n[(k % N) * N + k / N]).collect();
+        let scale = max_abs(&flat(&c)).max(1e-3);
+        assert_close("Ṁ − 2C vs −(Ṁ − 2C)ᵀ", &n, &nt, 1e-7, Some(scale));
+        let g = R::gravity(&q, &theta);
+        let lhs: [f64; N] = std::array::from_fn(|i| mat_vec(&m, &qdd)[i] + mat_vec(&c, &qd)[i] + g[i]);
+        assert_close("M q̈ + C q̇ + g vs τ", &lhs, &R::inverse_dynamics(&q, &qd, &qdd, &theta), 1e-12, None);
+    }
+}
+
+/// Y θ = τ; Y does not depend on θ so τ is linear in θ; each column of Y is ∂τ/∂θ_j
+/// (exactly: τ is linear, so a unit step difference is exact up to rounding);
+/// Y_sl(q, q̇, q̇, q̈) = Y(q, q̇, q̈) and Y_sl θ = M a + C v + g.
+pub fn regressors<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(5);
+    for _ in 0..SAMPLES {
+        let q = vector::<N>(&mut rng, 3.0);
+        let qd = vector::<N>(&mut rng, 2.0);
+        let qdd = vector::<N>(&mut rng, 2.0);
+        let t1 = physical_params::<P>(&mut rng);
+        let t2 = physical_params::<P>(&mut rng);
+        let alpha = 0.37;
+        let y = R::regressor(&q, &qd, &qdd);
+        let tau1 = R::inverse_dynamics(&q, &qd, &qdd, &t1);
+        let tau2 = R::inverse_dynamics(&q, &qd, &qdd, &t2);
+        assert_close("Y θ vs τ", &y_theta(&y, &t1), &tau1, 1e-12, None);
+        let mix = add(&t1, &t2, alpha);
+        assert_close("τ(θ1 + α θ2) vs τ(θ1) + α τ(θ2)", &R::inverse_dynamics(&q, &qd, &qdd, &mix), &add(&tau1, &tau2, alpha), 1e-12, None);
+        let scale = max_abs(&y.iter().flatten().copied().collect::<Vec<_>>());
+        for j in 0..P {
+            let mut e = t1;
+            e[j] += 1.0;
+            let d: Vec<f64> = (0..N).map(|i| R::inverse_dynamics(&q, &qd, &qdd, &e)[i] - tau1[i]).collect();
+            let col: Vec<f64> = (0..N).map(|i| y[i][j]).collect();
+            assert_close(&format!("Y[:, {j}] vs ∂τ/∂θ"), &col, &d, 1e-11, Some(scale.max(max_abs(&tau1))));
+        }
+        let ysl = R::regressor_sl(&q, &qd, &qd, &qdd);
+        assert_close("Y_sl(q, q̇, q̇, q̈) vs Y", &ysl.iter().flatten().copied().collect::<Vec<_>>(), &y.iter().flatten().copied().collect::<Vec<_>>(), 1e-12, Some(scale));
+        let v = vector::<N>(&mut rng, 2.0);
+        let a = vector::<N>(&mut rng, 2.0);
+        let m = R::mass_matrix(&q, &t1);
+        let c = R::coriolis_matrix(&q, &qd, &t1);
+        let g = R::gravity(&q, &t1);
+        let rhs: [f64; N] = std::array::from_fn(|i| mat_vec(&m, &a)[i] + mat_vec(&c, &v)[i] + g[i]);
+        assert_close("Y_sl θ vs M a + C v + g", &y_theta(&R::regressor_sl(&q, &qd, &v, &a), &t1), &rhs, 1e-12, None);
+    }
+}
+
+/// The generated code agrees with the numeric world-frame Newton–Euler and composite-rigid-body
+/// reference to 1e-12 of the magnitudes involved (a few dozen flops of rounding each side).
+pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(6);
+    for _ in 0..SAMPLES {
+        let q = vector::<N>(&mut rng, 3.0);
+        let qd = vector::<N>(&mut rng, 2.0);
+        let qdd = vector::<N>(&mut rng, 2.0);
+        let theta = physical_params::<P>(&mut rng);
+        let tau = reference::rnea(&R::BODIES, R::GRAVITY, &q, &qd, &qdd, &theta);
+        assert_close("τ vs RNEA", &R::inverse_dynamics(&q, &qd, &qdd, &theta), &tau, 1e-12, None);
+        let m = reference::crba(&R::BODIES, &q, &theta);
+        assert_close("M vs CRBA", &flat(&R::mass_matrix(&q, &theta)), &m.concat(), 1e-12, None);
+        let g = reference::rnea(&R::BODIES, R::GRAVITY, &q, &[0.0; N], &[0.0; N], &theta);
+        assert_close("g vs RNEA(q, 0, 0)", &R::gravity(&q, &theta), &g, 1e-12, None);
+        let cqd = reference::rnea(&R::BODIES, [0.0; 3], &q, &qd, &[0.0; N], &theta);
+        let c = R::coriolis_matrix(&q, &qd, &theta);
+        assert_close("C q̇ vs RNEA(q, q̇, 0) without gravity", &mat_vec(&c, &qd), &cqd, 1e-12, None);
+        let poses = R::body_poses(&q);
+        let pl = reference::placements(&R::BODIES, &q);
+        for (i, p) in poses.iter().enumerate() {
+            let o = pl[i].origin;
+            assert_close("body origin vs reference", &p.translation, &[o.x, o.y, o.z], 1e-12, Some(1.0));
+            let r: Vec<f64> = (0..9).map(|k| pl[i].rotation[(k / 3, k % 3)]).collect();
+            assert_close("body rotation vs reference", &p.rotation.concat(), &r, 1e-12, Some(1.0));
+        }
+        for (k, f) in R::FRAMES.iter().enumerate() {
+            let (r, o) = reference::frame_pose(&R::BODIES, &q, f.body, &f.offset);
+            let p = R::frame_pose(&q, k).expect("frame index in range");
+            assert_close("frame origin vs reference", &p.translation, &[o.x, o.y, o.z], 1e-12, Some(1.0));
+            let r: Vec<f64> = (0..9).map(|k| r[(k / 3, k % 3)]).collect();
+            assert_close("frame rotation vs reference", &p.rotation.concat(), &r, 1e-12, Some(1.0));
+        }
+    }
+}
+
+/// The generated Rust agrees with the derivation's graph interpreted by `symdyn-derive` on the
+/// robot's own description file: emission and formatting lose nothing.
+pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots").join(R::SOURCE);
+    let model = symdyn_derive::load(&path).expect("the description that generated the code loads");
+    let d = symdyn_derive::derive(&model);
+    assert_eq!(model.nominal_params(), R::NOMINAL_PARAMS.to_vec());
+    let mut rng = rng(7);
+    for _ in 0..SAMPLES {
+        let q = vector::<N>(&mut rng, 3.0);
+        let qd = vector::<N>(&mut rng, 2.0);
+        let qdd = vector::<N>(&mut rng, 2.0);
+        let v = vector::<N>(&mut rng, 2.0);
+        let a = vector::<N>(&mut rng, 2.0);
+        let theta = physical_params::<P>(&mut rng);
+        let state = symdyn_derive::eval::State { q: &q, qd: &qd, qdd: &qdd, va: Some((&v, &a)), theta: &theta };
+        let e = symdyn_derive::eval::evaluate(&model, &d, &state);
+        let tol = 1e-13;
+        assert_close("M vs graph", &flat(&R::mass_matrix(&q, &theta)), &e.m.concat(), tol, None);
+        assert_close("C vs graph", &flat(&R::coriolis_matrix(&q, &qd, &theta)), &e.c.concat(), tol, None);
+        assert_close("g vs graph", &R::gravity(&q, &theta), &e.g, tol, None);
+        assert_close("τ vs graph", &R::inverse_dynamics(&q, &qd, &qdd, &theta), &e.tau, tol, None);
+        let y: Vec<f64> = R::regressor(&q, &qd, &qdd).iter().flatten().copied().collect();
+        assert_close("Y vs graph", &y, &e.y.concat(), tol, None);
+        let ysl: Vec<f64> = R::regressor_sl(&q, &qd, &v, &a).iter().flatten().copied().collect();
+        assert_close("Y_sl vs graph", &ysl, &e.y_sl.unwrap().concat(), tol, None);
+    }
+}
+
+macro_rules! robot_tests {
+    ($module:ident, $ty:ty, $n:literal, $p:literal) => {
+        mod $module {
+            type R = $ty;
+            #[test]
+            fn mass_matrix_is_hessian_of_kinetic_energy() {
+                super::mass_is_kinetic_hessian::<R, $n, $p>();
+            }
+            #[test]
+            fn gravity_is_gradient_of_potential_energy() {
+                super::gravity_is_potential_gradient::<R, $n, $p>();
+            }
+            #[test]
+            fn euler_lagrange_residual_vanishes() {
+                super::euler_lagrange_residual_vanishes::<R, $n, $p>();
+            }
+            #[test]
+            fn mass_spd_coriolis_skew_and_tau_consistent() {
+                super::structure::<R, $n, $p>();
+            }
+            #[test]
+            fn regressors_are_linear_and_exact() {
+                super::regressors::<R, $n, $p>();
+            }
+            #[test]
+            fn matches_numeric_newton_euler_and_crba() {
+                super::matches_numeric_reference::<R, $n, $p>();
+            }
+            #[test]
+            fn matches_interpreted_graph() {
+                super::matches_interpreted_graph::<R, $n, $p>();
+            }
+        }
+    };
+}
+
+symdyn::for_each_robot!(robot_tests);
