@@ -24,9 +24,14 @@ fn main() {
     let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     let files = symdyn_derive::generate_all(&paths).unwrap_or_else(|e| fail(&e.to_string()));
     for (name, code) in files {
-        let target = out_dir.join(if name == "index" { "robots.rs".to_owned() } else { format!("{name}.rs") });
+        let target = out_dir.join(if name == "index" {
+            "robots.rs".to_owned()
+        } else {
+            format!("{name}.rs")
+        });
         if std::fs::read_to_string(&target).ok().as_deref() != Some(code.as_str()) {
-            std::fs::write(&target, code).unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", target.display())));
+            std::fs::write(&target, code)
+                .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", target.display())));
         }
     }
 }

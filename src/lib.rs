@@ -5,7 +5,18 @@
 //! all implementing [`Robot`]; everything here is generic over it.
 
 pub use symdyn_generated as robots;
-pub use symdyn_generated::{for_each_robot, with_robot, BodyInfo, FrameInfo, JointKind, Pose, Robot, ROBOT_NAMES};
+pub use symdyn_generated::{
+    for_each_robot, with_robot, BodyInfo, FrameInfo, JointKind, Pose, Robot, ROBOT_NAMES,
+};
 
+pub mod controller;
+pub mod error;
+pub mod metrics;
 pub mod params;
 pub mod reference;
+pub mod run;
+pub mod scenario;
+pub mod simulation;
+pub mod trajectory;
+
+pub use error::{Error, Result};

@@ -15,12 +15,25 @@ pub fn from_com(mass: f64, com: [f64; 3], inertia_com: [[f64; 3]; 3]) -> [f64; P
     let ic = Matrix3::from_fn(|i, j| inertia_com[i][j]);
     let io = ic + (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * mass;
     let h = c * mass;
-    [mass, h.x, h.y, h.z, io[(0, 0)], io[(0, 1)], io[(1, 1)], io[(0, 2)], io[(1, 2)], io[(2, 2)]]
+    [
+        mass,
+        h.x,
+        h.y,
+        h.z,
+        io[(0, 0)],
+        io[(0, 1)],
+        io[(1, 1)],
+        io[(0, 2)],
+        io[(1, 2)],
+        io[(2, 2)],
+    ]
 }
 
 /// The inertia about the body origin of one body's parameters, as a matrix.
 pub fn inertia_origin(body: &[f64]) -> Matrix3<f64> {
-    Matrix3::new(body[4], body[5], body[7], body[5], body[6], body[8], body[7], body[8], body[9])
+    Matrix3::new(
+        body[4], body[5], body[7], body[5], body[6], body[8], body[7], body[8], body[9],
+    )
 }
 
 /// Adds a point mass at `point` (body frame) to the parameters of one body.
@@ -39,7 +52,11 @@ pub fn to_com(body: &[f64]) -> (f64, Option<Vector3<f64>>, Matrix3<f64>) {
     let io = inertia_origin(body);
     if m > 0.0 {
         let c = h / m;
-        (m, Some(c), io - (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m)
+        (
+            m,
+            Some(c),
+            io - (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m,
+        )
     } else {
         (m, None, io)
     }
@@ -52,25 +69,37 @@ pub fn is_physical(body: &[f64], tol: f64) -> bool {
     if m < 0.0 || body.iter().any(|x| !x.is_finite()) {
         return false;
     }
-    let mut e: Vec<f64> = SymmetricEigen::new(ic).eigenvalues.iter().copied().collect();
+    let mut e: Vec<f64> = SymmetricEigen::new(ic)
+        .eigenvalues
+        .iter()
+        .copied()
+        .collect();
     e.sort_by(f64::total_cmp);
     e[0] >= -tol && e[2] <= e[0] + e[1] + tol
 }
 
 /// Projects one body's estimate onto physically consistent parameters: mass at least
-/// `min_mass`, inertia about the centre of mass with eigenvalues clipped at zero. The
-/// centre of mass is kept.
+/// `min_mass`, and the second moment of the mass distribution about the centre of mass,
+/// Σ = ½ tr(I_c) E − I_c, positive semi-definite (its eigenvalues clipped at zero). Σ ⪰ 0 is
+/// exactly "I_c ⪰ 0 and its principal moments obey the triangle inequality". The centre of
+/// mass is kept.
 pub fn project_physical(body: &mut [f64], min_mass: f64) {
     let m = body[0].max(min_mass);
     let h = Vector3::new(body[1], body[2], body[3]);
-    let c = h / body[0].max(min_mass);
+    let c = h / m;
     let io = inertia_origin(body);
-    let ic = io - (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * body[0].max(min_mass);
-    let mut eig = SymmetricEigen::new(ic);
+    let ic = io - (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m;
+    let sigma = Matrix3::identity() * (0.5 * ic.trace()) - ic;
+    let mut eig = SymmetricEigen::new(sigma);
     for x in eig.eigenvalues.iter_mut() {
         *x = x.max(0.0);
     }
-    let ic = eig.recompose();
-    let p = from_com(m, [c.x, c.y, c.z], [[ic[(0, 0)], ic[(0, 1)], ic[(0, 2)]], [ic[(1, 0)], ic[(1, 1)], ic[(1, 2)]], [ic[(2, 0)], ic[(2, 1)], ic[(2, 2)]]]);
+    let sigma = eig.recompose();
+    let ic = Matrix3::identity() * sigma.trace() - sigma;
+    let p = from_com(
+        m,
+        [c.x, c.y, c.z],
+        std::array::from_fn(|i| std::array::from_fn(|j| ic[(i, j)])),
+    );
     body.copy_from_slice(&p);
 }

@@ -43,13 +43,22 @@ pub fn placements(bodies: &[BodyInfo], q: &[f64]) -> Vec<Placement> {
             JointKind::Revolute => (pr * r0 * axis_angle(k, q[i]), po + pr * p0),
             JointKind::Prismatic => (pr * r0, po + pr * (p0 + r0 * k * q[i])),
         };
-        out.push(Placement { rotation: rot, origin, axis: rot * k });
+        out.push(Placement {
+            rotation: rot,
+            origin,
+            axis: rot * k,
+        });
     }
     out
 }
 
 /// World pose of a point-attached frame `offset` on body `body` (`None`: the root).
-pub fn frame_pose(bodies: &[BodyInfo], q: &[f64], body: Option<usize>, offset: &Pose) -> (Matrix3<f64>, Vector3<f64>) {
+pub fn frame_pose(
+    bodies: &[BodyInfo],
+    q: &[f64],
+    body: Option<usize>,
+    offset: &Pose,
+) -> (Matrix3<f64>, Vector3<f64>) {
     let (r, o) = match body {
         Some(b) => {
             let p = placements(bodies, q)[b];
@@ -66,11 +75,19 @@ fn world_inertial(p: &Placement, theta: &[f64], i: usize) -> (f64, Vector3<f64>,
     let t = &theta[10 * i..10 * i + 10];
     let h = Vector3::new(t[1], t[2], t[3]);
     let inertia = Matrix3::new(t[4], t[5], t[7], t[5], t[6], t[8], t[7], t[8], t[9]);
-    (t[0], p.rotation * h, p.rotation * inertia * p.rotation.transpose())
+    (
+        t[0],
+        p.rotation * h,
+        p.rotation * inertia * p.rotation.transpose(),
+    )
 }
 
 /// Joint velocities of every body: (angular velocity, velocity of the body origin), world frame.
-fn velocities(bodies: &[BodyInfo], pl: &[Placement], qd: &[f64]) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+fn velocities(
+    bodies: &[BodyInfo],
+    pl: &[Placement],
+    qd: &[f64],
+) -> Vec<(Vector3<f64>, Vector3<f64>)> {
     let mut out: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(bodies.len());
     for (i, b) in bodies.iter().enumerate() {
         let (wp, vp, op) = match b.parent {
@@ -112,7 +129,14 @@ pub fn potential_energy(bodies: &[BodyInfo], gravity: [f64; 3], q: &[f64], theta
 }
 
 /// Inverse dynamics τ by the recursive Newton–Euler algorithm in world coordinates.
-pub fn rnea(bodies: &[BodyInfo], gravity: [f64; 3], q: &[f64], qd: &[f64], qdd: &[f64], theta: &[f64]) -> Vec<f64> {
+pub fn rnea(
+    bodies: &[BodyInfo],
+    gravity: [f64; 3],
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    theta: &[f64],
+) -> Vec<f64> {
     let n = bodies.len();
     let pl = placements(bodies, q);
     let mut w = vec![Vector3::zeros(); n];
@@ -121,7 +145,12 @@ pub fn rnea(bodies: &[BodyInfo], gravity: [f64; 3], q: &[f64], qd: &[f64], qdd: 
     for (i, b) in bodies.iter().enumerate() {
         let (wp, wdp, ap, op) = match b.parent {
             Some(p) => (w[p], wd[p], a[p], pl[p].origin),
-            None => (Vector3::zeros(), Vector3::zeros(), -v3(gravity), Vector3::zeros()),
+            None => (
+                Vector3::zeros(),
+                Vector3::zeros(),
+                -v3(gravity),
+                Vector3::zeros(),
+            ),
         };
         let r = pl[i].origin - op;
         let z = pl[i].axis;
@@ -180,8 +209,10 @@ pub fn crba(bodies: &[BodyInfo], q: &[f64], theta: &[f64]) -> Vec<Vec<f64>> {
             let mut s = Matrix6::zeros();
             s.fixed_view_mut::<3, 3>(0, 0).copy_from(&io);
             s.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(ho));
-            s.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(ho).transpose());
-            s.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * m));
+            s.fixed_view_mut::<3, 3>(3, 0)
+                .copy_from(&skew(ho).transpose());
+            s.fixed_view_mut::<3, 3>(3, 3)
+                .copy_from(&(Matrix3::identity() * m));
             s
         })
         .collect();

@@ -18,9 +18,21 @@ fn rotation(rng: &mut StdRng) -> [[f64; 3]; 3] {
     let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
     let [w, x, y, z] = q.map(|v| v / n);
     [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
     ]
 }
 
@@ -30,9 +42,15 @@ pub fn physical_params<const P: usize>(rng: &mut StdRng) -> [f64; P] {
     for body in theta.chunks_mut(params::PER_BODY) {
         let m = rng.gen_range(0.2..3.0);
         let [a, b, c]: [f64; 3] = std::array::from_fn(|_| rng.gen_range(0.02..0.5));
-        let d = [m * (b * b + c * c) / 12.0, m * (a * a + c * c) / 12.0, m * (a * a + b * b) / 12.0];
+        let d = [
+            m * (b * b + c * c) / 12.0,
+            m * (a * a + c * c) / 12.0,
+            m * (a * a + b * b) / 12.0,
+        ];
         let r = rotation(rng);
-        let ic: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * d[k] * r[j][k]).sum()));
+        let ic: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| (0..3).map(|k| r[i][k] * d[k] * r[j][k]).sum())
+        });
         let com = vector::<3>(rng, 0.3);
         body.copy_from_slice(&params::from_com(m, com, ic));
     }
@@ -47,7 +65,9 @@ pub fn max_abs(a: &[f64]) -> f64 {
 #[track_caller]
 pub fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64, scale: Option<f64>) {
     assert_eq!(a.len(), b.len());
-    let s = scale.unwrap_or_else(|| max_abs(b).max(max_abs(a))).max(1e-300);
+    let s = scale
+        .unwrap_or_else(|| max_abs(b).max(max_abs(a)))
+        .max(1e-300);
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         assert!(
             (x - y).abs() <= tol * s,

@@ -63,36 +63,69 @@ fn good_description_builds() {
 #[test]
 fn negative_mass_names_link_field_and_line() {
     let text = GOOD.replacen("mass = 1.0", "mass = -1.0", 1);
-    assert_error(&text, &["robots/arm.toml:10:21", "link `l1`", "field `mass`", "-1"]);
+    assert_error(
+        &text,
+        &["robots/arm.toml:10:21", "link `l1`", "field `mass`", "-1"],
+    );
 }
 
 #[test]
 fn non_positive_semidefinite_inertia_is_rejected() {
     let text = GOOD.replacen("ixx = 0.01, iyy = 0.01", "ixx = -0.01, iyy = 0.01", 1);
-    assert_error(&text, &["arm.toml:10:", "link `l1`", "field `inertia`", "positive semi-definite"]);
+    assert_error(
+        &text,
+        &[
+            "arm.toml:10:",
+            "link `l1`",
+            "field `inertia`",
+            "positive semi-definite",
+        ],
+    );
 }
 
 #[test]
 fn triangle_inequality_is_enforced() {
-    let text = GOOD.replacen("izz = 0.01 } }\n\n[[links]]\nname = \"l2\"", "izz = 0.05 } }\n\n[[links]]\nname = \"l2\"", 1);
-    assert_error(&text, &["link `l1`", "field `inertia`", "triangle inequality"]);
+    let text = GOOD.replacen(
+        "izz = 0.01 } }\n\n[[links]]\nname = \"l2\"",
+        "izz = 0.05 } }\n\n[[links]]\nname = \"l2\"",
+        1,
+    );
+    assert_error(
+        &text,
+        &["link `l1`", "field `inertia`", "triangle inequality"],
+    );
 }
 
 #[test]
 fn zero_axis_is_rejected() {
     let text = GOOD.replacen("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]", 1);
-    assert_error(&text, &["arm.toml:21:", "joint `j1`", "field `axis`", "zero"]);
+    assert_error(
+        &text,
+        &["arm.toml:21:", "joint `j1`", "field `axis`", "zero"],
+    );
 }
 
 #[test]
 fn missing_parent_link_is_rejected() {
     let text = GOOD.replacen("parent = \"l1\"", "parent = \"l9\"", 1);
-    assert_error(&text, &["arm.toml:26:", "joint `j2`", "field `parent`", "no link named `l9`"]);
+    assert_error(
+        &text,
+        &[
+            "arm.toml:26:",
+            "joint `j2`",
+            "field `parent`",
+            "no link named `l9`",
+        ],
+    );
 }
 
 #[test]
 fn unknown_key_is_a_syntax_error_with_position() {
-    let text = GOOD.replacen("type = \"revolute\"", "type = \"revolute\"\ndamping = 0.1", 1);
+    let text = GOOD.replacen(
+        "type = \"revolute\"",
+        "type = \"revolute\"\ndamping = 0.1",
+        1,
+    );
     assert_error(&text, &["arm.toml:19:", "damping"]);
 }
 
@@ -116,20 +149,34 @@ fn two_roots_are_rejected() {
 
 #[test]
 fn cycle_is_rejected() {
-    let text = format!("{GOOD}\n[[joints]]\nname = \"j3\"\ntype = \"fixed\"\nparent = \"l2\"\nchild = \"base\"\n");
+    let text = format!(
+        "{GOOD}\n[[joints]]\nname = \"j3\"\ntype = \"fixed\"\nparent = \"l2\"\nchild = \"base\"\n"
+    );
     assert_error(&text, &["cycle"]);
 }
 
 #[test]
 fn second_parent_is_rejected() {
-    let text = format!("{GOOD}\n[[joints]]\nname = \"j3\"\ntype = \"fixed\"\nparent = \"base\"\nchild = \"l2\"\n");
-    assert_error(&text, &["joint `j3`", "field `child`", "already has parent joint `j2`"]);
+    let text = format!(
+        "{GOOD}\n[[joints]]\nname = \"j3\"\ntype = \"fixed\"\nparent = \"base\"\nchild = \"l2\"\n"
+    );
+    assert_error(
+        &text,
+        &[
+            "joint `j3`",
+            "field `child`",
+            "already has parent joint `j2`",
+        ],
+    );
 }
 
 #[test]
 fn unknown_frame_link_is_rejected() {
     let text = GOOD.replacen("link = \"l2\"", "link = \"hand\"", 1);
-    assert_error(&text, &["frame `ee`", "field `link`", "no link named `hand`"]);
+    assert_error(
+        &text,
+        &["frame `ee`", "field `link`", "no link named `hand`"],
+    );
 }
 
 #[test]

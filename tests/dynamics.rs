@@ -40,7 +40,8 @@ pub fn mass_is_kinetic_hessian<R: Robot<N, P>, const N: usize, const P: usize>()
                     v[j] += sj * h;
                     t(&v)
                 };
-                hess[i * N + j] = (e(1.0, 1.0) - e(1.0, -1.0) - e(-1.0, 1.0) + e(-1.0, -1.0)) / (4.0 * h * h);
+                hess[i * N + j] =
+                    (e(1.0, 1.0) - e(1.0, -1.0) - e(-1.0, 1.0) + e(-1.0, -1.0)) / (4.0 * h * h);
             }
         }
         let m = R::mass_matrix(&q, &theta);
@@ -67,7 +68,13 @@ pub fn gravity_is_potential_gradient<R: Robot<N, P>, const N: usize, const P: us
             })
             .collect();
         let scale = max_abs(&grad).max(theta[0] * 9.81);
-        assert_close("g vs ∂U/∂q", &R::gravity(&q, &theta), &grad, 1e-7, Some(scale));
+        assert_close(
+            "g vs ∂U/∂q",
+            &R::gravity(&q, &theta),
+            &grad,
+            1e-7,
+            Some(scale),
+        );
     }
 }
 
@@ -85,11 +92,14 @@ pub fn euler_lagrange_residual_vanishes<R: Robot<N, P>, const N: usize, const P:
             (
                 std::array::from_fn(|i| amp[i] * (freq[i] * t + phase[i]).sin()),
                 std::array::from_fn(|i| amp[i] * freq[i] * (freq[i] * t + phase[i]).cos()),
-                std::array::from_fn(|i| -amp[i] * freq[i] * freq[i] * (freq[i] * t + phase[i]).sin()),
+                std::array::from_fn(|i| {
+                    -amp[i] * freq[i] * freq[i] * (freq[i] * t + phase[i]).sin()
+                }),
             )
         };
         let lagrangian = |q: &[f64; N], qd: &[f64; N]| {
-            reference::kinetic_energy(&R::BODIES, q, qd, &theta) - reference::potential_energy(&R::BODIES, R::GRAVITY, q, &theta)
+            reference::kinetic_energy(&R::BODIES, q, qd, &theta)
+                - reference::potential_energy(&R::BODIES, R::GRAVITY, q, &theta)
         };
         let dl_dqd = |q: &[f64; N], qd: &[f64; N]| -> [f64; N] {
             std::array::from_fn(|i| {
@@ -134,7 +144,10 @@ pub fn structure<R: Robot<N, P>, const N: usize, const P: usize>() {
         let m = R::mass_matrix(&q, &theta);
         let mm = nalgebra::DMatrix::from_fn(N, N, |i, j| m[i][j]);
         assert_eq!(mm, mm.transpose(), "M is not symmetric");
-        assert!(mm.clone().cholesky().is_some(), "M is not positive definite at q = {q:?}");
+        assert!(
+            mm.clone().cholesky().is_some(),
+            "M is not positive definite at q = {q:?}"
+        );
         let h = 1e-6;
         let ma = R::mass_matrix(&add(&q, &qd, h), &theta);
         let mb = R::mass_matrix(&add(&q, &qd, -h), &theta);
@@ -149,8 +162,15 @@ pub fn structure<R: Robot<N, P>, const N: usize, const P: usize>() {
         let scale = max_abs(&flat(&c)).max(1e-3);
         assert_close("Ṁ − 2C vs −(Ṁ − 2C)ᵀ", &n, &nt, 1e-7, Some(scale));
         let g = R::gravity(&q, &theta);
-        let lhs: [f64; N] = std::array::from_fn(|i| mat_vec(&m, &qdd)[i] + mat_vec(&c, &qd)[i] + g[i]);
-        assert_close("M q̈ + C q̇ + g vs τ", &lhs, &R::inverse_dynamics(&q, &qd, &qdd, &theta), 1e-12, None);
+        let lhs: [f64; N] =
+            std::array::from_fn(|i| mat_vec(&m, &qdd)[i] + mat_vec(&c, &qd)[i] + g[i]);
+        assert_close(
+            "M q̈ + C q̇ + g vs τ",
+            &lhs,
+            &R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            1e-12,
+            None,
+        );
     }
 }
 
@@ -171,24 +191,50 @@ pub fn regressors<R: Robot<N, P>, const N: usize, const P: usize>() {
         let tau2 = R::inverse_dynamics(&q, &qd, &qdd, &t2);
         assert_close("Y θ vs τ", &y_theta(&y, &t1), &tau1, 1e-12, None);
         let mix = add(&t1, &t2, alpha);
-        assert_close("τ(θ1 + α θ2) vs τ(θ1) + α τ(θ2)", &R::inverse_dynamics(&q, &qd, &qdd, &mix), &add(&tau1, &tau2, alpha), 1e-12, None);
+        assert_close(
+            "τ(θ1 + α θ2) vs τ(θ1) + α τ(θ2)",
+            &R::inverse_dynamics(&q, &qd, &qdd, &mix),
+            &add(&tau1, &tau2, alpha),
+            1e-12,
+            None,
+        );
         let scale = max_abs(&y.iter().flatten().copied().collect::<Vec<_>>());
         for j in 0..P {
             let mut e = t1;
             e[j] += 1.0;
-            let d: Vec<f64> = (0..N).map(|i| R::inverse_dynamics(&q, &qd, &qdd, &e)[i] - tau1[i]).collect();
+            let d: Vec<f64> = (0..N)
+                .map(|i| R::inverse_dynamics(&q, &qd, &qdd, &e)[i] - tau1[i])
+                .collect();
             let col: Vec<f64> = (0..N).map(|i| y[i][j]).collect();
-            assert_close(&format!("Y[:, {j}] vs ∂τ/∂θ"), &col, &d, 1e-11, Some(scale.max(max_abs(&tau1))));
+            assert_close(
+                &format!("Y[:, {j}] vs ∂τ/∂θ"),
+                &col,
+                &d,
+                1e-11,
+                Some(scale.max(max_abs(&tau1))),
+            );
         }
         let ysl = R::regressor_sl(&q, &qd, &qd, &qdd);
-        assert_close("Y_sl(q, q̇, q̇, q̈) vs Y", &ysl.iter().flatten().copied().collect::<Vec<_>>(), &y.iter().flatten().copied().collect::<Vec<_>>(), 1e-12, Some(scale));
+        assert_close(
+            "Y_sl(q, q̇, q̇, q̈) vs Y",
+            &ysl.iter().flatten().copied().collect::<Vec<_>>(),
+            &y.iter().flatten().copied().collect::<Vec<_>>(),
+            1e-12,
+            Some(scale),
+        );
         let v = vector::<N>(&mut rng, 2.0);
         let a = vector::<N>(&mut rng, 2.0);
         let m = R::mass_matrix(&q, &t1);
         let c = R::coriolis_matrix(&q, &qd, &t1);
         let g = R::gravity(&q, &t1);
         let rhs: [f64; N] = std::array::from_fn(|i| mat_vec(&m, &a)[i] + mat_vec(&c, &v)[i] + g[i]);
-        assert_close("Y_sl θ vs M a + C v + g", &y_theta(&R::regressor_sl(&q, &qd, &v, &a), &t1), &rhs, 1e-12, None);
+        assert_close(
+            "Y_sl θ vs M a + C v + g",
+            &y_theta(&R::regressor_sl(&q, &qd, &v, &a), &t1),
+            &rhs,
+            1e-12,
+            None,
+        );
     }
 }
 
@@ -202,28 +248,76 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
         let qdd = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
         let tau = reference::rnea(&R::BODIES, R::GRAVITY, &q, &qd, &qdd, &theta);
-        assert_close("τ vs RNEA", &R::inverse_dynamics(&q, &qd, &qdd, &theta), &tau, 1e-12, None);
+        assert_close(
+            "τ vs RNEA",
+            &R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            &tau,
+            1e-12,
+            None,
+        );
         let m = reference::crba(&R::BODIES, &q, &theta);
-        assert_close("M vs CRBA", &flat(&R::mass_matrix(&q, &theta)), &m.concat(), 1e-12, None);
+        assert_close(
+            "M vs CRBA",
+            &flat(&R::mass_matrix(&q, &theta)),
+            &m.concat(),
+            1e-12,
+            None,
+        );
         let g = reference::rnea(&R::BODIES, R::GRAVITY, &q, &[0.0; N], &[0.0; N], &theta);
-        assert_close("g vs RNEA(q, 0, 0)", &R::gravity(&q, &theta), &g, 1e-12, None);
+        assert_close(
+            "g vs RNEA(q, 0, 0)",
+            &R::gravity(&q, &theta),
+            &g,
+            1e-12,
+            None,
+        );
         let cqd = reference::rnea(&R::BODIES, [0.0; 3], &q, &qd, &[0.0; N], &theta);
         let c = R::coriolis_matrix(&q, &qd, &theta);
-        assert_close("C q̇ vs RNEA(q, q̇, 0) without gravity", &mat_vec(&c, &qd), &cqd, 1e-12, None);
+        assert_close(
+            "C q̇ vs RNEA(q, q̇, 0) without gravity",
+            &mat_vec(&c, &qd),
+            &cqd,
+            1e-12,
+            None,
+        );
         let poses = R::body_poses(&q);
         let pl = reference::placements(&R::BODIES, &q);
         for (i, p) in poses.iter().enumerate() {
             let o = pl[i].origin;
-            assert_close("body origin vs reference", &p.translation, &[o.x, o.y, o.z], 1e-12, Some(1.0));
+            assert_close(
+                "body origin vs reference",
+                &p.translation,
+                &[o.x, o.y, o.z],
+                1e-12,
+                Some(1.0),
+            );
             let r: Vec<f64> = (0..9).map(|k| pl[i].rotation[(k / 3, k % 3)]).collect();
-            assert_close("body rotation vs reference", &p.rotation.concat(), &r, 1e-12, Some(1.0));
+            assert_close(
+                "body rotation vs reference",
+                &p.rotation.concat(),
+                &r,
+                1e-12,
+                Some(1.0),
+            );
         }
         for (k, f) in R::FRAMES.iter().enumerate() {
             let (r, o) = reference::frame_pose(&R::BODIES, &q, f.body, &f.offset);
             let p = R::frame_pose(&q, k).expect("frame index in range");
-            assert_close("frame origin vs reference", &p.translation, &[o.x, o.y, o.z], 1e-12, Some(1.0));
+            assert_close(
+                "frame origin vs reference",
+                &p.translation,
+                &[o.x, o.y, o.z],
+                1e-12,
+                Some(1.0),
+            );
             let r: Vec<f64> = (0..9).map(|k| r[(k / 3, k % 3)]).collect();
-            assert_close("frame rotation vs reference", &p.rotation.concat(), &r, 1e-12, Some(1.0));
+            assert_close(
+                "frame rotation vs reference",
+                &p.rotation.concat(),
+                &r,
+                1e-12,
+                Some(1.0),
+            );
         }
     }
 }
@@ -231,7 +325,9 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
 /// The generated Rust agrees with the derivation's graph interpreted by `symdyn-derive` on the
 /// robot's own description file: emission and formatting lose nothing.
 pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots").join(R::SOURCE);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("generated/robots")
+        .join(R::SOURCE);
     let model = symdyn_derive::load(&path).expect("the description that generated the code loads");
     let d = symdyn_derive::derive(&model);
     assert_eq!(model.nominal_params(), R::NOMINAL_PARAMS.to_vec());
@@ -243,16 +339,48 @@ pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>
         let v = vector::<N>(&mut rng, 2.0);
         let a = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let state = symdyn_derive::eval::State { q: &q, qd: &qd, qdd: &qdd, va: Some((&v, &a)), theta: &theta };
+        let state = symdyn_derive::eval::State {
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+            va: Some((&v, &a)),
+            theta: &theta,
+        };
         let e = symdyn_derive::eval::evaluate(&model, &d, &state);
         let tol = 1e-13;
-        assert_close("M vs graph", &flat(&R::mass_matrix(&q, &theta)), &e.m.concat(), tol, None);
-        assert_close("C vs graph", &flat(&R::coriolis_matrix(&q, &qd, &theta)), &e.c.concat(), tol, None);
+        assert_close(
+            "M vs graph",
+            &flat(&R::mass_matrix(&q, &theta)),
+            &e.m.concat(),
+            tol,
+            None,
+        );
+        assert_close(
+            "C vs graph",
+            &flat(&R::coriolis_matrix(&q, &qd, &theta)),
+            &e.c.concat(),
+            tol,
+            None,
+        );
         assert_close("g vs graph", &R::gravity(&q, &theta), &e.g, tol, None);
-        assert_close("τ vs graph", &R::inverse_dynamics(&q, &qd, &qdd, &theta), &e.tau, tol, None);
-        let y: Vec<f64> = R::regressor(&q, &qd, &qdd).iter().flatten().copied().collect();
+        assert_close(
+            "τ vs graph",
+            &R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            &e.tau,
+            tol,
+            None,
+        );
+        let y: Vec<f64> = R::regressor(&q, &qd, &qdd)
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
         assert_close("Y vs graph", &y, &e.y.concat(), tol, None);
-        let ysl: Vec<f64> = R::regressor_sl(&q, &qd, &v, &a).iter().flatten().copied().collect();
+        let ysl: Vec<f64> = R::regressor_sl(&q, &qd, &v, &a)
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
         assert_close("Y_sl vs graph", &ysl, &e.y_sl.unwrap().concat(), tol, None);
     }
 }

@@ -1,6 +1,7 @@
 //! symdyn's integration tests, one binary with a module per concern.
 
 mod common;
+mod control;
 mod descriptions;
 mod dynamics;
 mod planar_2r;

@@ -31,12 +31,33 @@ fn matches_textbook_closed_form() {
             (m1 * lc1 + m2 * l1) * g0 * q[0].cos() + m2 * lc2 * g0 * (q[0] + q[1]).cos(),
             m2 * lc2 * g0 * (q[0] + q[1]).cos(),
         ];
-        assert_close("M", &flat(&Planar2r::mass_matrix(&q, &theta)), &[m11, m12, m12, m22], 1e-14, Some(m11));
-        assert_close("C", &flat(&Planar2r::coriolis_matrix(&q, &qd, &theta)), &c, 1e-14, Some(4.0));
-        assert_close("g", &Planar2r::gravity(&q, &theta), &g, 1e-14, Some(15.0 * g0));
+        assert_close(
+            "M",
+            &flat(&Planar2r::mass_matrix(&q, &theta)),
+            &[m11, m12, m12, m22],
+            1e-14,
+            Some(m11),
+        );
+        assert_close(
+            "C",
+            &flat(&Planar2r::coriolis_matrix(&q, &qd, &theta)),
+            &c,
+            1e-14,
+            Some(4.0),
+        );
+        assert_close(
+            "g",
+            &Planar2r::gravity(&q, &theta),
+            &g,
+            1e-14,
+            Some(15.0 * g0),
+        );
         // The paper's a12 is not the mass matrix: it misses I2 + m2 lc2² = 1/3.
         let paper_a12 = m2 * (l1 * l2 / 2.0) * c2;
-        assert!((Planar2r::mass_matrix(&q, &theta)[0][1] - paper_a12 - (i2 + m2 * lc2 * lc2)).abs() < 1e-14);
+        assert!(
+            (Planar2r::mass_matrix(&q, &theta)[0][1] - paper_a12 - (i2 + m2 * lc2 * lc2)).abs()
+                < 1e-14
+        );
     }
 }
 

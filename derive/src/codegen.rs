@@ -186,7 +186,13 @@ pub fn function_body(graph: &Graph, out: &Out) -> TokenStream {
         let node = graph.node(id);
         let d = graph
             .operands(id)
-            .map(|o| if names[o.index()].is_some() { 0 } else { depth[o.index()] })
+            .map(|o| {
+                if names[o.index()].is_some() {
+                    0
+                } else {
+                    depth[o.index()]
+                }
+            })
             .max()
             .map_or(0, |m| m + 1);
         depth[id.index()] = d;
@@ -236,7 +242,10 @@ pub fn function_body(graph: &Graph, out: &Out) -> TokenStream {
         }
         let name = format_ident!("t{}", counter);
         counter += 1;
-        let expr = Emitter { graph, names: std::mem::take(&mut names) };
+        let expr = Emitter {
+            graph,
+            names: std::mem::take(&mut names),
+        };
         let value = expr.render(id).0;
         names = expr.names;
         lets.push(quote!(let #name = #value;));
@@ -260,7 +269,9 @@ pub fn type_name(robot: &str) -> String {
         .filter(|s| !s.is_empty())
         .map(|s| {
             let mut c = s.chars();
-            c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
         })
         .collect()
 }
@@ -291,7 +302,11 @@ pub fn robot_module(model: &Model, d: &Derivation) -> TokenStream {
     let module = format_ident!("{}", model.name);
     let ty = format_ident!("{}", type_name(&model.name));
     let name = &model.name;
-    let source = model.source.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let source = model
+        .source
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let doc = format!(" `{name}`: {n} joints, {p} inertial parameters, generated from `{source}`.");
     let joint_names = model.joint_names();
     let param_names = model.param_names();
@@ -332,8 +347,24 @@ pub fn robot_module(model: &Model, d: &Derivation) -> TokenStream {
     let grav = function_body(g, &Out::vector(&d.gravity));
     let reg = function_body(g, &Out::matrix(&d.regressor));
     let reg_sl = function_body(g, &Out::matrix(&d.regressor_sl));
-    let poses = function_body(g, &Out::Array(d.body_poses.iter().map(|(r, t)| Out::Pose(*r, *t)).collect()));
-    let fposes = function_body(g, &Out::Array(d.frame_poses.iter().map(|(r, t)| Out::Pose(*r, *t)).collect()));
+    let poses = function_body(
+        g,
+        &Out::Array(
+            d.body_poses
+                .iter()
+                .map(|(r, t)| Out::Pose(*r, *t))
+                .collect(),
+        ),
+    );
+    let fposes = function_body(
+        g,
+        &Out::Array(
+            d.frame_poses
+                .iter()
+                .map(|(r, t)| Out::Pose(*r, *t))
+                .collect(),
+        ),
+    );
     quote! {
         #[doc = #doc]
         pub mod #module {

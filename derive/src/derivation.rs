@@ -76,10 +76,12 @@ impl Ctx<'_> {
         })
     }
     fn mat_mul(&mut self, a: &M3, b: &M3) -> M3 {
-        [0, 1, 2].map(|i| [0, 1, 2].map(|j| {
-            let col = [b[0][j], b[1][j], b[2][j]];
-            self.dot(a[i], col)
-        }))
+        [0, 1, 2].map(|i| {
+            [0, 1, 2].map(|j| {
+                let col = [b[0][j], b[1][j], b[2][j]];
+                self.dot(a[i], col)
+            })
+        })
     }
     /// Rotation by angle q about the constant unit axis k (Rodrigues), written as
     /// k kᵀ + (E − k kᵀ) cos q + [k]× sin q so that constant folding sees the zero coefficients.
@@ -104,7 +106,13 @@ impl Ctx<'_> {
 }
 
 /// Body-frame joint transform: rotation of body i in its parent and the origin of body i there.
-fn joint_transform(cx: &mut Ctx, origin: &Transform, kind: JointKind, axis: [f64; 3], q: Id) -> (M3, V3) {
+fn joint_transform(
+    cx: &mut Ctx,
+    origin: &Transform,
+    kind: JointKind,
+    axis: [f64; 3],
+    q: Id,
+) -> (M3, V3) {
     let r0 = cx.mconst(origin.rotation);
     let p0 = cx.vconst(origin.translation);
     match kind {
@@ -133,8 +141,12 @@ pub fn derive(model: &Model) -> Derivation {
     let qd: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Qd, i)).collect();
     let qdd: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Qdd, i)).collect();
 
-    let transforms: Vec<(M3, V3)> =
-        model.bodies.iter().enumerate().map(|(i, b)| joint_transform(&mut cx, &b.origin, b.kind, b.axis, q[i])).collect();
+    let transforms: Vec<(M3, V3)> = model
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, b)| joint_transform(&mut cx, &b.origin, b.kind, b.axis, q[i]))
+        .collect();
 
     // Forward pass: velocities and accelerations of each body frame, in that frame. Gravity
     // enters as an upward acceleration of the base, so the bodies need no separate weight term.
@@ -188,10 +200,16 @@ pub fn derive(model: &Model) -> Derivation {
     let mut force = vec![z3; n];
     let mut moment = vec![z3; n];
     for i in 0..n {
-        let th: Vec<Id> = (0..PARAMS_PER_BODY).map(|k| var(&mut cx, Var::Theta, i * PARAMS_PER_BODY + k)).collect();
+        let th: Vec<Id> = (0..PARAMS_PER_BODY)
+            .map(|k| var(&mut cx, Var::Theta, i * PARAMS_PER_BODY + k))
+            .collect();
         let m = th[0];
         let h = [th[1], th[2], th[3]];
-        let inertia = [[th[4], th[5], th[7]], [th[5], th[6], th[8]], [th[7], th[8], th[9]]];
+        let inertia = [
+            [th[4], th[5], th[7]],
+            [th[5], th[6], th[8]],
+            [th[7], th[8], th[9]],
+        ];
         let (w, wd, a) = (omega[i], omega_dot[i], acc[i]);
         let ma = cx.scale(a, m);
         let wd_x_h = cx.cross(wd, h);
@@ -261,7 +279,9 @@ pub fn derive(model: &Model) -> Derivation {
         .collect();
 
     // g = τ(q, 0, 0); M_ij = ∂τ_i/∂q̈_j (τ is linear in q̈, so this is free of q̇ and q̈).
-    let gravity = graph.substitute(&tau, |v| matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero));
+    let gravity = graph.substitute(&tau, |v| {
+        matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
+    });
     let mut mass = vec![vec![zero; n]; n];
     for j in 0..n {
         // The lower triangle only; the upper is the same node, so symmetry is exact.
@@ -286,7 +306,9 @@ pub fn derive(model: &Model) -> Derivation {
         Var::Q(i) => Some(qd[i as usize]),
         _ => None,
     });
-    let dp_dq: Vec<Vec<Id>> = (0..n).map(|j| graph.partial(&momentum, Var::Q(j as u16))).collect(); // dp_dq[j][i] = ∂p_i/∂q_j
+    let dp_dq: Vec<Vec<Id>> = (0..n)
+        .map(|j| graph.partial(&momentum, Var::Q(j as u16)))
+        .collect(); // dp_dq[j][i] = ∂p_i/∂q_j
     let half = graph.constant(0.5);
     let mut coriolis = vec![vec![zero; n]; n];
     for i in 0..n {

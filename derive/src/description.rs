@@ -7,7 +7,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
-use crate::model::{At, FrameSpec, InertialSpec, JointSpec, JointType, LinkSpec, RobotSpec, Transform, Vec3};
+use crate::model::{
+    At, FrameSpec, InertialSpec, JointSpec, JointType, LinkSpec, RobotSpec, Transform, Vec3,
+};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -93,7 +95,10 @@ struct Frame {
 }
 
 fn at<T: Clone>(source: &str, s: &Spanned<T>) -> At<T> {
-    At::new(s.get_ref().clone(), Some(Location::from_offset(source, s.span().start)))
+    At::new(
+        s.get_ref().clone(),
+        Some(Location::from_offset(source, s.span().start)),
+    )
 }
 
 /// Parses a TOML description; `path` is used in messages only.
@@ -116,7 +121,11 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
                         com: i.com,
                         inertia_frame: Transform::IDENTITY.rotation,
                         inertia: At::new(
-                            [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]],
+                            [
+                                [t.ixx, t.ixy, t.ixz],
+                                [t.ixy, t.iyy, t.iyz],
+                                [t.ixz, t.iyz, t.izz],
+                            ],
                             Some(Location::from_offset(source, i.inertia.span().start)),
                         ),
                     }
@@ -155,5 +164,12 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
             }
         })
         .collect();
-    Ok(RobotSpec { path: path.to_owned(), name: at(source, &file.name), gravity: file.gravity, links, joints, frames })
+    Ok(RobotSpec {
+        path: path.to_owned(),
+        name: at(source, &file.name),
+        gravity: file.gravity,
+        links,
+        joints,
+        frames,
+    })
 }

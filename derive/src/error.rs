@@ -29,18 +29,46 @@ pub struct Error {
 
 #[derive(Debug)]
 enum ErrorKind {
-    Io { path: PathBuf, source: std::io::Error },
-    Syntax { path: PathBuf, location: Option<Location>, message: String },
-    Invalid { path: PathBuf, location: Option<Location>, item: String, field: String, message: String },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    Syntax {
+        path: PathBuf,
+        location: Option<Location>,
+        message: String,
+    },
+    Invalid {
+        path: PathBuf,
+        location: Option<Location>,
+        item: String,
+        field: String,
+        message: String,
+    },
 }
 
 impl Error {
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
-        Error { kind: Box::new(ErrorKind::Io { path: path.to_owned(), source }) }
+        Error {
+            kind: Box::new(ErrorKind::Io {
+                path: path.to_owned(),
+                source,
+            }),
+        }
     }
 
-    pub(crate) fn syntax(path: &Path, location: Option<Location>, message: impl Into<String>) -> Self {
-        Error { kind: Box::new(ErrorKind::Syntax { path: path.to_owned(), location, message: message.into() }) }
+    pub(crate) fn syntax(
+        path: &Path,
+        location: Option<Location>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error {
+            kind: Box::new(ErrorKind::Syntax {
+                path: path.to_owned(),
+                location,
+                message: message.into(),
+            }),
+        }
     }
 
     /// A description that parses but is wrong: `item` is e.g. "link `forearm`", `field` the key.
@@ -65,7 +93,9 @@ impl Error {
     /// The file the error is about.
     pub fn path(&self) -> &Path {
         match &*self.kind {
-            ErrorKind::Io { path, .. } | ErrorKind::Syntax { path, .. } | ErrorKind::Invalid { path, .. } => path,
+            ErrorKind::Io { path, .. }
+            | ErrorKind::Syntax { path, .. }
+            | ErrorKind::Invalid { path, .. } => path,
         }
     }
 
@@ -78,7 +108,11 @@ impl Error {
     }
 }
 
-fn write_place(f: &mut fmt::Formatter<'_>, path: &Path, location: &Option<Location>) -> fmt::Result {
+fn write_place(
+    f: &mut fmt::Formatter<'_>,
+    path: &Path,
+    location: &Option<Location>,
+) -> fmt::Result {
     write!(f, "{}", path.display())?;
     if let Some(l) = location {
         write!(f, ":{}:{}", l.line, l.column)?;
@@ -89,12 +123,24 @@ fn write_place(f: &mut fmt::Formatter<'_>, path: &Path, location: &Option<Locati
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &*self.kind {
-            ErrorKind::Io { path, source } => write!(f, "{}: cannot read: {source}", path.display()),
-            ErrorKind::Syntax { path, location, message } => {
+            ErrorKind::Io { path, source } => {
+                write!(f, "{}: cannot read: {source}", path.display())
+            }
+            ErrorKind::Syntax {
+                path,
+                location,
+                message,
+            } => {
                 write_place(f, path, location)?;
                 write!(f, ": {message}")
             }
-            ErrorKind::Invalid { path, location, item, field, message } => {
+            ErrorKind::Invalid {
+                path,
+                location,
+                item,
+                field,
+                message,
+            } => {
                 write_place(f, path, location)?;
                 write!(f, ": {item}, field `{field}`: {message}")
             }

@@ -57,7 +57,9 @@ pub fn evaluate(model: &Model, d: &Derivation, state: &State) -> Evaluation {
     let vals = d.graph.eval(&roots, value);
     let mut it = vals.into_iter();
     let mut take = |rows: usize, cols: usize| -> Vec<Vec<f64>> {
-        (0..rows).map(|_| (0..cols).map(|_| it.next().unwrap()).collect()).collect()
+        (0..rows)
+            .map(|_| (0..cols).map(|_| it.next().unwrap()).collect())
+            .collect()
     };
     let m = take(n, n);
     let c = take(n, n);

@@ -76,7 +76,10 @@ impl Graph {
     }
 
     pub fn constant(&mut self, value: f64) -> Id {
-        assert!(value.is_finite(), "non-finite constant {value} in the expression graph");
+        assert!(
+            value.is_finite(),
+            "non-finite constant {value} in the expression graph"
+        );
         // Normalise −0.0 to 0.0 so both hash to one node.
         let value = if value == 0.0 { 0.0 } else { value };
         self.intern(Node::Const(value.to_bits()))
@@ -177,7 +180,11 @@ impl Graph {
             }
             _ => {}
         }
-        let (a, b) = if self.const_value(b).is_some() { (b, a) } else { (a, b) };
+        let (a, b) = if self.const_value(b).is_some() {
+            (b, a)
+        } else {
+            (a, b)
+        };
         if let Some(c) = self.const_value(a) {
             if c == 1.0 {
                 return b;

@@ -17,8 +17,9 @@ pub type Mat3 = [[f64; 3]; 3];
 pub const PARAMS_PER_BODY: usize = 10;
 
 /// Names of the ten per-body parameters, in order.
-pub const PARAM_SUFFIXES: [&str; PARAMS_PER_BODY] =
-    ["m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz"];
+pub const PARAM_SUFFIXES: [&str; PARAMS_PER_BODY] = [
+    "m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz",
+];
 
 /// A rigid transform: `x_parent = rotation · x_child + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,12 +29,17 @@ pub struct Transform {
 }
 
 impl Transform {
-    pub const IDENTITY: Transform =
-        Transform { rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], translation: [0.0; 3] };
+    pub const IDENTITY: Transform = Transform {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
 
     /// URDF's origin: translation `xyz`, then fixed-axis roll, pitch, yaw (R = Rz(y) Ry(p) Rx(r)).
     pub fn from_xyz_rpy(xyz: Vec3, rpy: Vec3) -> Self {
-        Transform { rotation: rpy_matrix(rpy), translation: xyz }
+        Transform {
+            rotation: rpy_matrix(rpy),
+            translation: xyz,
+        }
     }
 
     /// `self ∘ other`: first `other`, then `self`.
@@ -272,7 +278,11 @@ impl Model {
     pub fn param_names(&self) -> Vec<String> {
         self.bodies
             .iter()
-            .flat_map(|b| PARAM_SUFFIXES.iter().map(move |s| format!("{}.{s}", b.link)))
+            .flat_map(|b| {
+                PARAM_SUFFIXES
+                    .iter()
+                    .map(move |s| format!("{}.{s}", b.link))
+            })
             .collect()
     }
 }
@@ -286,7 +296,18 @@ fn link_params(inertial: &InertialSpec, link_in_body: &Transform) -> [f64; PARAM
     let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
     // Parallel-axis theorem: I_o = I_c + m (|c|² E − c cᵀ).
     let io = |i: usize, j: usize| ic[i][j] + m * (if i == j { cc } else { 0.0 } - c[i] * c[j]);
-    [m, m * c[0], m * c[1], m * c[2], io(0, 0), io(0, 1), io(1, 1), io(0, 2), io(1, 2), io(2, 2)]
+    [
+        m,
+        m * c[0],
+        m * c[1],
+        m * c[2],
+        io(0, 0),
+        io(0, 1),
+        io(1, 1),
+        io(0, 2),
+        io(1, 2),
+        io(2, 2),
+    ]
 }
 
 impl RobotSpec {
@@ -295,14 +316,26 @@ impl RobotSpec {
     }
 
     fn check_inertial(&self, link: &LinkSpec) -> Result<()> {
-        let Some(inertial) = &link.inertial else { return Ok(()) };
+        let Some(inertial) = &link.inertial else {
+            return Ok(());
+        };
         let item = format!("link `{}`", link.name.value);
         let m = inertial.mass.value;
         if !m.is_finite() || m < 0.0 {
-            return Err(self.err(inertial.mass.location, item, "mass", format!("mass must be finite and ≥ 0, got {m}")));
+            return Err(self.err(
+                inertial.mass.location,
+                item,
+                "mass",
+                format!("mass must be finite and ≥ 0, got {m}"),
+            ));
         }
         if inertial.com.iter().any(|x| !x.is_finite()) {
-            return Err(self.err(inertial.mass.location, item, "com", "centre of mass is not finite".into()));
+            return Err(self.err(
+                inertial.mass.location,
+                item,
+                "com",
+                "centre of mass is not finite".into(),
+            ));
         }
         let i = &inertial.inertia.value;
         let loc = inertial.inertia.location;
@@ -334,7 +367,12 @@ impl RobotSpec {
             ));
         }
         if m == 0.0 && scale > 0.0 {
-            return Err(self.err(loc, item, "inertia", "a massless link cannot have rotational inertia".into()));
+            return Err(self.err(
+                loc,
+                item,
+                "inertia",
+                "a massless link cannot have rotational inertia".into(),
+            ));
         }
         Ok(())
     }
@@ -355,22 +393,42 @@ impl RobotSpec {
             self.check_inertial(link)?;
         }
         if self.links.is_empty() {
-            return Err(self.err(None, format!("robot `{}`", self.name.value), "links", "no links".into()));
+            return Err(self.err(
+                None,
+                format!("robot `{}`", self.name.value),
+                "links",
+                "no links".into(),
+            ));
         }
         let mut joint_names = BTreeMap::new();
         let mut parent_joint: BTreeMap<&str, usize> = BTreeMap::new();
         for (j, joint) in self.joints.iter().enumerate() {
             let item = format!("joint `{}`", joint.name.value);
             if joint_names.insert(joint.name.value.as_str(), j).is_some() {
-                return Err(self.err(joint.name.location, item, "name", "duplicate joint name".into()));
+                return Err(self.err(
+                    joint.name.location,
+                    item,
+                    "name",
+                    "duplicate joint name".into(),
+                ));
             }
             for (field, end) in [("parent", &joint.parent), ("child", &joint.child)] {
                 if !links.contains_key(end.value.as_str()) {
-                    return Err(self.err(end.location, item, field, format!("no link named `{}`", end.value)));
+                    return Err(self.err(
+                        end.location,
+                        item,
+                        field,
+                        format!("no link named `{}`", end.value),
+                    ));
                 }
             }
             if joint.parent.value == joint.child.value {
-                return Err(self.err(joint.child.location, item, "child", "a link cannot be its own parent".into()));
+                return Err(self.err(
+                    joint.child.location,
+                    item,
+                    "child",
+                    "a link cannot be its own parent".into(),
+                ));
             }
             if let Some(&other) = parent_joint.get(joint.child.value.as_str()) {
                 return Err(self.err(
@@ -386,16 +444,34 @@ impl RobotSpec {
             parent_joint.insert(&joint.child.value, j);
             if joint.kind != JointType::Fixed {
                 match &joint.axis {
-                    None => return Err(self.err(joint.name.location, item, "axis", "a moving joint needs an axis".into())),
-                    Some(axis) if !(norm(axis.value) > 1e-12) || axis.value.iter().any(|x| !x.is_finite()) => {
-                        return Err(self.err(axis.location, item, "axis", format!("axis {:?} is zero or not finite", axis.value)))
+                    None => {
+                        return Err(self.err(
+                            joint.name.location,
+                            item,
+                            "axis",
+                            "a moving joint needs an axis".into(),
+                        ))
+                    }
+                    Some(axis)
+                        if !(norm(axis.value) > 1e-12)
+                            || axis.value.iter().any(|x| !x.is_finite()) =>
+                    {
+                        return Err(self.err(
+                            axis.location,
+                            item,
+                            "axis",
+                            format!("axis {:?} is zero or not finite", axis.value),
+                        ))
                     }
                     _ => {}
                 }
             }
         }
-        let roots: Vec<&LinkSpec> =
-            self.links.iter().filter(|l| !parent_joint.contains_key(l.name.value.as_str())).collect();
+        let roots: Vec<&LinkSpec> = self
+            .links
+            .iter()
+            .filter(|l| !parent_joint.contains_key(l.name.value.as_str()))
+            .collect();
         let root = match roots.as_slice() {
             [root] => *root,
             [] => {
@@ -456,7 +532,11 @@ impl RobotSpec {
                             link: child.to_owned(),
                             joint: joint.name.value.clone(),
                             parent: body,
-                            kind: if kind == JointType::Revolute { JointKind::Revolute } else { JointKind::Prismatic },
+                            kind: if kind == JointType::Revolute {
+                                JointKind::Revolute
+                            } else {
+                                JointKind::Prismatic
+                            },
                             axis,
                             origin: joint_tf,
                             params: [0.0; PARAMS_PER_BODY],
@@ -492,7 +572,11 @@ impl RobotSpec {
             *body = body.map(|b| new_of_old[b]);
         }
         if order.len() != self.links.len() {
-            let lost = self.links.iter().find(|l| !placement.contains_key(l.name.value.as_str())).unwrap();
+            let lost = self
+                .links
+                .iter()
+                .find(|l| !placement.contains_key(l.name.value.as_str()))
+                .unwrap();
             return Err(self.err(
                 lost.name.location,
                 format!("link `{}`", lost.name.value),
@@ -509,9 +593,18 @@ impl RobotSpec {
                 return Err(self.err(f.name.location, item, "name", "duplicate frame name".into()));
             }
             let Some(&(body, link_tf)) = placement.get(f.link.value.as_str()) else {
-                return Err(self.err(f.link.location, item, "link", format!("no link named `{}`", f.link.value)));
+                return Err(self.err(
+                    f.link.location,
+                    item,
+                    "link",
+                    format!("no link named `{}`", f.link.value),
+                ));
             };
-            frames.push(Frame { name: f.name.value.clone(), body, transform: link_tf.compose(&f.origin).snapped() });
+            frames.push(Frame {
+                name: f.name.value.clone(),
+                body,
+                transform: link_tf.compose(&f.origin).snapped(),
+            });
         }
         if sorted.is_empty() {
             return Err(self.err(
@@ -522,7 +615,12 @@ impl RobotSpec {
             ));
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {
-            return Err(self.err(None, format!("robot `{}`", self.name.value), "gravity", "gravity is not finite".into()));
+            return Err(self.err(
+                None,
+                format!("robot `{}`", self.name.value),
+                "gravity",
+                "gravity is not finite".into(),
+            ));
         }
         Ok(Model {
             name: self.name.value.clone(),
@@ -536,5 +634,7 @@ impl RobotSpec {
 
 /// The path of a description, for messages.
 pub fn display_name(path: &Path) -> String {
-    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }

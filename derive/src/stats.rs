@@ -22,9 +22,10 @@ impl<'ast> Visit<'ast> for Counter {
     fn visit_bin_op(&mut self, op: &'ast syn::BinOp) {
         match op {
             syn::BinOp::Mul(_) | syn::BinOp::MulAssign(_) => self.0.mul += 1,
-            syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::AddAssign(_) | syn::BinOp::SubAssign(_) => {
-                self.0.add += 1
-            }
+            syn::BinOp::Add(_)
+            | syn::BinOp::Sub(_)
+            | syn::BinOp::AddAssign(_)
+            | syn::BinOp::SubAssign(_) => self.0.add += 1,
             _ => {}
         }
     }

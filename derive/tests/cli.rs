@@ -8,14 +8,29 @@ fn run(args: &[&str]) -> (bool, String, String) {
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .output()
         .expect("runs the binary");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 #[test]
 fn eval_prints_the_documented_json() {
     let (ok, out, err) = run(&[
-        "eval", "generated/robots/planar_2r.toml", "--q", "0.3,-0.4", "--qd", "0.1,0.2", "--qdd", "1,-1", "--v", "0.5,0.5",
-        "--a", "0,1", "--json",
+        "eval",
+        "generated/robots/planar_2r.toml",
+        "--q",
+        "0.3,-0.4",
+        "--qd",
+        "0.1,0.2",
+        "--qdd",
+        "1,-1",
+        "--v",
+        "0.5,0.5",
+        "--a",
+        "0,1",
+        "--json",
     ]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -27,17 +42,39 @@ fn eval_prints_the_documented_json() {
     assert_eq!(y[0].as_array().unwrap().len(), 20);
     assert!(v["Y_sl"].is_array());
     // τ = Y θ with the nominal θ, computed from the printed numbers alone.
-    let theta: Vec<f64> = v["params"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let theta: Vec<f64> = v["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     for i in 0..2 {
-        let yt: f64 = y[i].as_array().unwrap().iter().zip(&theta).map(|(a, b)| a.as_f64().unwrap() * b).sum();
+        let yt: f64 = y[i]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(&theta)
+            .map(|(a, b)| a.as_f64().unwrap() * b)
+            .sum();
         let tau = v["tau"][i].as_f64().unwrap();
-        assert!((yt - tau).abs() < 1e-12 * tau.abs().max(1.0), "{yt} vs {tau}");
+        assert!(
+            (yt - tau).abs() < 1e-12 * tau.abs().max(1.0),
+            "{yt} vs {tau}"
+        );
     }
 }
 
 #[test]
 fn eval_gravity_override_changes_g() {
-    let (ok, out, _) = run(&["eval", "generated/robots/planar_2r.toml", "--q", "0,0", "--gravity", "0,0,-9.81", "--json"]);
+    let (ok, out, _) = run(&[
+        "eval",
+        "generated/robots/planar_2r.toml",
+        "--q",
+        "0,0",
+        "--gravity",
+        "0,0,-9.81",
+        "--json",
+    ]);
     assert!(ok);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     // Gravity along −z is perpendicular to the arm's plane: no gravity torque.
@@ -48,10 +85,16 @@ fn eval_gravity_override_changes_g() {
 fn eval_rejects_wrong_length_and_bad_file() {
     let (ok, _, err) = run(&["eval", "generated/robots/planar_2r.toml", "--q", "1,2,3"]);
     assert!(!ok);
-    assert!(err.contains("--q has 3 values; the robot has 2 joints"), "{err}");
+    assert!(
+        err.contains("--q has 3 values; the robot has 2 joints"),
+        "{err}"
+    );
     let (ok, _, err) = run(&["eval", "no/such/file.toml", "--q", "1"]);
     assert!(!ok);
-    assert!(err.contains("no/such/file.toml") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("no/such/file.toml") && !err.contains("panicked"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -59,7 +102,14 @@ fn stats_json_counts_the_emitted_code() {
     let (ok, out, err) = run(&["stats", "generated/robots/spatial_3r.toml", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for f in ["inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "regressor", "regressor_sl"] {
+    for f in [
+        "inverse_dynamics",
+        "mass_matrix",
+        "coriolis_matrix",
+        "gravity",
+        "regressor",
+        "regressor_sl",
+    ] {
         let c = &v["functions"][f];
         assert!(c["mul"].as_u64().unwrap() > 0, "{f}: {c}");
         assert!(c["add"].as_u64().is_some() && c["trig"].as_u64().is_some());
@@ -73,7 +123,13 @@ fn emit_is_deterministic_and_marked_generated() {
     assert!(ok);
     assert!(a.starts_with("// @generated"));
     assert_eq!(a, b);
-    let loops = a.lines().filter(|l| !l.trim_start().starts_with("impl") && (l.contains("for ") || l.contains("while ") || l.contains("loop {")));
+    let loops = a.lines().filter(|l| {
+        !l.trim_start().starts_with("impl")
+            && (l.contains("for ") || l.contains("while ") || l.contains("loop {"))
+    });
     assert_eq!(loops.count(), 0, "generated code has loops");
-    assert!(!a.contains("Vec") && !a.contains("Box") && !a.contains(" if "), "generated code allocates or branches");
+    assert!(
+        !a.contains("Vec") && !a.contains("Box") && !a.contains(" if "),
+        "generated code allocates or branches"
+    );
 }

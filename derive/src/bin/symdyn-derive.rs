@@ -7,7 +7,11 @@ use clap::{Parser, Subcommand};
 use symdyn_derive::{derive, eval, load, stats};
 
 #[derive(Parser)]
-#[command(name = "symdyn-derive", version, about = "Derive robot dynamics from a description and emit Rust")]
+#[command(
+    name = "symdyn-derive",
+    version,
+    about = "Derive robot dynamics from a description and emit Rust"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -27,17 +31,32 @@ enum Command {
     /// Evaluate M, C, g, τ and the regressors at one state with the nominal parameters.
     Eval {
         file: PathBuf,
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            required = true
+        )]
         q: Vec<f64>,
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         qd: Vec<f64>,
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         qdd: Vec<f64>,
         /// Slotine–Li reference velocity (with --a).
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, requires = "a")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            requires = "a"
+        )]
         v: Option<Vec<f64>>,
         /// Slotine–Li reference acceleration (with --v).
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, requires = "v")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_negative_numbers = true,
+            requires = "v"
+        )]
         a: Option<Vec<f64>>,
         /// Gravity acceleration vector, overriding the description's.
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
@@ -53,7 +72,10 @@ fn vector(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, String> {
         return Ok(vec![0.0; n]);
     }
     if v.len() != n {
-        return Err(format!("--{name} has {} values; the robot has {n} joints", v.len()));
+        return Err(format!(
+            "--{name} has {} values; the robot has {n} joints",
+            v.len()
+        ));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(format!("--{name} contains the non-finite value {x}"));
@@ -71,9 +93,12 @@ fn run(cli: Cli) -> Result<(), String> {
             let model = load(&file).map_err(|e| e.to_string())?;
             let d = derive(&model);
             let code = symdyn_derive::generate(&model);
-            let counts = stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
-            let functions: std::collections::BTreeMap<_, _> =
-                counts.into_iter().filter(|(name, _)| name != "frame_pose").collect();
+            let counts =
+                stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
+            let functions: std::collections::BTreeMap<_, _> = counts
+                .into_iter()
+                .filter(|(name, _)| name != "frame_pose")
+                .collect();
             if json {
                 let out = serde_json::json!({
                     "robot": model.name, "dof": model.dof(), "params": model.param_count(),
@@ -81,14 +106,29 @@ fn run(cli: Cli) -> Result<(), String> {
                 });
                 println!("{out}");
             } else {
-                println!("robot {}: {} joints, {} parameters, {} graph nodes", model.name, model.dof(), model.param_count(), d.graph.len());
+                println!(
+                    "robot {}: {} joints, {} parameters, {} graph nodes",
+                    model.name,
+                    model.dof(),
+                    model.param_count(),
+                    d.graph.len()
+                );
                 println!("{:<18} {:>8} {:>8} {:>6}", "function", "mul", "add", "trig");
                 for (name, c) in &functions {
                     println!("{name:<18} {:>8} {:>8} {:>6}", c.mul, c.add, c.trig);
                 }
             }
         }
-        Command::Eval { file, q, qd, qdd, v, a, gravity, json } => {
+        Command::Eval {
+            file,
+            q,
+            qd,
+            qdd,
+            v,
+            a,
+            gravity,
+            json,
+        } => {
             let mut model = load(&file).map_err(|e| e.to_string())?;
             if let Some(g) = gravity {
                 let g = vector("gravity", g, 3)?;
@@ -115,7 +155,10 @@ fn run(cli: Cli) -> Result<(), String> {
             if json {
                 println!("{}", serde_json::to_string(&e).map_err(|e| e.to_string())?);
             } else {
-                println!("{}", serde_json::to_string_pretty(&e).map_err(|e| e.to_string())?);
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&e).map_err(|e| e.to_string())?
+                );
             }
         }
     }

@@ -1,0 +1,218 @@
+//! The controllers, generic over robots: computed-torque (CTC), adaptive computed-torque (ACTC)
+//! and Slotine–Li, each turning a state and a desired state into a joint torque.
+//!
+//! Errors are e = q_d − q throughout. The adaptive laws are integrated once per control step.
+
+use crate::params;
+use crate::trajectory::Desired;
+use crate::Robot;
+
+/// A feedback law. `control` returns the torque for the coming step and then advances the
+/// controller's internal state (its parameter estimate) over `dt`.
+pub trait Controller<const N: usize, const P: usize> {
+    fn name(&self) -> String;
+    fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, dt: f64) -> [f64; N];
+    /// The current parameter estimate, for adaptive controllers.
+    fn estimate(&self) -> Option<[f64; P]> {
+        None
+    }
+}
+
+fn errors<const N: usize>(q: &[f64; N], qd: &[f64; N], des: &Desired<N>) -> ([f64; N], [f64; N]) {
+    (
+        std::array::from_fn(|i| des.q[i] - q[i]),
+        std::array::from_fn(|i| des.qd[i] - qd[i]),
+    )
+}
+
+fn y_theta<const N: usize, const P: usize>(y: &[[f64; P]; N], theta: &[f64; P]) -> [f64; N] {
+    std::array::from_fn(|i| (0..P).map(|j| y[i][j] * theta[j]).sum())
+}
+
+/// Computed-torque control on a fixed model (the paper's eq. 2):
+/// τ = M(q̈_d + K_d ė + K_p e) + C q̇ + g, with M, C, g from `model`.
+pub struct Ctc<R, const N: usize, const P: usize> {
+    pub kp: [f64; N],
+    pub kd: [f64; N],
+    pub model: [f64; P],
+    _robot: std::marker::PhantomData<R>,
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> Ctc<R, N, P> {
+    pub fn new(kp: [f64; N], kd: [f64; N], model: [f64; P]) -> Self {
+        Ctc {
+            kp,
+            kd,
+            model,
+            _robot: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Ctc<R, N, P> {
+    fn name(&self) -> String {
+        "ctc".into()
+    }
+
+    fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, _dt: f64) -> [f64; N] {
+        let (e, ed) = errors(q, qd, des);
+        let qdd_r: [f64; N] =
+            std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
+        // M q̈_r + C q̇ + g is the inverse dynamics at (q, q̇, q̈_r).
+        R::inverse_dynamics(q, qd, &qdd_r, &self.model)
+    }
+}
+
+/// How an adaptive law keeps its estimate in bounds.
+#[derive(Clone, Debug, Default)]
+pub struct Projection<const P: usize> {
+    /// Per-parameter bounds, applied after each update.
+    pub lower: Option<[f64; P]>,
+    pub upper: Option<[f64; P]>,
+    /// Keep each body physically consistent: m ≥ 0 and inertia about the centre of mass
+    /// positive semi-definite.
+    pub physical: bool,
+}
+
+impl<const P: usize> Projection<P> {
+    fn apply(&self, theta: &mut [f64; P]) {
+        if let Some(lo) = &self.lower {
+            theta.iter_mut().zip(lo).for_each(|(t, l)| *t = t.max(*l));
+        }
+        if let Some(hi) = &self.upper {
+            theta.iter_mut().zip(hi).for_each(|(t, h)| *t = t.min(*h));
+        }
+        if self.physical {
+            for body in theta.chunks_mut(params::PER_BODY) {
+                // A small positive floor keeps the centre of mass h/m defined.
+                params::project_physical(body, 1e-6);
+            }
+        }
+    }
+}
+
+/// Sign of the ACTC adaptation law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdaptationSign {
+    /// θ̂' = +Γ Yᵀ s: the stable law for e = q_d − q.
+    Corrected,
+    /// θ̂' = −Γ Yᵀ s as the paper prints it; unstable for every Γ > 0.
+    Paper,
+}
+
+/// Adaptive computed-torque control (the paper's Section IV, sign corrected by default):
+/// τ = Y(q, q̇, q̈_r) θ̂ with q̈_r = q̈_d + K_d ė + K_p e; s = ė + Λ e; θ̂' = ±Γ Yᵀ s.
+pub struct Actc<R, const N: usize, const P: usize> {
+    pub kp: [f64; N],
+    pub kd: [f64; N],
+    pub lambda: [f64; N],
+    pub gamma: [f64; P],
+    pub sign: AdaptationSign,
+    pub projection: Projection<P>,
+    pub theta: [f64; P],
+    _robot: std::marker::PhantomData<R>,
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> Actc<R, N, P> {
+    pub fn new(
+        kp: [f64; N],
+        kd: [f64; N],
+        lambda: [f64; N],
+        gamma: [f64; P],
+        initial: [f64; P],
+    ) -> Self {
+        Actc {
+            kp,
+            kd,
+            lambda,
+            gamma,
+            sign: AdaptationSign::Corrected,
+            projection: Projection::default(),
+            theta: initial,
+            _robot: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Actc<R, N, P> {
+    fn name(&self) -> String {
+        match self.sign {
+            AdaptationSign::Corrected => "actc".into(),
+            AdaptationSign::Paper => "actc-paper-sign".into(),
+        }
+    }
+
+    fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, dt: f64) -> [f64; N] {
+        let (e, ed) = errors(q, qd, des);
+        let qdd_r: [f64; N] =
+            std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
+        let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
+        let y = R::regressor(q, qd, &qdd_r);
+        let tau = y_theta(&y, &self.theta);
+        let sign = if self.sign == AdaptationSign::Corrected {
+            1.0
+        } else {
+            -1.0
+        };
+        for j in 0..P {
+            let yts: f64 = (0..N).map(|i| y[i][j] * s[i]).sum();
+            self.theta[j] += dt * sign * self.gamma[j] * yts;
+        }
+        self.projection.apply(&mut self.theta);
+        tau
+    }
+
+    fn estimate(&self) -> Option<[f64; P]> {
+        Some(self.theta)
+    }
+}
+
+/// Slotine–Li adaptive control: q̇_r = q̇_d + Λ e, q̈_r = q̈_d + Λ ė, s = ė + Λ e,
+/// τ = Y_sl(q, q̇, q̇_r, q̈_r) θ̂ + K_D s, θ̂' = Γ Y_slᵀ s.
+pub struct SlotineLi<R, const N: usize, const P: usize> {
+    pub lambda: [f64; N],
+    pub k_d: [f64; N],
+    pub gamma: [f64; P],
+    pub projection: Projection<P>,
+    pub theta: [f64; P],
+    _robot: std::marker::PhantomData<R>,
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> SlotineLi<R, N, P> {
+    pub fn new(lambda: [f64; N], k_d: [f64; N], gamma: [f64; P], initial: [f64; P]) -> Self {
+        SlotineLi {
+            lambda,
+            k_d,
+            gamma,
+            projection: Projection::default(),
+            theta: initial,
+            _robot: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for SlotineLi<R, N, P> {
+    fn name(&self) -> String {
+        "slotine-li".into()
+    }
+
+    fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, dt: f64) -> [f64; N] {
+        let (e, ed) = errors(q, qd, des);
+        let v: [f64; N] = std::array::from_fn(|i| des.qd[i] + self.lambda[i] * e[i]);
+        let a: [f64; N] = std::array::from_fn(|i| des.qdd[i] + self.lambda[i] * ed[i]);
+        let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
+        let y = R::regressor_sl(q, qd, &v, &a);
+        let ff = y_theta(&y, &self.theta);
+        let tau = std::array::from_fn(|i| ff[i] + self.k_d[i] * s[i]);
+        for j in 0..P {
+            let yts: f64 = (0..N).map(|i| y[i][j] * s[i]).sum();
+            self.theta[j] += dt * self.gamma[j] * yts;
+        }
+        self.projection.apply(&mut self.theta);
+        tau
+    }
+
+    fn estimate(&self) -> Option<[f64; P]> {
+        Some(self.theta)
+    }
+}

@@ -1,0 +1,36 @@
+//! The runtime's error type: a bad scenario names the file and the field; a diverging
+//! simulation says when and what.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}{}: {message}", location.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default())]
+    ScenarioSyntax {
+        path: PathBuf,
+        location: Option<(usize, usize)>,
+        message: String,
+    },
+    #[error("{path}: field `{field}`: {message}")]
+    Scenario {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
+    #[error("simulation of `{robot}` with {controller} diverged at t = {time:.4} s: {what}")]
+    Diverged {
+        robot: String,
+        controller: String,
+        time: f64,
+        what: String,
+    },
+    #[error("writing {path}: {message}")]
+    Output { path: PathBuf, message: String },
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,91 @@
+//! Comparable figures of a run: errors before and after the payload, settling, peak torques,
+//! final parameter estimates. These are what `simulate --json` prints and the report tabulates.
+
+use serde::Serialize;
+
+use crate::simulation::Run;
+
+/// The error band that counts as settled, rad (or m for prismatic joints).
+pub const SETTLING_BAND: f64 = 0.01;
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Metrics {
+    pub controller: String,
+    pub robot: String,
+    pub t_load: Option<f64>,
+    pub rms_error_before: Vec<f64>,
+    pub rms_error_after: Vec<f64>,
+    pub max_error_after: Vec<f64>,
+    pub final_error: Vec<f64>,
+    /// Seconds after the load beyond which max_j |e_j| stays below the band; `None` if it
+    /// never settles (or diverged).
+    pub settling_time: Option<f64>,
+    pub max_torque: Vec<f64>,
+    pub params_final: Option<Vec<f64>>,
+    pub params_true: Vec<f64>,
+    pub diverged: bool,
+    pub diverged_at: Option<f64>,
+}
+
+fn rms(rows: &[Vec<f64>], n: usize) -> Vec<f64> {
+    if rows.is_empty() {
+        return vec![0.0; n];
+    }
+    (0..n)
+        .map(|j| (rows.iter().map(|e| e[j] * e[j]).sum::<f64>() / rows.len() as f64).sqrt())
+        .collect()
+}
+
+/// Metrics of `run` around the load at `t_load` (`None`: the whole run counts as before).
+pub fn metrics(run: &Run, t_load: Option<f64>) -> Metrics {
+    let s = &run.series;
+    let n = run.joint_names.len();
+    let errors: Vec<Vec<f64>> = (0..s.t.len()).map(|k| s.error(k)).collect();
+    let split = |t: f64| t_load.is_some_and(|tl| t >= tl - 1e-9);
+    let before: Vec<Vec<f64>> = errors
+        .iter()
+        .zip(&s.t)
+        .filter(|(_, &t)| !split(t))
+        .map(|(e, _)| e.clone())
+        .collect();
+    let after: Vec<Vec<f64>> = errors
+        .iter()
+        .zip(&s.t)
+        .filter(|(_, &t)| split(t))
+        .map(|(e, _)| e.clone())
+        .collect();
+    let max_abs = |rows: &[Vec<f64>], j: usize| rows.iter().fold(0.0f64, |m, e| m.max(e[j].abs()));
+    let settling_time = match (t_load, &run.diverged) {
+        (Some(tl), None) => {
+            let last_out = errors
+                .iter()
+                .zip(&s.t)
+                .filter(|(_, &t)| t >= tl - 1e-9)
+                .filter(|(e, _)| e.iter().any(|x| x.abs() >= SETTLING_BAND))
+                .map(|(_, &t)| t)
+                .last();
+            let dt = if s.t.len() > 1 { s.t[1] - s.t[0] } else { 0.0 };
+            match last_out {
+                None => Some(0.0),
+                Some(t) if (t - s.t[s.t.len() - 1]).abs() < 1e-12 => None,
+                Some(t) => Some(t + dt - tl),
+            }
+        }
+        _ => None,
+    };
+    Metrics {
+        controller: run.controller.clone(),
+        robot: run.robot.clone(),
+        t_load,
+        rms_error_before: rms(&before, n),
+        rms_error_after: rms(&after, n),
+        max_error_after: (0..n).map(|j| max_abs(&after, j)).collect(),
+        final_error: errors.last().cloned().unwrap_or_default(),
+        settling_time,
+        max_torque: (0..n).map(|j| max_abs(&s.tau, j)).collect(),
+        params_final: s.theta_hat.last().cloned(),
+        params_true: run.params_true.clone(),
+        diverged: run.diverged.is_some(),
+        diverged_at: run.diverged.as_ref().map(|d| d.time),
+    }
+}

@@ -1,0 +1,451 @@
+//! Scenario files: which robot, how long, which trajectory, which payloads and which controllers
+//! with which gains. Loading checks every field against the robot it names.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::controller::{Actc, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
+use crate::error::{Error, Result};
+use crate::simulation::{Integrator, Payload, Setup};
+use crate::trajectory::JointTrajectory;
+use crate::Robot;
+
+/// A diagonal gain: one number for every joint (or parameter), or one per joint.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Gain {
+    Scalar(f64),
+    Diagonal(Vec<f64>),
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    pub time: f64,
+    pub mass: f64,
+    pub frame: String,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    pub q: Vec<f64>,
+    #[serde(default)]
+    pub qd: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CtcSpec {
+    pub kp: Gain,
+    pub kd: Gain,
+}
+
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectionSpec {
+    #[serde(default)]
+    pub physical: bool,
+    pub lower: Option<Gain>,
+    pub upper: Option<Gain>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActcSpec {
+    pub kp: Gain,
+    pub kd: Gain,
+    pub lambda: Gain,
+    pub gamma: Gain,
+    #[serde(default)]
+    pub projection: Option<ProjectionSpec>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotineLiSpec {
+    pub lambda: Gain,
+    pub kd: Gain,
+    pub gamma: Gain,
+    #[serde(default)]
+    pub projection: Option<ProjectionSpec>,
+}
+
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ControllersSpec {
+    pub ctc: Option<CtcSpec>,
+    pub actc: Option<ActcSpec>,
+    pub slotine_li: Option<SlotineLiSpec>,
+}
+
+fn default_max_position() -> f64 {
+    1e3
+}
+fn default_max_velocity() -> f64 {
+    1e4
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundsSpec {
+    #[serde(default = "default_max_position")]
+    pub max_position: f64,
+    #[serde(default = "default_max_velocity")]
+    pub max_velocity: f64,
+}
+
+impl Default for BoundsSpec {
+    fn default() -> Self {
+        BoundsSpec {
+            max_position: default_max_position(),
+            max_velocity: default_max_velocity(),
+        }
+    }
+}
+
+fn default_plane() -> String {
+    "xy".into()
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSpec {
+    /// The plane that spatial arms are projected onto in figures and animations: xy, xz or yz.
+    #[serde(default = "default_plane")]
+    pub plane: String,
+    #[serde(default)]
+    pub title: Option<String>,
+}
+
+impl Default for ReportSpec {
+    fn default() -> Self {
+        ReportSpec {
+            plane: default_plane(),
+            title: None,
+        }
+    }
+}
+
+fn default_integrator() -> Integrator {
+    Integrator::Rk4
+}
+
+fn default_tool() -> String {
+    "ee".into()
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(skip)]
+    pub path: PathBuf,
+    pub robot: String,
+    pub duration: f64,
+    pub dt: f64,
+    #[serde(default = "default_integrator")]
+    pub integrator: Integrator,
+    /// The frame whose path is recorded and drawn.
+    #[serde(default = "default_tool")]
+    pub tool: String,
+    pub trajectory: Vec<JointTrajectory>,
+    #[serde(default)]
+    pub payload: Vec<PayloadSpec>,
+    #[serde(default)]
+    pub initial: Option<InitialSpec>,
+    #[serde(default)]
+    pub controllers: ControllersSpec,
+    #[serde(default)]
+    pub bounds: BoundsSpec,
+    #[serde(default)]
+    pub report: ReportSpec,
+}
+
+/// The controllers a scenario can run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerKind {
+    Ctc,
+    Actc,
+    ActcPaperSign,
+    SlotineLi,
+}
+
+impl Scenario {
+    pub fn load(path: &Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.into(),
+            source: e,
+        })?;
+        Scenario::parse(path, &text)
+    }
+
+    pub fn parse(path: &Path, text: &str) -> Result<Scenario> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+            let location = e.span().map(|sp| {
+                let before = &text[..sp.start];
+                (
+                    before.matches('\n').count() + 1,
+                    before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+                )
+            });
+            Error::ScenarioSyntax {
+                path: path.into(),
+                location,
+                message: e.message().trim().to_owned(),
+            }
+        })?;
+        s.path = path.into();
+        s.check_basic()?;
+        Ok(s)
+    }
+
+    fn err(&self, field: &str, message: impl Into<String>) -> Error {
+        Error::Scenario {
+            path: self.path.clone(),
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    fn check_basic(&self) -> Result<()> {
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
+            return Err(self.err("dt", format!("the step must be positive, got {}", self.dt)));
+        }
+        if !(self.duration > 0.0 && self.duration.is_finite()) {
+            return Err(self.err(
+                "duration",
+                format!("the duration must be positive, got {}", self.duration),
+            ));
+        }
+        if self.dt > self.duration {
+            return Err(self.err("dt", "the step is longer than the duration"));
+        }
+        for (i, p) in self.payload.iter().enumerate() {
+            if !(p.mass >= 0.0 && p.mass.is_finite()) {
+                return Err(self.err(
+                    &format!("payload[{i}].mass"),
+                    format!("mass must be ≥ 0, got {}", p.mass),
+                ));
+            }
+            if !(p.time >= 0.0 && p.time.is_finite()) {
+                return Err(self.err(
+                    &format!("payload[{i}].time"),
+                    format!("time must be ≥ 0, got {}", p.time),
+                ));
+            }
+        }
+        if !["xy", "xz", "yz"].contains(&self.report.plane.as_str()) {
+            return Err(self.err(
+                "report.plane",
+                format!("`{}` is not one of xy, xz, yz", self.report.plane),
+            ));
+        }
+        if !crate::ROBOT_NAMES.contains(&self.robot.as_str()) {
+            return Err(self.err(
+                "robot",
+                format!(
+                    "no generated robot `{}`; the robots are {}",
+                    self.robot,
+                    crate::ROBOT_NAMES.join(", ")
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The time of the first payload event, which the metrics split at.
+    pub fn t_load(&self) -> Option<f64> {
+        self.payload.iter().map(|p| p.time).min_by(f64::total_cmp)
+    }
+
+    fn gain<const K: usize>(&self, field: &str, g: &Gain, what: &str) -> Result<[f64; K]> {
+        let v = match g {
+            Gain::Scalar(x) => [*x; K],
+            Gain::Diagonal(v) if v.len() == K => std::array::from_fn(|i| v[i]),
+            Gain::Diagonal(v) => {
+                return Err(self.err(
+                    field,
+                    format!("has {} entries; the robot has {K} {what}", v.len()),
+                ));
+            }
+        };
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(self.err(field, "has a non-finite entry"));
+        }
+        Ok(v)
+    }
+
+    fn positive<const K: usize>(&self, field: &str, g: &Gain, what: &str) -> Result<[f64; K]> {
+        let v = self.gain::<K>(field, g, what)?;
+        if v.iter().any(|x| *x <= 0.0) {
+            return Err(self.err(field, format!("gains must be positive, got {v:?}")));
+        }
+        Ok(v)
+    }
+
+    fn projection<const P: usize>(
+        &self,
+        field: &str,
+        p: &Option<ProjectionSpec>,
+    ) -> Result<Projection<P>> {
+        let Some(p) = p else {
+            return Ok(Projection::default());
+        };
+        Ok(Projection {
+            physical: p.physical,
+            lower: p
+                .lower
+                .as_ref()
+                .map(|g| self.gain::<P>(&format!("{field}.lower"), g, "parameters"))
+                .transpose()?,
+            upper: p
+                .upper
+                .as_ref()
+                .map(|g| self.gain::<P>(&format!("{field}.upper"), g, "parameters"))
+                .transpose()?,
+        })
+    }
+
+    /// The simulation setup for robot `R`.
+    pub fn setup<R: Robot<N, P>, const N: usize, const P: usize>(&self) -> Result<Setup<N>> {
+        if self.trajectory.len() != N {
+            return Err(self.err(
+                "trajectory",
+                format!(
+                    "has {} joints; `{}` has {N}",
+                    self.trajectory.len(),
+                    R::NAME
+                ),
+            ));
+        }
+        let frame = |field: &str, name: &str| {
+            R::frame_index(name).ok_or_else(|| {
+                let names: Vec<&str> = R::FRAMES.iter().map(|f| f.name).collect();
+                self.err(
+                    field,
+                    format!(
+                        "`{}` has no frame `{name}`; its frames are [{}]",
+                        R::NAME,
+                        names.join(", ")
+                    ),
+                )
+            })
+        };
+        let payloads = self
+            .payload
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                Ok(Payload {
+                    time: p.time,
+                    mass: p.mass,
+                    frame: frame(&format!("payload[{i}].frame"), &p.frame)?,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let tool_frame = if R::FRAMES.is_empty() && self.tool == default_tool() {
+            None
+        } else {
+            Some(frame("tool", &self.tool)?)
+        };
+        let initial = match &self.initial {
+            None => None,
+            Some(i) => {
+                let q = self.gain::<N>("initial.q", &Gain::Diagonal(i.q.clone()), "joints")?;
+                let qd = match &i.qd {
+                    Some(v) => {
+                        self.gain::<N>("initial.qd", &Gain::Diagonal(v.clone()), "joints")?
+                    }
+                    None => [0.0; N],
+                };
+                Some((q, qd))
+            }
+        };
+        Ok(Setup {
+            duration: self.duration,
+            dt: self.dt,
+            integrator: self.integrator,
+            trajectory: std::array::from_fn(|i| self.trajectory[i].clone()),
+            payloads,
+            initial,
+            max_position: self.bounds.max_position,
+            max_velocity: self.bounds.max_velocity,
+            tool_frame,
+        })
+    }
+
+    /// The controllers to run: `only` if given, else every one the scenario configures (the
+    /// paper-sign ACTC only on request).
+    pub fn controllers<R: Robot<N, P>, const N: usize, const P: usize>(
+        &self,
+        only: Option<ControllerKind>,
+    ) -> Result<Vec<Box<dyn Controller<N, P>>>> {
+        let c = &self.controllers;
+        let wanted: Vec<ControllerKind> = match only {
+            Some(k) => vec![k],
+            None => [
+                c.ctc.as_ref().map(|_| ControllerKind::Ctc),
+                c.actc.as_ref().map(|_| ControllerKind::Actc),
+                c.slotine_li.as_ref().map(|_| ControllerKind::SlotineLi),
+            ]
+            .into_iter()
+            .flatten()
+            .collect(),
+        };
+        if wanted.is_empty() {
+            return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc] or [controllers.slotine_li]"));
+        }
+        let nominal = R::NOMINAL_PARAMS;
+        let mut out: Vec<Box<dyn Controller<N, P>>> = Vec::new();
+        for kind in wanted {
+            match kind {
+                ControllerKind::Ctc => {
+                    let s = c
+                        .ctc
+                        .as_ref()
+                        .ok_or_else(|| self.err("controllers.ctc", "not configured"))?;
+                    out.push(Box::new(Ctc::<R, N, P>::new(
+                        self.positive("controllers.ctc.kp", &s.kp, "joints")?,
+                        self.positive("controllers.ctc.kd", &s.kd, "joints")?,
+                        nominal,
+                    )));
+                }
+                ControllerKind::Actc | ControllerKind::ActcPaperSign => {
+                    let s = c
+                        .actc
+                        .as_ref()
+                        .ok_or_else(|| self.err("controllers.actc", "not configured"))?;
+                    let mut a = Actc::<R, N, P>::new(
+                        self.positive("controllers.actc.kp", &s.kp, "joints")?,
+                        self.positive("controllers.actc.kd", &s.kd, "joints")?,
+                        self.positive("controllers.actc.lambda", &s.lambda, "joints")?,
+                        self.positive("controllers.actc.gamma", &s.gamma, "parameters")?,
+                        nominal,
+                    );
+                    a.projection = self.projection("controllers.actc.projection", &s.projection)?;
+                    if kind == ControllerKind::ActcPaperSign {
+                        a.sign = AdaptationSign::Paper;
+                    }
+                    out.push(Box::new(a));
+                }
+                ControllerKind::SlotineLi => {
+                    let s = c
+                        .slotine_li
+                        .as_ref()
+                        .ok_or_else(|| self.err("controllers.slotine_li", "not configured"))?;
+                    let mut sl = SlotineLi::<R, N, P>::new(
+                        self.positive("controllers.slotine_li.lambda", &s.lambda, "joints")?,
+                        self.positive("controllers.slotine_li.kd", &s.kd, "joints")?,
+                        self.positive("controllers.slotine_li.gamma", &s.gamma, "parameters")?,
+                        nominal,
+                    );
+                    sl.projection =
+                        self.projection("controllers.slotine_li.projection", &s.projection)?;
+                    out.push(Box::new(sl));
+                }
+            }
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,295 @@
+//! The plant: forward dynamics q̈ = M⁻¹(τ − C q̇ − g) from the generated functions with the true
+//! parameters, fixed-step RK4 or explicit Euler, payload events, divergence detection.
+//!
+//! The controller runs once per step and its torque is held over the step (zero-order hold).
+
+use nalgebra::SMatrix;
+
+use crate::controller::Controller;
+use crate::error::{Error, Result};
+use crate::params;
+use crate::trajectory::{desired, JointTrajectory};
+use crate::Robot;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    Rk4,
+    Euler,
+}
+
+/// A point mass attached at a named frame from `time` on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Payload {
+    pub time: f64,
+    pub mass: f64,
+    pub frame: usize,
+}
+
+/// Everything about a run except the controller.
+#[derive(Clone, Debug)]
+pub struct Setup<const N: usize> {
+    pub duration: f64,
+    pub dt: f64,
+    pub integrator: Integrator,
+    pub trajectory: [JointTrajectory; N],
+    pub payloads: Vec<Payload>,
+    /// Initial (q, q̇); `None` starts on the desired trajectory.
+    pub initial: Option<([f64; N], [f64; N])>,
+    /// |q| and |q̇| beyond these stop the run as diverged.
+    pub max_position: f64,
+    pub max_velocity: f64,
+    /// The frame whose path is recorded (end effector).
+    pub tool_frame: Option<usize>,
+}
+
+/// The recorded time series, one row per step (steps + 1 rows).
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    pub t: Vec<f64>,
+    pub q_des: Vec<Vec<f64>>,
+    pub q: Vec<Vec<f64>>,
+    pub qd: Vec<Vec<f64>>,
+    pub tau: Vec<Vec<f64>>,
+    pub theta_hat: Vec<Vec<f64>>,
+    pub tool_des: Vec<[f64; 3]>,
+    pub tool: Vec<[f64; 3]>,
+    /// World positions of every body origin and then the tool, for drawing the arm.
+    pub skeleton: Vec<Vec<[f64; 3]>>,
+}
+
+impl Series {
+    pub fn error(&self, k: usize) -> Vec<f64> {
+        self.q_des[k]
+            .iter()
+            .zip(&self.q[k])
+            .map(|(d, q)| d - q)
+            .collect()
+    }
+}
+
+/// Where and why a run stopped early.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Divergence {
+    pub time: f64,
+    pub what: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub robot: String,
+    pub controller: String,
+    pub joint_names: Vec<String>,
+    pub param_names: Vec<String>,
+    /// Parent of each body (`None`: the root), and the body carrying the tool point.
+    pub parents: Vec<Option<usize>>,
+    pub tool_body: Option<usize>,
+    pub series: Series,
+    pub params_true: Vec<f64>,
+    pub diverged: Option<Divergence>,
+}
+
+impl Run {
+    /// The run as a `Result`: `Err` with the divergence message if it diverged.
+    pub fn check(&self) -> Result<()> {
+        match &self.diverged {
+            None => Ok(()),
+            Some(d) => Err(Error::Diverged {
+                robot: self.robot.clone(),
+                controller: self.controller.clone(),
+                time: d.time,
+                what: d.what.clone(),
+            }),
+        }
+    }
+}
+
+/// q̈ = M⁻¹(τ − (C q̇ + g)), the bias computed as inverse dynamics at q̈ = 0.
+pub fn forward_dynamics<R: Robot<N, P>, const N: usize, const P: usize>(
+    q: &[f64; N],
+    qd: &[f64; N],
+    tau: &[f64; N],
+    theta: &[f64; P],
+) -> Option<[f64; N]> {
+    let bias = R::inverse_dynamics(q, qd, &[0.0; N], theta);
+    let m = R::mass_matrix(q, theta);
+    let m = SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]);
+    let rhs = SMatrix::<f64, N, 1>::from_fn(|i, _| tau[i] - bias[i]);
+    let sol = m.cholesky()?.solve(&rhs);
+    Some(std::array::from_fn(|i| sol[i]))
+}
+
+type State<const N: usize> = ([f64; N], [f64; N]);
+
+fn axpy<const N: usize>(x: &[f64; N], a: f64, y: &[f64; N]) -> [f64; N] {
+    std::array::from_fn(|i| x[i] + a * y[i])
+}
+
+/// One step of the plant with the torque held constant.
+pub fn step<R: Robot<N, P>, const N: usize, const P: usize>(
+    integrator: Integrator,
+    (q, qd): State<N>,
+    tau: &[f64; N],
+    theta: &[f64; P],
+    dt: f64,
+) -> Option<State<N>> {
+    let f = |q: &[f64; N], qd: &[f64; N]| {
+        forward_dynamics::<R, N, P>(q, qd, tau, theta).map(|a| (*qd, a))
+    };
+    match integrator {
+        Integrator::Euler => {
+            let (v, a) = f(&q, &qd)?;
+            Some((axpy(&q, dt, &v), axpy(&qd, dt, &a)))
+        }
+        Integrator::Rk4 => {
+            let (k1q, k1v) = f(&q, &qd)?;
+            let (k2q, k2v) = f(&axpy(&q, dt / 2.0, &k1q), &axpy(&qd, dt / 2.0, &k1v))?;
+            let (k3q, k3v) = f(&axpy(&q, dt / 2.0, &k2q), &axpy(&qd, dt / 2.0, &k2v))?;
+            let (k4q, k4v) = f(&axpy(&q, dt, &k3q), &axpy(&qd, dt, &k3v))?;
+            let comb = |x: &[f64; N],
+                        a: &[f64; N],
+                        b: &[f64; N],
+                        c: &[f64; N],
+                        d: &[f64; N]|
+             -> [f64; N] {
+                std::array::from_fn(|i| x[i] + dt / 6.0 * (a[i] + 2.0 * b[i] + 2.0 * c[i] + d[i]))
+            };
+            Some((
+                comb(&q, &k1q, &k2q, &k3q, &k4q),
+                comb(&qd, &k1v, &k2v, &k3v, &k4v),
+            ))
+        }
+    }
+}
+
+/// The true parameters at time `t`: nominal plus every payload attached by then.
+pub fn true_params<R: Robot<N, P>, const N: usize, const P: usize>(
+    payloads: &[Payload],
+    t: f64,
+    dt: f64,
+) -> [f64; P] {
+    let mut theta = R::NOMINAL_PARAMS;
+    for p in payloads.iter().filter(|p| p.time <= t + 1e-9 * dt) {
+        let f = &R::FRAMES[p.frame];
+        // A payload on a frame of the fixed root moves nothing and changes no parameter.
+        if let Some(b) = f.body {
+            params::add_point_mass(
+                &mut theta[b * params::PER_BODY..(b + 1) * params::PER_BODY],
+                p.mass,
+                f.offset.translation,
+            );
+        }
+    }
+    theta
+}
+
+fn tool_position<R: Robot<N, P>, const N: usize, const P: usize>(
+    q: &[f64; N],
+    frame: Option<usize>,
+) -> [f64; 3] {
+    match frame.and_then(|f| R::frame_pose(q, f)) {
+        Some(p) => p.translation,
+        None => R::body_poses(q)[N - 1].translation,
+    }
+}
+
+/// Runs `controller` on the plant for the whole setup. A non-finite value or a state beyond
+/// the bounds stops the run; the returned [`Run`] then carries the divergence.
+pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
+    setup: &Setup<N>,
+    controller: &mut dyn Controller<N, P>,
+    mut progress: impl FnMut(usize, usize),
+) -> Run {
+    let steps = (setup.duration / setup.dt).round() as usize;
+    let dt = setup.dt;
+    let d0 = desired(&setup.trajectory, 0.0);
+    let mut state = setup.initial.unwrap_or((d0.q, d0.qd));
+    let mut series = Series::default();
+    let mut diverged = None;
+    let mut theta = true_params::<R, N, P>(&setup.payloads, 0.0, dt);
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        // q and q̇ are continuous across a payload event; only the parameters jump.
+        theta = true_params::<R, N, P>(&setup.payloads, t, dt);
+        let des = desired(&setup.trajectory, t);
+        let estimate = controller.estimate();
+        let tau = controller.control(&state.0, &state.1, &des, dt);
+        series.t.push(t);
+        series.q_des.push(des.q.to_vec());
+        series.q.push(state.0.to_vec());
+        series.qd.push(state.1.to_vec());
+        series.tau.push(tau.to_vec());
+        if let Some(e) = estimate {
+            series.theta_hat.push(e.to_vec());
+        }
+        series
+            .tool_des
+            .push(tool_position::<R, N, P>(&des.q, setup.tool_frame));
+        let tool = tool_position::<R, N, P>(&state.0, setup.tool_frame);
+        series.tool.push(tool);
+        let mut skeleton: Vec<[f64; 3]> = R::body_poses(&state.0)
+            .iter()
+            .map(|p| p.translation)
+            .collect();
+        skeleton.push(tool);
+        series.skeleton.push(skeleton);
+        if k % 256 == 0 {
+            progress(k, steps);
+        }
+        if let Some(i) = tau.iter().position(|x| !x.is_finite()) {
+            diverged = Some(Divergence {
+                time: t,
+                what: format!("torque of joint {} is {}", R::JOINT_NAMES[i], tau[i]),
+            });
+            break;
+        }
+        if k == steps {
+            break;
+        }
+        let Some(next) = step::<R, N, P>(setup.integrator, state, &tau, &theta, dt) else {
+            diverged = Some(Divergence {
+                time: t,
+                what: "the mass matrix is not positive definite".into(),
+            });
+            break;
+        };
+        state = next;
+        let bad = (0..N).find_map(|i| {
+            let (q, v) = (state.0[i], state.1[i]);
+            if !q.is_finite() || q.abs() > setup.max_position {
+                Some(format!(
+                    "position of joint {} is {q:.6e}, beyond ±{}",
+                    R::JOINT_NAMES[i],
+                    setup.max_position
+                ))
+            } else if !v.is_finite() || v.abs() > setup.max_velocity {
+                Some(format!(
+                    "velocity of joint {} is {v:.6e}, beyond ±{}",
+                    R::JOINT_NAMES[i],
+                    setup.max_velocity
+                ))
+            } else {
+                None
+            }
+        });
+        if let Some(what) = bad {
+            diverged = Some(Divergence { time: t + dt, what });
+            break;
+        }
+    }
+    progress(steps, steps);
+    Run {
+        robot: R::NAME.into(),
+        controller: controller.name(),
+        joint_names: R::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        param_names: R::PARAM_NAMES.iter().map(|s| s.to_string()).collect(),
+        parents: R::BODIES.iter().map(|b| b.parent).collect(),
+        tool_body: match setup.tool_frame {
+            Some(f) => R::FRAMES[f].body,
+            None => Some(N - 1),
+        },
+        series,
+        params_true: theta.to_vec(),
+        diverged,
+    }
+}

@@ -1,0 +1,55 @@
+//! Desired joint trajectories: per joint an offset plus a sum of sinusoids, with their exact
+//! first and second derivatives.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Sinusoid {
+    pub amplitude: f64,
+    /// Angular frequency, rad/s.
+    pub omega: f64,
+    /// Phase, rad: the term is amplitude · sin(omega t + phase).
+    #[serde(default)]
+    pub phase: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JointTrajectory {
+    #[serde(default)]
+    pub offset: f64,
+    #[serde(default)]
+    pub terms: Vec<Sinusoid>,
+}
+
+/// Position, velocity and acceleration wanted at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Desired<const N: usize> {
+    pub q: [f64; N],
+    pub qd: [f64; N],
+    pub qdd: [f64; N],
+}
+
+impl JointTrajectory {
+    pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        let mut out = (self.offset, 0.0, 0.0);
+        for s in &self.terms {
+            let (sn, cs) = (s.omega * t + s.phase).sin_cos();
+            out.0 += s.amplitude * sn;
+            out.1 += s.amplitude * s.omega * cs;
+            out.2 -= s.amplitude * s.omega * s.omega * sn;
+        }
+        out
+    }
+}
+
+/// The desired state of all joints at time `t`.
+pub fn desired<const N: usize>(joints: &[JointTrajectory; N], t: f64) -> Desired<N> {
+    let v: [(f64, f64, f64); N] = std::array::from_fn(|i| joints[i].eval(t));
+    Desired {
+        q: v.map(|x| x.0),
+        qd: v.map(|x| x.1),
+        qdd: v.map(|x| x.2),
+    }
+}

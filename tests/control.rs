@@ -1,0 +1,275 @@
+//! The controllers on the plant: the paper's experiment and its 3R variant, checked against
+//! predictions rather than recorded numbers.
+
+use std::path::Path;
+
+use symdyn::controller::Controller;
+use symdyn::robots::Planar2r;
+use symdyn::run::{run_scenario, Outcome};
+use symdyn::scenario::{ControllerKind, Scenario};
+use symdyn::simulation::{simulate, true_params, Integrator, Setup};
+use symdyn::trajectory::Desired;
+use symdyn::{reference, Robot};
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn run(s: &Scenario, c: ControllerKind) -> Outcome {
+    run_scenario(s, Some(c), &mut |_, _, _| {})
+        .unwrap()
+        .remove(0)
+}
+
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// With the exact model, CTC's only error is the zero-order hold of the torque, which is first
+/// order in dt: the error is tiny and halves when the step halves.
+#[test]
+fn ctc_with_exact_model_tracks_to_the_hold_floor() {
+    let mut s = scenario("paper.toml");
+    s.payload.clear();
+    let e1 = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_before);
+    s.dt /= 2.0;
+    let e2 = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_before);
+    assert!(e1 < 1e-4, "rms error {e1}");
+    assert!(
+        e2 < 0.6 * e1 && e2 > 0.4 * e1,
+        "halving dt took the error from {e1} to {e2}"
+    );
+}
+
+/// After the payload, nominal CTC keeps a model-mismatch error. Exactly, the closed loop is
+/// M_nom (ë + K_d ė + K_p e) = τ_true(q, q̇, q̈) − τ_nom(q, q̇, q̈); quasi-statically (ë, ė and
+/// the inertial mismatch dropped) K_p M_nom(q) e ≈ g_true(q) − g_nom(q).
+///
+/// The exact balance must hold to the accuracy of the finite-difference ë (checks plant and
+/// controller against each other). The quasi-static one is an approximation: with the 5 kg
+/// payload the joint-2 loop is lightly damped (M22 grows 16-fold, ζ ≈ 0.25), so at T = 10 s
+/// the forced response still differs from it by ~0.07 rad; we assert 0.1 rad.
+#[test]
+fn nominal_ctc_keeps_the_predicted_gravity_error() {
+    let s = scenario("paper.toml");
+    let o = run(&s, ControllerKind::Ctc);
+    let series = &o.run.series;
+    let theta_true: [f64; 20] = o.run.params_true.clone().try_into().unwrap();
+    let nominal = Planar2r::NOMINAL_PARAMS;
+    let (kp, kd) = (100.0, 20.0);
+    let last = series.t.len() - 1;
+    let dt = s.dt;
+    let arr = |v: &Vec<f64>| -> [f64; 2] { v.clone().try_into().unwrap() };
+    let q = arr(&series.q[last - 1]);
+    let qd = arr(&series.qd[last - 1]);
+    let m = Planar2r::mass_matrix(&q, &nominal);
+    let solve = |r: [f64; 2]| {
+        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+        [
+            (m[1][1] * r[0] - m[0][1] * r[1]) / det,
+            (m[0][0] * r[1] - m[1][0] * r[0]) / det,
+        ]
+    };
+    // Exact balance at the second-to-last sample, q̈ and ë by central differences.
+    let qdd: [f64; 2] =
+        std::array::from_fn(|j| (series.qd[last][j] - series.qd[last - 2][j]) / (2.0 * dt));
+    let t = series.t[last - 1];
+    let des = symdyn::trajectory::desired(&s.setup::<Planar2r, 2, 20>().unwrap().trajectory, t);
+    let e = series.error(last - 1);
+    let ed: [f64; 2] = std::array::from_fn(|j| des.qd[j] - qd[j]);
+    let edd: [f64; 2] = std::array::from_fn(|j| des.qdd[j] - qdd[j]);
+    let tau_true = Planar2r::inverse_dynamics(&q, &qd, &qdd, &theta_true);
+    let tau_nom = Planar2r::inverse_dynamics(&q, &qd, &qdd, &nominal);
+    let lhs = solve([tau_true[0] - tau_nom[0], tau_true[1] - tau_nom[1]]);
+    for j in 0..2 {
+        let rhs = edd[j] + kd * ed[j] + kp * e[j];
+        assert!(
+            (lhs[j] - rhs).abs() < 1e-2 * kp,
+            "exact balance, joint {j}: {} vs {rhs}",
+            lhs[j]
+        );
+    }
+    // Quasi-static gravity prediction at the final sample.
+    let q = arr(&series.q[last]);
+    let m = Planar2r::mass_matrix(&q, &nominal);
+    let g_true = Planar2r::gravity(&q, &theta_true);
+    let g_nom = Planar2r::gravity(&q, &nominal);
+    let det = kp * kp * (m[0][0] * m[1][1] - m[0][1] * m[1][0]);
+    let dg = [g_true[0] - g_nom[0], g_true[1] - g_nom[1]];
+    let predicted = [
+        kp * (m[1][1] * dg[0] - m[0][1] * dg[1]) / det,
+        kp * (m[0][0] * dg[1] - m[1][0] * dg[0]) / det,
+    ];
+    let final_error = &o.metrics.final_error;
+    for j in 0..2 {
+        assert!(
+            (final_error[j] - predicted[j]).abs() < 0.1,
+            "joint {j}: final error {} vs quasi-static {}",
+            final_error[j],
+            predicted[j]
+        );
+    }
+    assert!(
+        final_error.iter().any(|e| e.abs() > 0.1),
+        "the payload should leave a visible error: {final_error:?}"
+    );
+}
+
+#[test]
+fn adaptive_controllers_beat_nominal_ctc_tenfold_after_the_load() {
+    let s = scenario("paper.toml");
+    let ctc = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_after);
+    for c in [ControllerKind::Actc, ControllerKind::SlotineLi] {
+        let o = run(&s, c);
+        assert!(!o.metrics.diverged);
+        let e = rms(&o.metrics.rms_error_after);
+        assert!(
+            e * 10.0 < ctc,
+            "{c:?}: rms error after load {e} vs CTC {ctc}"
+        );
+    }
+}
+
+/// Γ of the paper scenario is chosen so that ACTC is back inside 0.01 rad within 1 s.
+#[test]
+fn actc_settles_within_one_second_of_the_load() {
+    let o = run(&scenario("paper.toml"), ControllerKind::Actc);
+    let t = o.metrics.settling_time.expect("ACTC settles");
+    assert!(t <= 1.0, "settling time {t}");
+}
+
+/// The paper's θ̂' = −Γ Yᵀ s drives the estimate away from the truth: the run diverges, and the
+/// metrics say so with the time.
+#[test]
+fn paper_sign_actc_diverges() {
+    let o = run(&scenario("paper.toml"), ControllerKind::ActcPaperSign);
+    assert!(o.metrics.diverged);
+    let t = o.metrics.diverged_at.unwrap();
+    assert!(t > 0.0 && t < 10.0);
+    let msg = o.run.check().unwrap_err().to_string();
+    assert!(
+        msg.contains("diverged at t =") && msg.contains("joint"),
+        "{msg}"
+    );
+}
+
+struct Zero;
+impl Controller<2, 20> for Zero {
+    fn name(&self) -> String {
+        "zero".into()
+    }
+    fn control(&mut self, _: &[f64; 2], _: &[f64; 2], _: &Desired<2>, _: f64) -> [f64; 2] {
+        [0.0; 2]
+    }
+}
+
+/// With τ = 0 the arm is a conservative double pendulum: RK4 at 1 ms keeps T + U constant.
+/// Its global error is O(dt⁴) ≈ 1e-12 per unit time scale; over 10 s of a chaotic motion we
+/// allow 1e-7 of the energy scale (m g l ≈ 10 J), far above RK4's drift and far below Euler's.
+#[test]
+fn rk4_plant_conserves_energy_without_torque() {
+    for (integrator, must_hold) in [(Integrator::Rk4, true), (Integrator::Euler, false)] {
+        let mut s = scenario("paper.toml");
+        s.payload.clear();
+        let mut setup: Setup<2> = s.setup::<Planar2r, 2, 20>().unwrap();
+        setup.integrator = integrator;
+        setup.initial = Some(([0.3, 1.2], [0.5, -0.7]));
+        let r = simulate::<Planar2r, 2, 20>(&setup, &mut Zero, |_, _| {});
+        assert!(r.diverged.is_none());
+        let theta = true_params::<Planar2r, 2, 20>(&[], 0.0, setup.dt);
+        let energy = |k: usize| {
+            let q = &r.series.q[k];
+            let qd = &r.series.qd[k];
+            reference::kinetic_energy(&Planar2r::BODIES, q, qd, &theta)
+                + reference::potential_energy(&Planar2r::BODIES, Planar2r::GRAVITY, q, &theta)
+        };
+        let e0 = energy(0);
+        let drift = (0..r.series.t.len())
+            .map(|k| (energy(k) - e0).abs())
+            .fold(0.0, f64::max);
+        assert_eq!(
+            drift < 1e-7 * 10.0,
+            must_hold,
+            "{integrator:?}: energy drift {drift} J"
+        );
+    }
+}
+
+#[test]
+fn projection_keeps_estimates_physical() {
+    let mut s = scenario("paper.toml");
+    s.controllers.actc.as_mut().unwrap().projection = Some(symdyn::scenario::ProjectionSpec {
+        physical: true,
+        lower: None,
+        upper: None,
+    });
+    let o = run(&s, ControllerKind::Actc);
+    assert!(!o.metrics.diverged);
+    for k in (0..o.run.series.theta_hat.len()).step_by(500) {
+        for body in o.run.series.theta_hat[k].chunks(10) {
+            assert!(
+                symdyn::params::is_physical(body, 1e-9),
+                "unphysical estimate {body:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn planar_3r_scenario_runs_and_adapts() {
+    let s = scenario("planar_3r.toml");
+    let ctc = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_after);
+    for c in [ControllerKind::Actc, ControllerKind::SlotineLi] {
+        let o = run(&s, c);
+        assert!(!o.metrics.diverged);
+        assert!(
+            rms(&o.metrics.rms_error_after) * 10.0 < ctc,
+            "{c:?} vs ctc {ctc}"
+        );
+    }
+    assert!(run(&s, ControllerKind::ActcPaperSign).metrics.diverged);
+}
+
+fn scenario_error(edit: impl Fn(String) -> String) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    let text = edit(std::fs::read_to_string(&path).unwrap());
+    let s = match Scenario::parse(Path::new("scenarios/bad.toml"), &text) {
+        Err(e) => return e.to_string(),
+        Ok(s) => s,
+    };
+    match run_scenario(&s, None, &mut |_, _, _| {}) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("bad scenario accepted"),
+    }
+}
+
+#[test]
+fn bad_scenarios_are_reported_clearly() {
+    let e = scenario_error(|t| t.replace("robot = \"planar_2r\"", "robot = \"nope\""));
+    assert!(
+        e.contains("scenarios/bad.toml") && e.contains("field `robot`") && e.contains("planar_2r"),
+        "{e}"
+    );
+    let e = scenario_error(|t| t.replace("frame = \"ee\"", "frame = \"wrist\""));
+    assert!(
+        e.contains("payload[0].frame") && e.contains("no frame `wrist`"),
+        "{e}"
+    );
+    let e = scenario_error(|t| t.replace("dt = 0.001", "dt = -0.001"));
+    assert!(e.contains("field `dt`") && e.contains("positive"), "{e}");
+    let e = scenario_error(|t| t.replacen("kp = 100.0", "kp = [100.0, 100.0, 100.0]", 1));
+    assert!(
+        e.contains("controllers.ctc.kp") && e.contains("3 entries") && e.contains("2 joints"),
+        "{e}"
+    );
+    let e = scenario_error(|t| t.replace("duration = 10.0", "duration = 10.0\nspeed = 2"));
+    assert!(
+        e.contains("scenarios/bad.toml:") && e.contains("speed"),
+        "{e}"
+    );
+}
