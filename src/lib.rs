@@ -9,11 +9,14 @@ pub use symdyn_generated::{
     for_each_robot, with_robot, BodyInfo, FrameInfo, JointKind, Pose, Robot, ROBOT_NAMES,
 };
 
+pub mod animation;
 pub mod controller;
 pub mod error;
 pub mod metrics;
 pub mod params;
+pub mod plots;
 pub mod reference;
+pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod simulation;

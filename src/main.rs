@@ -30,6 +30,27 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Simulate a scenario and write figures, an animation, CSV, metrics and a report to a folder.
+    Report {
+        scenario: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Run only this controller (default: every one the scenario configures).
+        #[arg(long, value_enum)]
+        controller: Option<ControllerKind>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The founding paper's experiment: `report scenarios/paper.toml --out out/paper`.
+    Paper {
+        #[arg(long, default_value = "out/paper")]
+        out: PathBuf,
+        #[arg(long, default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// List the generated robots.
     Robots,
 }
@@ -64,11 +85,80 @@ fn main() -> anyhow::Result<()> {
                 }
             }
         }
+        Command::Report {
+            scenario,
+            out,
+            controller,
+            quiet,
+        } => report(&scenario, &out, controller, quiet)?,
+        Command::Paper {
+            out,
+            scenario,
+            quiet,
+        } => report(&scenario, &out, None, quiet)?,
         Command::Robots => {
             for name in symdyn::ROBOT_NAMES {
                 println!("{name}");
             }
         }
     }
+    Ok(())
+}
+
+fn report(
+    path: &std::path::Path,
+    out: &std::path::Path,
+    only: Option<ControllerKind>,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    use std::io::IsTerminal;
+    let scenario = Scenario::load(path)?;
+    let show = !quiet && std::io::stderr().is_terminal();
+    let bar = if show {
+        indicatif::ProgressBar::new(100)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg:>18} [{bar:40}] {pos}/{len}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let outcomes = run_scenario(&scenario, only, &mut |name, k, n| {
+        bar.set_message(format!("simulating {name}"));
+        bar.set_length(n as u64);
+        bar.set_position(k as u64);
+    })
+    .context("running the scenario")?;
+    let simulation = start.elapsed();
+    let prismatic = outcomes
+        .first()
+        .map(|o| o.run.prismatic.clone())
+        .unwrap_or_default();
+    let rep = symdyn::report::Report {
+        scenario: &scenario,
+        outcomes: &outcomes,
+        prismatic,
+    };
+    let written = symdyn::report::write(&rep, out, simulation, |what, k, n| {
+        bar.set_message(what.to_string());
+        bar.set_length(n as u64);
+        bar.set_position(k as u64);
+    })?;
+    bar.finish_and_clear();
+    for o in &outcomes {
+        if let Err(e) = o.run.check() {
+            eprintln!("warning: {e}");
+        }
+    }
+    println!(
+        "wrote {} files ({} animation frames) to {} in {:.2} s: simulation {:.2} s, rendering {:.2} s",
+        written.files.len(),
+        written.frames,
+        out.display(),
+        start.elapsed().as_secs_f64(),
+        simulation.as_secs_f64(),
+        written.rendering.as_secs_f64()
+    );
     Ok(())
 }

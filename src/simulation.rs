@@ -84,6 +84,8 @@ pub struct Run {
     /// Parent of each body (`None`: the root), and the body carrying the tool point.
     pub parents: Vec<Option<usize>>,
     pub tool_body: Option<usize>,
+    /// Whether each joint is prismatic (metres and newtons) rather than revolute.
+    pub prismatic: Vec<bool>,
     pub series: Series,
     pub params_true: Vec<f64>,
     pub diverged: Option<Divergence>,
@@ -284,6 +286,10 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
         joint_names: R::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
         param_names: R::PARAM_NAMES.iter().map(|s| s.to_string()).collect(),
         parents: R::BODIES.iter().map(|b| b.parent).collect(),
+        prismatic: R::BODIES
+            .iter()
+            .map(|b| b.kind == crate::JointKind::Prismatic)
+            .collect(),
         tool_body: match setup.tool_frame {
             Some(f) => R::FRAMES[f].body,
             None => Some(N - 1),

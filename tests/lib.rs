@@ -5,3 +5,4 @@ mod control;
 mod descriptions;
 mod dynamics;
 mod planar_2r;
+mod report;
