@@ -18,8 +18,18 @@ fn main() {
         Err(e) => fail(&format!("cannot read {}: {e}", dir.display())),
     };
     paths.sort();
-    for p in &paths {
-        println!("cargo:rerun-if-changed={}", p.display());
+    // Every file under robots/ (URDFs that descriptions point at included) triggers a rebuild.
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = entry.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                println!("cargo:rerun-if-changed={}", p.display());
+            }
+        }
+        println!("cargo:rerun-if-changed={}", d.display());
     }
     let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     let files = symdyn_derive::generate_all(&paths).unwrap_or_else(|e| fail(&e.to_string()));

@@ -16,6 +16,14 @@ use crate::model::{
 struct File {
     name: Spanned<String>,
     gravity: Vec3,
+    /// A URDF file (relative to this one) that gives the links and joints.
+    urdf: Option<Spanned<String>>,
+    /// Whether link inertias must obey the triangle inequality (default true; off only for
+    /// published data sets that break it).
+    #[serde(default = "yes")]
+    check_triangle_inequality: bool,
+    /// A DH table that gives the links and joints.
+    dh: Option<crate::dh::DhTable>,
     #[serde(default)]
     links: Vec<Spanned<Link>>,
     #[serde(default)]
@@ -94,6 +102,10 @@ struct Frame {
     origin: Origin,
 }
 
+fn yes() -> bool {
+    true
+}
+
 fn at<T: Clone>(source: &str, s: &Spanned<T>) -> At<T> {
     At::new(
         s.get_ref().clone(),
@@ -164,12 +176,50 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
             }
         })
         .collect();
-    Ok(RobotSpec {
+    let mut spec = RobotSpec {
         path: path.to_owned(),
         name: at(source, &file.name),
         gravity: file.gravity,
         links,
         joints,
         frames,
-    })
+        check_triangle: file.check_triangle_inequality,
+    };
+    let loc = |offset: usize| Location::from_offset(source, offset);
+    let item = format!("robot `{}`", spec.name.value);
+    if let (Some(_), Some(u)) = (&file.dh, &file.urdf) {
+        return Err(Error::invalid(
+            path,
+            Some(loc(u.span().start)),
+            item,
+            "urdf",
+            "a description has either `urdf` or `dh`, not both",
+        ));
+    }
+    if (file.urdf.is_some() || file.dh.is_some())
+        && !(spec.links.is_empty() && spec.joints.is_empty())
+    {
+        let field = if file.urdf.is_some() { "urdf" } else { "dh" };
+        return Err(Error::invalid(
+            path,
+            None,
+            item,
+            field,
+            format!("`{field}` gives the links and joints: the file cannot also list [[links]] or [[joints]]"),
+        ));
+    }
+    if let Some(u) = &file.urdf {
+        let urdf_path = path.parent().unwrap_or(Path::new("")).join(u.get_ref());
+        let text = std::fs::read_to_string(&urdf_path).map_err(|e| Error::io(&urdf_path, e))?;
+        let mut urdf = crate::urdf::parse_urdf(&urdf_path, &text, spec.name.clone(), spec.gravity)?;
+        urdf.frames = std::mem::take(&mut spec.frames);
+        urdf.check_triangle = spec.check_triangle;
+        return Ok(urdf);
+    }
+    if let Some(dh) = &file.dh {
+        let (links, joints) = crate::dh::links_and_joints(dh, &loc);
+        spec.links = links;
+        spec.joints = joints;
+    }
+    Ok(spec)
 }

@@ -4,11 +4,13 @@
 pub mod codegen;
 pub mod derivation;
 pub mod description;
+pub mod dh;
 pub mod error;
 pub mod eval;
 pub mod expr;
 pub mod model;
 pub mod stats;
+pub mod urdf;
 
 use std::path::Path;
 
@@ -17,7 +19,7 @@ pub use error::{Error, Location, Result};
 pub use model::Model;
 
 /// The description formats symdyn reads, by file extension.
-pub const EXTENSIONS: [&str; 1] = ["toml"];
+pub const EXTENSIONS: [&str; 2] = ["toml", "urdf"];
 
 /// Reads and validates a description file.
 pub fn load(path: &Path) -> Result<Model> {
@@ -30,6 +32,7 @@ pub fn parse(path: &Path, source: &str) -> Result<Model> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     let spec = match ext {
         "toml" => description::parse_toml(path, source)?,
+        "urdf" => urdf::parse_urdf_file(path, source)?,
         other => {
             return Err(Error::syntax(
                 path,
@@ -42,7 +45,16 @@ pub fn parse(path: &Path, source: &str) -> Result<Model> {
         }
     };
     check_name(&spec)?;
-    spec.build()
+    let mut model = spec.build()?;
+    // DH tables carry each joint on a massless `linkN_joint`; name the body after its link.
+    for b in &mut model.bodies {
+        if let Some(stem) = b.link.strip_suffix("_joint") {
+            b.link = stem.to_owned();
+        }
+    }
+    // Messages and `SOURCE` name the description the user wrote, not the URDF it points at.
+    model.source = path.to_owned();
+    Ok(model)
 }
 
 fn check_name(spec: &model::RobotSpec) -> Result<()> {

@@ -217,6 +217,8 @@ pub struct RobotSpec {
     pub links: Vec<LinkSpec>,
     pub joints: Vec<JointSpec>,
     pub frames: Vec<FrameSpec>,
+    /// Check the triangle inequality of link inertias (positive semi-definiteness is always checked).
+    pub check_triangle: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -354,7 +356,7 @@ impl RobotSpec {
                 format!("inertia about the centre of mass is not positive semi-definite (principal moments {e:?})"),
             ));
         }
-        if e[2] > e[0] + e[1] + tol {
+        if self.check_triangle && e[2] > e[0] + e[1] + tol {
             return Err(self.err(
                 loc,
                 item,
@@ -364,14 +366,6 @@ impl RobotSpec {
                     e[2],
                     e[0] + e[1]
                 ),
-            ));
-        }
-        if m == 0.0 && scale > 0.0 {
-            return Err(self.err(
-                loc,
-                item,
-                "inertia",
-                "a massless link cannot have rotational inertia".into(),
             ));
         }
         Ok(())
