@@ -5,4 +5,5 @@ mod control;
 mod descriptions;
 mod dynamics;
 mod planar_2r;
+mod real_arms;
 mod report;
