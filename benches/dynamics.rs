@@ -17,21 +17,58 @@ fn bench_robot<R: Robot<N, P>, const N: usize, const P: usize>(c: &mut Criterion
     let theta = R::NOMINAL_PARAMS;
     let mut g = c.benchmark_group(R::NAME);
     g.bench_function("inverse_dynamics/generated", |b| {
-        b.iter(|| xs.iter().map(|(q, qd, qdd)| black_box(R::inverse_dynamics(black_box(q), qd, qdd, &theta))[0]).sum::<f64>())
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, qd, qdd)| {
+                    black_box(R::inverse_dynamics(black_box(q), qd, qdd, &theta))[0]
+                })
+                .sum::<f64>()
+        })
     });
     g.bench_function("inverse_dynamics/reference_rnea", |b| {
-        b.iter(|| xs.iter().map(|(q, qd, qdd)| black_box(reference::rnea(&R::BODIES, R::GRAVITY, black_box(q), qd, qdd, &theta))[0]).sum::<f64>())
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, qd, qdd)| {
+                    black_box(reference::rnea(
+                        &R::BODIES,
+                        R::GRAVITY,
+                        black_box(q),
+                        qd,
+                        qdd,
+                        &theta,
+                    ))[0]
+                })
+                .sum::<f64>()
+        })
     });
     g.bench_function("mass_matrix/generated", |b| {
-        b.iter(|| xs.iter().map(|(q, _, _)| black_box(R::mass_matrix(black_box(q), &theta))[0][0]).sum::<f64>())
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, _, _)| black_box(R::mass_matrix(black_box(q), &theta))[0][0])
+                .sum::<f64>()
+        })
     });
     g.bench_function("mass_matrix/reference_crba", |b| {
-        b.iter(|| xs.iter().map(|(q, _, _)| black_box(reference::crba(&R::BODIES, black_box(q), &theta))[0][0]).sum::<f64>())
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, _, _)| black_box(reference::crba(&R::BODIES, black_box(q), &theta))[0][0])
+                .sum::<f64>()
+        })
     });
     g.bench_function("coriolis_matrix/generated", |b| {
-        b.iter(|| xs.iter().map(|(q, qd, _)| black_box(R::coriolis_matrix(black_box(q), qd, &theta))[0][0]).sum::<f64>())
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, qd, _)| black_box(R::coriolis_matrix(black_box(q), qd, &theta))[0][0])
+                .sum::<f64>()
+        })
     });
-    g.bench_function("regressor/generated", |b| b.iter(|| xs.iter().map(|(q, qd, qdd)| black_box(R::regressor(black_box(q), qd, qdd))[0][0]).sum::<f64>()));
+    g.bench_function("regressor/generated", |b| {
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, qd, qdd)| black_box(R::regressor(black_box(q), qd, qdd))[0][0])
+                .sum::<f64>()
+        })
+    });
     g.finish();
 }
 
