@@ -83,6 +83,12 @@ impl Ctx<'_> {
             })
         })
     }
+    /// The pose `child` expressed through `parent`: (R_p R_c, p_p + R_p p_c).
+    fn compose(&mut self, (rp, pp): (M3, V3), (rc, pc): (M3, V3)) -> (M3, V3) {
+        let rot = self.mat_mul(&rp, &rc);
+        let off = self.mat_vec(&rp, pc);
+        (rot, self.vadd(pp, off))
+    }
     /// Rotation by angle q about the constant unit axis k (Rodrigues), written as
     /// k kᵀ + (E − k kᵀ) cos q + [k]× sin q so that constant folding sees the zero coefficients.
     fn axis_rotation(&mut self, k: [f64; 3], q: Id) -> M3 {
@@ -205,24 +211,60 @@ pub fn derive(model: &Model) -> Derivation {
             .collect();
         let m = th[0];
         let h = [th[1], th[2], th[3]];
-        let inertia = [
-            [th[4], th[5], th[7]],
-            [th[5], th[6], th[8]],
-            [th[7], th[8], th[9]],
-        ];
         let (w, wd, a) = (omega[i], omega_dot[i], acc[i]);
+        let [ixx, ixy, iyy, ixz, iyz, izz] = [th[4], th[5], th[6], th[7], th[8], th[9]];
+        // The velocity products are shared by the force and the moment. Written as sums of
+        // parameters times kinematic coefficients, the wrench costs 39 products per body
+        // instead of 51 for the vector form m a + ω̇×h + ω×(ω×h), I ω̇ + ω×(I ω) + h×a.
+        let g = &mut *cx.g;
+        let [wx, wy, wz] = w;
+        let [dx, dy, dz] = wd;
+        let (xx, yy, zz) = (g.mul(wx, wx), g.mul(wy, wy), g.mul(wz, wz));
+        let (xy, xz, yz) = (g.mul(wx, wy), g.mul(wx, wz), g.mul(wy, wz));
+        // f = m a + K h with K = [ω̇]× + ω ωᵀ − |ω|² E.
+        let yy_zz = g.add(yy, zz);
+        let xx_zz = g.add(xx, zz);
+        let xx_yy = g.add(xx, yy);
+        let k = [
+            [g.neg(yy_zz), g.sub(xy, dz), g.add(xz, dy)],
+            [g.add(xy, dz), g.neg(xx_zz), g.sub(yz, dx)],
+            [g.sub(xz, dy), g.add(yz, dx), g.neg(xx_yy)],
+        ];
+        let kh = cx.mat_vec(&k, h);
         let ma = cx.scale(a, m);
-        let wd_x_h = cx.cross(wd, h);
-        let w_x_h = cx.cross(w, h);
-        let w_x_w_x_h = cx.cross(w, w_x_h);
-        let f = cx.vadd(ma, wd_x_h);
-        force[i] = cx.vadd(f, w_x_w_x_h);
-        let i_wd = cx.mat_vec(&inertia, wd);
-        let i_w = cx.mat_vec(&inertia, w);
-        let gyro = cx.cross(w, i_w);
+        force[i] = cx.vadd(ma, kh);
+        // n = I ω̇ + ω × (I ω) + h × a, component by component.
+        let g = &mut *cx.g;
+        let terms = |g: &mut Graph, pairs: &[(Id, Id)]| -> Id {
+            let t: Vec<Id> = pairs.iter().map(|&(p, c)| g.mul(p, c)).collect();
+            g.sum(t)
+        };
+        let c_xy = g.sub(dy, xz);
+        let c_xz = g.add(dz, xy);
+        let c_yz = g.sub(yy, zz);
+        let d_zy = g.sub(izz, iyy);
+        let nx = terms(
+            g,
+            &[(ixx, dx), (ixy, c_xy), (ixz, c_xz), (iyz, c_yz), (d_zy, yz)],
+        );
+        let c_xy = g.add(dx, yz);
+        let c_yz = g.sub(dz, xy);
+        let c_xz = g.sub(zz, xx);
+        let d_xz = g.sub(ixx, izz);
+        let ny = terms(
+            g,
+            &[(ixy, c_xy), (iyy, dy), (iyz, c_yz), (ixz, c_xz), (d_xz, xz)],
+        );
+        let c_xz = g.sub(dx, yz);
+        let c_yz = g.add(dy, xz);
+        let c_xy = g.sub(xx, yy);
+        let d_yx = g.sub(iyy, ixx);
+        let nz = terms(
+            g,
+            &[(ixz, c_xz), (iyz, c_yz), (izz, dz), (ixy, c_xy), (d_yx, xy)],
+        );
         let h_x_a = cx.cross(h, a);
-        let t = cx.vadd(i_wd, gyro);
-        moment[i] = cx.vadd(t, h_x_a);
+        moment[i] = cx.vadd([nx, ny, nz], h_x_a);
     }
 
     // Backward pass: children (later in the order) push their wrench into the parent.
@@ -251,12 +293,7 @@ pub fn derive(model: &Model) -> Derivation {
         let (r, pos) = transforms[i];
         let pose = match body.parent {
             None => (r, pos),
-            Some(pi) => {
-                let (rp, pp) = body_poses[pi];
-                let rot = cx.mat_mul(&rp, &r);
-                let off = cx.mat_vec(&rp, pos);
-                (rot, cx.vadd(pp, off))
-            }
+            Some(pi) => cx.compose(body_poses[pi], (r, pos)),
         };
         body_poses.push(pose);
     }
@@ -268,12 +305,7 @@ pub fn derive(model: &Model) -> Derivation {
             let t = cx.vconst(f.transform.translation);
             match f.body {
                 None => (r, t),
-                Some(b) => {
-                    let (rb, pb) = body_poses[b];
-                    let rot = cx.mat_mul(&rb, &r);
-                    let off = cx.mat_vec(&rb, t);
-                    (rot, cx.vadd(pb, off))
-                }
+                Some(b) => cx.compose(body_poses[b], (r, t)),
             }
         })
         .collect();
