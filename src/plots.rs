@@ -243,10 +243,27 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
 pub fn write(fig: &Figure, stem: &Path) -> Result<(), String> {
     init_font()?;
     let png = stem.with_extension("png");
-    draw(BitMapBackend::new(&png, fig.size).into_drawing_area(), fig)
-        .map_err(|e| format!("{}: {e}", png.display()))?;
+    let mut rgb = vec![0u8; (fig.size.0 * fig.size.1 * 3) as usize];
+    draw(
+        BitMapBackend::with_buffer(&mut rgb, fig.size).into_drawing_area(),
+        fig,
+    )
+    .map_err(|e| format!("{}: {e}", png.display()))?;
+    save_png(&png, fig.size, &rgb)?;
     let svg = stem.with_extension("svg");
     draw(SVGBackend::new(&svg, fig.size).into_drawing_area(), fig)
         .map_err(|e| format!("{}: {e}", svg.display()))?;
     Ok(())
+}
+
+/// Writes an RGB buffer as a PNG file.
+pub fn save_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(|e| err(&e))?;
+    writer.write_image_data(rgb).map_err(|e| err(&e))?;
+    writer.finish().map_err(|e| err(&e))
 }
