@@ -247,7 +247,7 @@ impl Animation<'_> {
                 chart
                     .draw_series(std::iter::once(Text::new(
                         caption,
-                        (x0 + (x1 - x0) * 0.03, y0 + (y1 - y0) * 0.05),
+                        (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * 0.12),
                         style,
                     )))
                     .map_err(err)?;
@@ -269,7 +269,7 @@ impl Animation<'_> {
                 chart
                     .draw_series(std::iter::once(Text::new(
                         msg,
-                        (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * 0.13),
+                        (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * 0.18),
                         style,
                     )))
                     .map_err(err)?;

@@ -314,17 +314,10 @@ pub fn derive(model: &Model) -> Derivation {
     let gravity = graph.substitute(&tau, |v| {
         matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
     });
-    let mut mass = vec![vec![zero; n]; n];
-    for j in 0..n {
-        // The lower triangle only (the upper costs 40% more on the PUMA); the mirrored entry is
-        // the same node, so symmetry is exact.
-        let rows: Vec<Id> = tau[j..].to_vec();
-        let col = graph.partial(&rows, Var::Qdd(j as u16));
-        for (k, id) in col.into_iter().enumerate() {
-            mass[j + k][j] = id;
-            mass[j][j + k] = id;
-        }
-    }
+    // M by the composite-rigid-body algorithm: on the PUMA 560 it needs fewer operations than
+    // differentiating τ in q̈ (lower triangle: 361 products).
+    let theta: Vec<Id> = (0..p).map(|k| graph.var(Var::Theta(k as u16))).collect();
+    let mass = composite_rigid_body(&mut Ctx { g: &mut graph }, model, &transforms, &theta);
 
     // The Christoffel C from τ alone. The velocity terms h = C(q, q̇) q̇ = Σ_jk Γ_ijk q̇_j q̇_k
     // are quadratic in q̇ with Γ_ijk symmetric in (j, k), so ∂h_i/∂q̇_m = 2 Σ_k Γ_imk q̇_k = 2 C_im:
@@ -374,6 +367,106 @@ pub fn derive(model: &Model) -> Derivation {
         body_poses,
         frame_poses,
     }
+}
+
+/// M(q; θ) by the composite-rigid-body algorithm on the graph: composite parameters (mass,
+/// first moment, inertia about the body origin) are accumulated child to parent in body frames,
+/// then each joint's unit-acceleration wrench on its composite body is carried up the tree.
+fn composite_rigid_body(
+    cx: &mut Ctx,
+    model: &Model,
+    transforms: &[(M3, V3)],
+    theta: &[Id],
+) -> Vec<Vec<Id>> {
+    let n = model.dof();
+    let zero = cx.g.zero();
+    let mut mc: Vec<Id> = (0..n).map(|i| theta[i * PARAMS_PER_BODY]).collect();
+    let mut hc: Vec<V3> = (0..n)
+        .map(|i| [1, 2, 3].map(|k| theta[i * PARAMS_PER_BODY + k]))
+        .collect();
+    let mut ic: Vec<M3> = (0..n)
+        .map(|i| {
+            let t = |k: usize| theta[i * PARAMS_PER_BODY + k];
+            [[t(4), t(5), t(7)], [t(5), t(6), t(8)], [t(7), t(8), t(9)]]
+        })
+        .collect();
+    for c in (0..n).rev() {
+        let Some(p) = model.bodies[c].parent else {
+            continue;
+        };
+        let (r, pos) = transforms[c];
+        // First moment about the child origin, in the parent frame, and the rotated inertia.
+        let hr = cx.mat_vec(&r, hc[c]);
+        let ri = cx.mat_mul(&r, &ic[c]);
+        let mut irot = [[zero; 3]; 3];
+        for a in 0..3 {
+            for b in a..3 {
+                let row = [r[b][0], r[b][1], r[b][2]];
+                let v = cx.dot(ri[a], row);
+                irot[a][b] = v;
+                irot[b][a] = v;
+            }
+        }
+        // Shift from the child origin (at pos) to the parent origin:
+        // I_O = I − m [p]×[p]× − [p]×[h]× − [h]×[p]×, h the first moment about the child origin.
+        let m = mc[c];
+        let mp = cx.scale(pos, m);
+        let h_total = cx.vadd(hr, mp);
+        let shift = |cx: &mut Ctx, a: usize, b: usize| -> Id {
+            // (−[p]×[p]× m − [p]×[h]× − [h]×[p]×)_ab = m(p·p δ − p_a p_b) + (p·h δ − p_a h_b) + (h·p δ − h_a p_b)
+            // = δ_ab (2 p·h + m p·p) − (p_a (h_b + m p_b) + h_a p_b), with h + m p = h_total.
+            let t1 = cx.g.mul(pos[a], h_total[b]);
+            let t2 = cx.g.mul(hr[a], pos[b]);
+            let off = cx.g.add(t1, t2);
+            if a == b {
+                let ph = cx.dot(pos, hr);
+                let pht = cx.dot(pos, h_total);
+                let d = cx.g.add(ph, pht);
+                cx.g.sub(d, off)
+            } else {
+                cx.g.neg(off)
+            }
+        };
+        for a in 0..3 {
+            for b in a..3 {
+                let sft = shift(cx, a, b);
+                let v = cx.g.add(irot[a][b], sft);
+                let v = cx.g.add(ic[p][a][b], v);
+                ic[p][a][b] = v;
+                ic[p][b][a] = v;
+            }
+        }
+        mc[p] = cx.g.add(mc[p], m);
+        hc[p] = cx.vadd(hc[p], h_total);
+    }
+    let mut mass = vec![vec![zero; n]; n];
+    for i in 0..n {
+        let body = &model.bodies[i];
+        let k = cx.vconst(body.axis);
+        let (mut f, mut nm) = match body.kind {
+            JointKind::Revolute => (cx.cross(k, hc[i]), cx.mat_vec(&ic[i], k)),
+            JointKind::Prismatic => (cx.scale(k, mc[i]), cx.cross(hc[i], k)),
+        };
+        let mut j = i;
+        loop {
+            let bj = &model.bodies[j];
+            let kj = cx.vconst(bj.axis);
+            let v = match bj.kind {
+                JointKind::Revolute => cx.dot(kj, nm),
+                JointKind::Prismatic => cx.dot(kj, f),
+            };
+            mass[i][j] = v;
+            mass[j][i] = v;
+            let Some(p) = bj.parent else { break };
+            let (r, pos) = transforms[j];
+            f = cx.mat_vec(&r, f);
+            let rn = cx.mat_vec(&r, nm);
+            let pf = cx.cross(pos, f);
+            nm = cx.vadd(rn, pf);
+            j = p;
+        }
+    }
+    mass
 }
 
 fn theta_jacobian(graph: &mut Graph, rows: &[Id], p: usize) -> Vec<Vec<Id>> {
