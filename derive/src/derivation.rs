@@ -111,6 +111,22 @@ impl Ctx<'_> {
     }
 }
 
+/// K = [ω̇]× + ω ωᵀ − |ω|² E, so that ω̇×x + ω×(ω×x) = K x, and the six products ω_i ω_j
+/// (xx, yy, zz, xy, xz, yz) it is made of.
+fn velocity_matrix(g: &mut Graph, [wx, wy, wz]: V3, [dx, dy, dz]: V3) -> (M3, [Id; 6]) {
+    let (xx, yy, zz) = (g.mul(wx, wx), g.mul(wy, wy), g.mul(wz, wz));
+    let (xy, xz, yz) = (g.mul(wx, wy), g.mul(wx, wz), g.mul(wy, wz));
+    let yy_zz = g.add(yy, zz);
+    let xx_zz = g.add(xx, zz);
+    let xx_yy = g.add(xx, yy);
+    let k = [
+        [g.neg(yy_zz), g.sub(xy, dz), g.add(xz, dy)],
+        [g.add(xy, dz), g.neg(xx_zz), g.sub(yz, dx)],
+        [g.sub(xz, dy), g.add(yz, dx), g.neg(xx_yy)],
+    ];
+    (k, [xx, yy, zz, xy, xz, yz])
+}
+
 /// Body-frame joint transform: rotation of body i in its parent and the origin of body i there.
 fn joint_transform(
     cx: &mut Ctx,
@@ -172,11 +188,11 @@ pub fn derive(model: &Model) -> Derivation {
         let w_in = cx.mat_t_vec(&r, w_p);
         let wd_in = cx.mat_t_vec(&r, wd_p);
         // Acceleration of the joint origin as a point of the parent body.
-        let wd_x_p = cx.cross(wd_p, pos);
-        let w_x_p = cx.cross(w_p, pos);
-        let w_x_w_x_p = cx.cross(w_p, w_x_p);
-        let a1 = cx.vadd(a_p, wd_x_p);
-        let a1 = cx.vadd(a1, w_x_w_x_p);
+        // ω̇×p + ω×(ω×p) = K p with the parent's K (see `velocity_matrix`), whose products the
+        // parent's wrench shares through hash-consing.
+        let (k_p, _) = velocity_matrix(cx.g, w_p, wd_p);
+        let kp = cx.mat_vec(&k_p, pos);
+        let a1 = cx.vadd(a_p, kp);
         let a_in = cx.mat_t_vec(&r, a1);
         match body.kind {
             JointKind::Revolute => {
@@ -216,20 +232,8 @@ pub fn derive(model: &Model) -> Derivation {
         // The velocity products are shared by the force and the moment. Written as sums of
         // parameters times kinematic coefficients, the wrench costs 39 products per body
         // instead of 51 for the vector form m a + ω̇×h + ω×(ω×h), I ω̇ + ω×(I ω) + h×a.
-        let g = &mut *cx.g;
-        let [wx, wy, wz] = w;
+        let (k, [xx, yy, zz, xy, xz, yz]) = velocity_matrix(cx.g, w, wd);
         let [dx, dy, dz] = wd;
-        let (xx, yy, zz) = (g.mul(wx, wx), g.mul(wy, wy), g.mul(wz, wz));
-        let (xy, xz, yz) = (g.mul(wx, wy), g.mul(wx, wz), g.mul(wy, wz));
-        // f = m a + K h with K = [ω̇]× + ω ωᵀ − |ω|² E.
-        let yy_zz = g.add(yy, zz);
-        let xx_zz = g.add(xx, zz);
-        let xx_yy = g.add(xx, yy);
-        let k = [
-            [g.neg(yy_zz), g.sub(xy, dz), g.add(xz, dy)],
-            [g.add(xy, dz), g.neg(xx_zz), g.sub(yz, dx)],
-            [g.sub(xz, dy), g.add(yz, dx), g.neg(xx_yy)],
-        ];
         let kh = cx.mat_vec(&k, h);
         let ma = cx.scale(a, m);
         force[i] = cx.vadd(ma, kh);
