@@ -153,6 +153,23 @@ impl Graph {
             }
             _ => {}
         }
+        // x − y and y − x are one node and its negation: a difference is stored with the
+        // smaller id on the positive side, so that e.g. ω̇_y − ω_x ω_z and ω_x ω_z − ω̇_y share.
+        match (self.node(a), self.node(b)) {
+            (Node::Neg(y), x_node) | (x_node, Node::Neg(y)) if !matches!(x_node, Node::Neg(_)) => {
+                let x = if matches!(self.node(a), Node::Neg(_)) {
+                    b
+                } else {
+                    a
+                };
+                if y < x {
+                    let nx = self.neg(x);
+                    let d = self.add(y, nx);
+                    return self.neg(d);
+                }
+            }
+            _ => {}
+        }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Add(a, b))
     }
@@ -393,6 +410,18 @@ mod tests {
         let m = g.constant(-2.0);
         let p = g.mul(m, x);
         assert!(matches!(g.node(p), Node::Neg(_)));
+    }
+
+    #[test]
+    fn opposite_differences_share_one_node() {
+        let mut g = Graph::new();
+        let x = g.var(Var::Q(0));
+        let y = g.var(Var::Q(1));
+        let a = g.sub(x, y);
+        let b = g.sub(y, x);
+        assert_eq!(g.neg(a), b);
+        let v = |var: Var| if var == Var::Q(0) { 0.3 } else { 1.7 };
+        assert_eq!(g.eval(&[a, b], v), vec![0.3 - 1.7, 1.7 - 0.3]);
     }
 
     #[test]
