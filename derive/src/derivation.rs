@@ -221,6 +221,7 @@ pub fn derive(model: &Model) -> Derivation {
     // Body wrenches about the body origin, linear in the body's ten parameters.
     let mut force = vec![z3; n];
     let mut moment = vec![z3; n];
+    let mut inertia_coeffs: Vec<[V3; 6]> = Vec::with_capacity(n);
     for i in 0..n {
         let th: Vec<Id> = (0..PARAMS_PER_BODY)
             .map(|k| var(&mut cx, Var::Theta, i * PARAMS_PER_BODY + k))
@@ -269,6 +270,19 @@ pub fn derive(model: &Model) -> Derivation {
         );
         let h_x_a = cx.cross(h, a);
         moment[i] = cx.vadd([nx, ny, nz], h_x_a);
+        // ∂n/∂I for the six inertia parameters, in parameter order (Ixx, Ixy, Iyy, Ixz, Iyz, Izz).
+        let g = &mut *cx.g;
+        let nxy = g.neg(xy);
+        let nyz = g.neg(yz);
+        let nxz = g.neg(xz);
+        inertia_coeffs.push([
+            [dx, xz, nxy],
+            [g.sub(dy, xz), g.add(dx, yz), g.sub(xx, yy)],
+            [nyz, dy, xy],
+            [g.add(dz, xy), g.sub(zz, xx), g.sub(dx, yz)],
+            [g.sub(yy, zz), g.sub(dz, xy), g.add(dy, xz)],
+            [yz, nxz, dz],
+        ]);
     }
 
     // Backward pass: children (later in the order) push their wrench into the parent.
@@ -337,7 +351,32 @@ pub fn derive(model: &Model) -> Derivation {
     }
 
     // Regressors: τ and M a + C v + g are linear in θ, so their θ-gradients are the regressors.
-    let regressor = theta_jacobian(&mut graph, &tau, p);
+    // The inertia columns directly: body k's moment n_k = Σ_j I_j c_j reaches revolute joint i
+    // (an ancestor) as u_ik · n_k with u_ik = R_{i←k}ᵀ k_i, so Y_{i,(k,I_j)} = u_ik · c_j. This
+    // costs one rotation per (i, k) pair instead of one per column and pair.
+    let inertia_column = |j: usize| j % PARAMS_PER_BODY >= 4;
+    let mut regressor = theta_jacobian(&mut graph, &tau, p, |j| !inertia_column(j));
+    {
+        let mut cx = Ctx { g: &mut graph };
+        for i in 0..n {
+            if model.bodies[i].kind != JointKind::Revolute {
+                continue;
+            }
+            let mut u: Vec<Option<V3>> = vec![None; n];
+            u[i] = Some(cx.vconst(model.bodies[i].axis));
+            for k in i + 1..n {
+                if let Some(up) = model.bodies[k].parent.and_then(|pk| u[pk]) {
+                    u[k] = Some(cx.mat_t_vec(&transforms[k].0, up));
+                }
+            }
+            for (k, uk) in u.iter().enumerate() {
+                let Some(uk) = uk else { continue };
+                for (j, c) in inertia_coeffs[k].iter().enumerate() {
+                    regressor[i][k * PARAMS_PER_BODY + 4 + j] = cx.dot(*uk, *c);
+                }
+            }
+        }
+    }
     let v: Vec<Id> = (0..n).map(|i| graph.var(Var::V(i as u16))).collect();
     let a: Vec<Id> = (0..n).map(|i| graph.var(Var::A(i as u16))).collect();
     // M a + g = τ(q, 0, a) and C v = ½ Σ_j ∂τ/∂q̇_j v_j, the derivative of τ along v in q̇.
@@ -356,7 +395,7 @@ pub fn derive(model: &Model) -> Derivation {
             graph.add(m_a_g[i], cv)
         })
         .collect();
-    let regressor_sl = theta_jacobian(&mut graph, &sl, p);
+    let regressor_sl = theta_jacobian(&mut graph, &sl, p, |_| true);
 
     Derivation {
         graph,
@@ -473,10 +512,16 @@ fn composite_rigid_body(
     mass
 }
 
-fn theta_jacobian(graph: &mut Graph, rows: &[Id], p: usize) -> Vec<Vec<Id>> {
+/// ∂rows/∂θ_j for every parameter `j` that `which` selects (the others are left zero).
+fn theta_jacobian(
+    graph: &mut Graph,
+    rows: &[Id],
+    p: usize,
+    which: impl Fn(usize) -> bool,
+) -> Vec<Vec<Id>> {
     let zero = graph.zero();
     let mut y = vec![vec![zero; p]; rows.len()];
-    for j in 0..p {
+    for j in (0..p).filter(|&j| which(j)) {
         let col = graph.partial(rows, Var::Theta(j as u16));
         for (i, id) in col.into_iter().enumerate() {
             y[i][j] = id;
