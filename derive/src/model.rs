@@ -6,7 +6,7 @@
 //! body frame's origin in body-frame axes (tensor entries, so `Ixy = −∫ x y dm`).
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::error::{Error, Location, Result};
 
@@ -624,11 +624,4 @@ impl RobotSpec {
             frames,
         })
     }
-}
-
-/// The path of a description, for messages.
-pub fn display_name(path: &Path) -> String {
-    path.file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
 }
