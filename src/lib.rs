@@ -12,6 +12,7 @@ pub use symdyn_generated::{
 pub mod animation;
 pub mod controller;
 pub mod error;
+pub mod identification;
 pub mod metrics;
 pub mod params;
 pub mod plots;

@@ -51,12 +51,28 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Print the base parameters of a generated robot (from its regressor at random states).
+    BaseParams {
+        robot: String,
+        #[arg(long, default_value_t = 400)]
+        samples: usize,
+    },
     /// List the generated robots.
     Robots,
 }
 
-fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // The chain of causes, without a backtrace: the message is for the user.
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate {
             scenario,
@@ -96,6 +112,19 @@ fn main() -> anyhow::Result<()> {
             scenario,
             quiet,
         } => report(&scenario, &out, None, quiet)?,
+        Command::BaseParams { robot, samples } => {
+            let lines =
+                symdyn::with_robot!(robot.as_str(), R, N, P => base_params::<R, N, P>(samples))
+                    .ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "no generated robot `{robot}`; the robots are {}",
+                            symdyn::ROBOT_NAMES.join(", ")
+                        )
+                    })?;
+            for l in lines {
+                println!("{l}");
+            }
+        }
         Command::Robots => {
             for name in symdyn::ROBOT_NAMES {
                 println!("{name}");
@@ -161,4 +190,41 @@ fn report(
         written.rendering.as_secs_f64()
     );
     Ok(())
+}
+
+/// Base parameters of `R` from its regressor stacked over seeded pseudo-random states.
+fn base_params<R: symdyn::Robot<N, P>, const N: usize, const P: usize>(
+    samples: usize,
+) -> Vec<String> {
+    // A small linear congruential sequence keeps the states reproducible without a rand dependency.
+    let mut seed = 0x9e3779b97f4a7c15u64;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
+    };
+    let states: Vec<symdyn::identification::Sample<N>> = (0..samples.max(1))
+        .map(|_| {
+            (
+                std::array::from_fn(|_| 1.5 * next()),
+                std::array::from_fn(|_| next()),
+                std::array::from_fn(|_| 2.0 * next()),
+            )
+        })
+        .collect();
+    let y = symdyn::identification::stacked_regressor::<R, N, P>(&states);
+    let base = symdyn::identification::base_parameters(&y, 1e-8);
+    let mut out = vec![format!(
+        "{}: {} of {P} standard parameters are identifiable (base parameters):",
+        R::NAME,
+        base.rank()
+    )];
+    out.extend(
+        base.describe(&R::PARAM_NAMES)
+            .into_iter()
+            .enumerate()
+            .map(|(i, d)| format!("  β{} = {d}", i + 1)),
+    );
+    out
 }

@@ -4,6 +4,7 @@ mod common;
 mod control;
 mod descriptions;
 mod dynamics;
+mod identification;
 mod planar_2r;
 mod real_arms;
 mod report;
