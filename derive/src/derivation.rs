@@ -1,5 +1,6 @@
 //! The symbolic derivation: recursive Newton–Euler on the expression graph gives τ(q, q̇, q̈; θ);
-//! M, g, the Christoffel C and both regressors follow from it by differentiation and substitution.
+//! g, the Christoffel C and both regressors follow from it by substitution and differentiation,
+//! and M from a composite-rigid-body pass on the same graph.
 //!
 //! Everything is expressed in body frames, so each joint transform is a constant rotation times
 //! an elementary rotation about a constant axis, and constant folding removes its zeros and ones.
