@@ -159,7 +159,8 @@ pub fn structure<R: Robot<N, P>, const N: usize, const P: usize>() {
             }
         }
         let nt: Vec<f64> = (0..N * N).map(|k| -n[(k % N) * N + k / N]).collect();
-        let scale = max_abs(&flat(&c)).max(1e-3);
+        // Ṁ and C scale like |M| |q̇|; the central difference's rounding is ~1e-16 |M| / h.
+        let scale = max_abs(&flat(&c)).max(max_abs(&flat(&m)) * max_abs(&qd));
         assert_close("Ṁ − 2C vs −(Ṁ − 2C)ᵀ", &n, &nt, 1e-7, Some(scale));
         let g = R::gravity(&q, &theta);
         let lhs: [f64; N] =
