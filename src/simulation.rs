@@ -208,11 +208,20 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
     let mut state = setup.initial.unwrap_or((d0.q, d0.qd));
     let mut series = Series::default();
     let mut diverged = None;
-    let mut theta = true_params::<R, N, P>(&setup.payloads, 0.0, dt);
+    let mut theta = R::NOMINAL_PARAMS;
+    let mut attached = usize::MAX;
     for k in 0..=steps {
         let t = k as f64 * dt;
         // q and q̇ are continuous across a payload event; only the parameters jump.
-        theta = true_params::<R, N, P>(&setup.payloads, t, dt);
+        let now = setup
+            .payloads
+            .iter()
+            .filter(|p| p.time <= t + 1e-9 * dt)
+            .count();
+        if now != attached {
+            theta = true_params::<R, N, P>(&setup.payloads, t, dt);
+            attached = now;
+        }
         let des = desired(&setup.trajectory, t);
         let estimate = controller.estimate();
         let tau = controller.control(&state.0, &state.1, &des, dt);

@@ -7,19 +7,21 @@ use symdyn::Robot;
 
 use crate::common::*;
 
+/// Corke's nominal PUMA configuration `qn`.
+const QN: [f64; 6] = [
+    0.0,
+    std::f64::consts::FRAC_PI_4,
+    std::f64::consts::PI,
+    0.0,
+    std::f64::consts::FRAC_PI_4,
+    0.0,
+];
+
 /// Corke's Robotics Toolbox, `p560.gravload(qn)` at qn = [0, π/4, π, 0, π/4, 0]:
 /// [0, 31.6399, 6.0351, 0, 0.0283, 0] N·m (printed to 4 decimals).
 #[test]
 fn puma560_gravity_matches_the_published_values() {
-    let qn = [
-        0.0,
-        std::f64::consts::FRAC_PI_4,
-        std::f64::consts::PI,
-        0.0,
-        std::f64::consts::FRAC_PI_4,
-        0.0,
-    ];
-    let g = Puma560::gravity(&qn, &Puma560::NOMINAL_PARAMS);
+    let g = Puma560::gravity(&QN, &Puma560::NOMINAL_PARAMS);
     assert_close(
         "g(qn)",
         &g,
@@ -28,7 +30,7 @@ fn puma560_gravity_matches_the_published_values() {
         Some(31.6399),
     );
     // τ at rest is the gravity load.
-    let tau = Puma560::inverse_dynamics(&qn, &[0.0; 6], &[0.0; 6], &Puma560::NOMINAL_PARAMS);
+    let tau = Puma560::inverse_dynamics(&QN, &[0.0; 6], &[0.0; 6], &Puma560::NOMINAL_PARAMS);
     assert_close("τ(qn, 0, 0)", &tau, &g, 1e-15, Some(31.6399));
 }
 
@@ -37,15 +39,7 @@ fn puma560_gravity_matches_the_published_values() {
 /// parameter and which symdyn's M leaves out.
 #[test]
 fn puma560_inertia_matches_the_published_values() {
-    let qn = [
-        0.0,
-        std::f64::consts::FRAC_PI_4,
-        std::f64::consts::PI,
-        0.0,
-        std::f64::consts::FRAC_PI_4,
-        0.0,
-    ];
-    let m = Puma560::mass_matrix(&qn, &Puma560::NOMINAL_PARAMS);
+    let m = Puma560::mass_matrix(&QN, &Puma560::NOMINAL_PARAMS);
     let armature = 200e-6 * 62.6111f64.powi(2);
     let row = [
         m[0][0] + armature,
