@@ -57,13 +57,14 @@ pub fn metrics(run: &Run, t_load: Option<f64>) -> Metrics {
     let max_abs = |rows: &[Vec<f64>], j: usize| rows.iter().fold(0.0f64, |m, e| m.max(e[j].abs()));
     let settling_time = match (t_load, &run.diverged) {
         (Some(tl), None) => {
+            // The last sample after the load outside the band, searched from the end.
             let last_out = errors
                 .iter()
                 .zip(&s.t)
-                .filter(|(_, &t)| t >= tl - 1e-9)
-                .filter(|(e, _)| e.iter().any(|x| x.abs() >= SETTLING_BAND))
-                .map(|(_, &t)| t)
-                .last();
+                .rev()
+                .take_while(|(_, &t)| t >= tl - 1e-9)
+                .find(|(e, _)| e.iter().any(|x| x.abs() >= SETTLING_BAND))
+                .map(|(_, &t)| t);
             let dt = if s.t.len() > 1 { s.t[1] - s.t[0] } else { 0.0 };
             match last_out {
                 None => Some(0.0),

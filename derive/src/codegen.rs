@@ -265,7 +265,7 @@ fn find(graph: &Graph, order: &[Id], node: Node) -> Option<Id> {
 /// CamelCase type name of a robot: `planar_2r` → `Planar2r`.
 pub fn type_name(robot: &str) -> String {
     robot
-        .split(|c: char| c == '_' || c == '-')
+        .split(['_', '-'])
         .filter(|s| !s.is_empty())
         .map(|s| {
             let mut c = s.chars();
