@@ -133,3 +133,22 @@ fn emit_is_deterministic_and_marked_generated() {
         "generated code allocates or branches"
     );
 }
+
+#[test]
+fn urdf_files_are_accepted_like_toml() {
+    let (ok, out, err) = run(&[
+        "eval",
+        "generated/robots/rrbot.urdf",
+        "--q",
+        "0.3,0.2",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Depth-first tree order; the fixed world joint and the fixed sensor are merged away.
+    assert_eq!(v["joint_names"], serde_json::json!(["joint1", "joint2"]));
+    let (ok, out, _) = run(&["stats", "generated/robots/rrbot.urdf", "--json"]);
+    assert!(ok && out.contains("\"inverse_dynamics\""));
+    let (ok, out, _) = run(&["emit", "generated/robots/ur5.toml"]);
+    assert!(ok && out.contains("impl crate::Robot<6, 60> for Ur5"));
+}
