@@ -273,3 +273,32 @@ fn bad_scenarios_are_reported_clearly() {
         "{e}"
     );
 }
+
+/// The 6- and 7-DOF scenarios: nothing diverges, and adaptation cuts the post-load error (norm
+/// over the joints of the per-joint RMS) at least fivefold against nominal CTC.
+#[test]
+fn six_and_seven_dof_scenarios_run_and_adapt() {
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for (file, adaptive) in [
+        ("ur5.toml", vec![ControllerKind::SlotineLi]),
+        (
+            "panda.toml",
+            vec![ControllerKind::Actc, ControllerKind::SlotineLi],
+        ),
+    ] {
+        let s = scenario(file);
+        let ctc = run(&s, ControllerKind::Ctc);
+        assert!(!ctc.metrics.diverged, "{file}: CTC diverged");
+        let e_ctc = norm(&ctc.metrics.rms_error_after);
+        for c in adaptive {
+            let o = run(&s, c);
+            assert!(
+                !o.metrics.diverged,
+                "{file}: {c:?} diverged at {:?}",
+                o.metrics.diverged_at
+            );
+            let e = norm(&o.metrics.rms_error_after);
+            assert!(e * 5.0 < e_ctc, "{file}: {c:?} error {e} vs CTC {e_ctc}");
+        }
+    }
+}
