@@ -85,6 +85,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let metrics: Vec<_> = outcomes.iter().map(|o| &o.metrics).collect();
             if json {
                 println!("{}", serde_json::to_string_pretty(&metrics)?);
+                // The JSON says `diverged`; the message with time and joint goes to stderr.
+                for o in &outcomes {
+                    if let Err(e) = o.run.check() {
+                        eprintln!("warning: {e}");
+                    }
+                }
             } else {
                 for o in &outcomes {
                     let m = &o.metrics;
