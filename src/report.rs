@@ -68,16 +68,9 @@ pub struct Report<'a> {
 
 impl Report<'_> {
     fn vline(&self) -> Option<(f64, String)> {
-        self.scenario.t_load().map(|t| {
-            let mass: f64 = self
-                .scenario
-                .payload
-                .iter()
-                .filter(|p| p.time == t)
-                .map(|p| p.mass)
-                .sum();
-            (t, format!("payload {mass} kg"))
-        })
+        self.scenario
+            .first_load()
+            .map(|(t, mass)| (t, format!("payload {mass} kg")))
     }
 
     fn figures(&self) -> Vec<(String, Figure)> {
@@ -514,18 +507,7 @@ pub fn write(
         runs: report.outcomes.iter().map(|o| &o.run).collect(),
         duration: report.scenario.duration,
         dt: report.scenario.dt,
-        payload: report.scenario.t_load().map(|t| {
-            (
-                t,
-                report
-                    .scenario
-                    .payload
-                    .iter()
-                    .filter(|p| p.time == t)
-                    .map(|p| p.mass)
-                    .sum(),
-            )
-        }),
+        payload: report.scenario.first_load(),
         plane: report.scenario.report.plane.clone(),
     };
     let frames = anim

@@ -259,6 +259,20 @@ impl Scenario {
         self.payload.iter().map(|p| p.time).min_by(f64::total_cmp)
     }
 
+    /// The first payload event: its time and the total mass attached then.
+    pub fn first_load(&self) -> Option<(f64, f64)> {
+        self.t_load().map(|t| {
+            (
+                t,
+                self.payload
+                    .iter()
+                    .filter(|p| p.time == t)
+                    .map(|p| p.mass)
+                    .sum(),
+            )
+        })
+    }
+
     fn gain<const K: usize>(&self, field: &str, g: &Gain, what: &str) -> Result<[f64; K]> {
         let v = match g {
             Gain::Scalar(x) => [*x; K],
