@@ -4,7 +4,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
 use symdyn::robots::{Panda, Planar2r, Puma560};
-use symdyn::{reference, Robot};
+use symdyn::{dynamics::reference, Robot};
 
 fn states<const N: usize>(count: usize) -> Vec<([f64; N], [f64; N], [f64; N])> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(42);

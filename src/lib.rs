@@ -1,26 +1,31 @@
 //! symdyn: exact rigid-body dynamics of robot arms, derived symbolically at build time and
 //! generated as straight-line Rust, with the controllers and simulation that use them.
 //!
-//! The robots live in `symdyn_generated` (one type per description in `generated/robots/`),
-//! all implementing [`Robot`]; everything here is generic over it.
+//! Bring your own robot with [`robot!`] (or symdyn-derive's `Builder` in a build script);
+//! the shipped robots are in [`robots`], behind cargo features. Everything here is generic
+//! over [`Robot`].
+//!
+//! ```ignore
+//! symdyn::robot!(Arm, "robots/arm.urdf");
+//! use symdyn::{Robot, RobotExt};
+//! let m = Arm::mass_matrix(&[0.1, 0.2], &Arm::NOMINAL_PARAMS);   // rows
+//! let m = Arm::mass_smatrix(&[0.1, 0.2], &Arm::NOMINAL_PARAMS);  // nalgebra SMatrix
+//! ```
 
-pub use symdyn_generated as robots;
-pub use symdyn_generated::{
-    for_each_robot, with_robot, BodyInfo, FrameInfo, JointKind, Pose, Robot, ROBOT_NAMES,
+pub use symdyn_core::{
+    BodyInfo, FrameInfo, JointKind, Pose, Robot, PARAMS_PER_BODY, PARAM_SUFFIXES,
 };
+pub use symdyn_generated as robots;
+pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};
+pub use symdyn_macros::robot;
 
-pub mod animation;
-pub mod controller;
+pub mod control;
+pub mod dynamics;
 pub mod error;
 pub mod identification;
-pub mod metrics;
-pub mod params;
-pub mod plots;
-pub mod reference;
+#[cfg(feature = "report")]
 pub mod report;
-pub mod run;
-pub mod scenario;
 pub mod simulation;
-pub mod trajectory;
 
+pub use dynamics::RobotExt;
 pub use error::{Error, Result};

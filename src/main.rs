@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use symdyn::run::run_scenario;
-use symdyn::scenario::{ControllerKind, Scenario};
+use symdyn::simulation::run::run_scenario;
+use symdyn::simulation::scenario::{ControllerKind, Scenario};
 
 #[derive(Parser)]
 #[command(

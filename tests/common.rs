@@ -2,7 +2,7 @@
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use symdyn::params;
+use symdyn::dynamics::params;
 
 pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)

@@ -3,13 +3,13 @@
 
 use std::path::Path;
 
-use symdyn::controller::Controller;
+use symdyn::control::Controller;
 use symdyn::robots::Planar2r;
-use symdyn::run::{run_scenario, Outcome};
-use symdyn::scenario::{ControllerKind, Scenario};
+use symdyn::simulation::run::{run_scenario, Outcome};
+use symdyn::simulation::scenario::{ControllerKind, Scenario};
+use symdyn::simulation::trajectory::Desired;
 use symdyn::simulation::{simulate, true_params, Integrator, Setup};
-use symdyn::trajectory::Desired;
-use symdyn::{reference, Robot};
+use symdyn::{dynamics::reference, Robot};
 
 fn scenario(name: &str) -> Scenario {
     Scenario::load(
@@ -79,7 +79,10 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
     let qdd: [f64; 2] =
         std::array::from_fn(|j| (series.qd[last][j] - series.qd[last - 2][j]) / (2.0 * dt));
     let t = series.t[last - 1];
-    let des = symdyn::trajectory::desired(&s.setup::<Planar2r, 2, 20>().unwrap().trajectory, t);
+    let des = symdyn::simulation::trajectory::desired(
+        &s.setup::<Planar2r, 2, 20>().unwrap().trajectory,
+        t,
+    );
     let e = series.error(last - 1);
     let ed: [f64; 2] = std::array::from_fn(|j| des.qd[j] - qd[j]);
     let edd: [f64; 2] = std::array::from_fn(|j| des.qdd[j] - qdd[j]);
@@ -203,17 +206,18 @@ fn rk4_plant_conserves_energy_without_torque() {
 #[test]
 fn projection_keeps_estimates_physical() {
     let mut s = scenario("paper.toml");
-    s.controllers.actc.as_mut().unwrap().projection = Some(symdyn::scenario::ProjectionSpec {
-        physical: true,
-        lower: None,
-        upper: None,
-    });
+    s.controllers.actc.as_mut().unwrap().projection =
+        Some(symdyn::simulation::scenario::ProjectionSpec {
+            physical: true,
+            lower: None,
+            upper: None,
+        });
     let o = run(&s, ControllerKind::Actc);
     assert!(!o.metrics.diverged);
     for k in (0..o.run.series.theta_hat.len()).step_by(500) {
         for body in o.run.series.theta_hat[k].chunks(10) {
             assert!(
-                symdyn::params::is_physical(body, 1e-9),
+                symdyn::dynamics::params::is_physical(body, 1e-9),
                 "unphysical estimate {body:?}"
             );
         }

@@ -65,7 +65,7 @@ fn negative_mass_names_link_field_and_line() {
     let text = GOOD.replacen("mass = 1.0", "mass = -1.0", 1);
     assert_error(
         &text,
-        &["robots/arm.toml:10:21", "link `l1`", "field `mass`", "-1"],
+        &["robots/arm.toml:10:21", "body `l1`", "field `mass`", "-1"],
     );
 }
 
@@ -76,24 +76,42 @@ fn non_positive_semidefinite_inertia_is_rejected() {
         &text,
         &[
             "arm.toml:10:",
-            "link `l1`",
+            "body `l1`",
             "field `inertia`",
             "positive semi-definite",
         ],
     );
 }
 
+/// A triangle violation is a warning; `strict = true`, or the older
+/// `check_triangle_inequality = true`, makes it an error.
 #[test]
-fn triangle_inequality_is_enforced() {
+fn triangle_inequality_warns_and_strict_refuses() {
     let text = GOOD.replacen(
         "izz = 0.01 } }\n\n[[links]]\nname = \"l2\"",
         "izz = 0.05 } }\n\n[[links]]\nname = \"l2\"",
         1,
     );
-    assert_error(
-        &text,
-        &["link `l1`", "field `inertia`", "triangle inequality"],
+    let m = symdyn_derive::parse(Path::new("robots/arm.toml"), &text).unwrap();
+    let w = m.warnings.join("\n");
+    assert!(
+        w.contains("body `l1`")
+            && w.contains("triangle inequality")
+            && w.contains("robots/arm.toml:10:"),
+        "{w}"
     );
+    for key in ["strict = true", "check_triangle_inequality = true"] {
+        let strict = text.replacen("gravity =", &format!("{key}\ngravity ="), 1);
+        assert_error(
+            &strict,
+            &["body `l1`", "field `inertia`", "triangle inequality"],
+        );
+    }
+    let forced = symdyn_derive::parse_with(Path::new("robots/arm.toml"), &text, true);
+    assert!(forced
+        .unwrap_err()
+        .to_string()
+        .contains("triangle inequality"));
 }
 
 #[test]

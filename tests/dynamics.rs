@@ -1,7 +1,7 @@
 //! The per-robot proofs that the generated dynamics are right, instantiated for every robot in
 //! `generated/robots/` by `for_each_robot!`: a new description is tested with no code change.
 
-use symdyn::{reference, Robot};
+use symdyn::{dynamics::reference, Robot};
 
 use crate::common::*;
 
@@ -281,7 +281,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
             1e-12,
             None,
         );
-        let poses = R::body_poses(&q);
+        let poses: Vec<symdyn::Pose> = R::body_poses(&q).collect();
         let pl = reference::placements(&R::BODIES, &q);
         for (i, p) in poses.iter().enumerate() {
             let o = pl[i].origin;
@@ -326,9 +326,13 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
 /// The generated Rust agrees with the derivation's graph interpreted by `symdyn-derive` on the
 /// robot's own description file: emission and formatting lose nothing.
 pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("generated/robots")
-        .join(R::SOURCE);
+    // Shipped robots live in generated/robots, the macro-generated test robots in tests/robots.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = ["generated/robots", "tests/robots"]
+        .map(|d| root.join(d).join(R::SOURCE))
+        .into_iter()
+        .find(|p| p.exists())
+        .expect("the robot's description is in generated/robots or tests/robots");
     let model = symdyn_derive::load(&path).expect("the description that generated the code loads");
     let d = symdyn_derive::derive(&model);
     assert_eq!(model.nominal_params(), R::NOMINAL_PARAMS.to_vec());
@@ -423,3 +427,5 @@ macro_rules! robot_tests {
 }
 
 symdyn::for_each_robot!(robot_tests);
+// A robot of the tests' own, from `symdyn::robot!`, with mimic joints: every proof above.
+robot_tests!(gripper_macro, crate::own_robot::Gripper, 2, 40);

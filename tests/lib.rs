@@ -5,6 +5,8 @@ mod control;
 mod descriptions;
 mod dynamics;
 mod identification;
+mod own_robot;
 mod planar_2r;
 mod real_arms;
 mod report;
+mod urdf;

@@ -204,10 +204,13 @@ fn urdf_unsupported_features_are_named() {
         .contains("planar"));
     let mimic = URDF.replace(
         "<axis xyz=\"0 0 1\"/>\n    <limit",
-        "<axis xyz=\"0 0 1\"/><mimic joint=\"j1\"/>\n    <limit",
+        "<axis xyz=\"0 0 1\"/><mimic joint=\"nowhere\"/>\n    <limit",
     );
     let e = parse("robots/two.urdf", &mimic).unwrap_err();
-    assert!(e.contains("joint `j2`") && e.contains("mimic"), "{e}");
+    assert!(
+        e.contains("joint `j2`") && e.contains("mimic") && e.contains("nowhere"),
+        "{e}"
+    );
     let two_roots = URDF.replace(
         "<link name=\"sensor\"/>",
         "<link name=\"sensor\"/><link name=\"loose\"/>",

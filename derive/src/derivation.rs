@@ -154,15 +154,17 @@ fn joint_transform(
 
 /// Derives every quantity of `model`.
 pub fn derive(model: &Model) -> Derivation {
-    let n = model.dof();
+    let dof = model.dof();
+    let n = model.bodies.len();
     let p = model.param_count();
     let mut graph = Graph::new();
     let mut cx = Ctx { g: &mut graph };
     let var = |cx: &mut Ctx, f: fn(u16) -> Var, i: usize| cx.g.var(f(i as u16));
 
-    let q: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Q, i)).collect();
-    let qd: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Qd, i)).collect();
-    let qdd: Vec<Id> = (0..n).map(|i| var(&mut cx, Var::Qdd, i)).collect();
+    // Each body's joint value, rate and acceleration; a mimic body follows its coordinate.
+    let q: Vec<Id> = body_values(&mut cx, model, Var::Q, true);
+    let qd: Vec<Id> = body_values(&mut cx, model, Var::Qd, false);
+    let qdd: Vec<Id> = body_values(&mut cx, model, Var::Qdd, false);
 
     let transforms: Vec<(M3, V3)> = model
         .bodies
@@ -287,11 +289,11 @@ pub fn derive(model: &Model) -> Derivation {
     }
 
     // Backward pass: children (later in the order) push their wrench into the parent.
-    let mut tau = vec![zero; n];
+    let mut tau_body = vec![zero; n];
     for i in (0..n).rev() {
         let body = &model.bodies[i];
         let k = cx.vconst(body.axis);
-        tau[i] = match body.kind {
+        tau_body[i] = match body.kind {
             JointKind::Revolute => cx.dot(k, moment[i]),
             JointKind::Prismatic => cx.dot(k, force[i]),
         };
@@ -305,6 +307,9 @@ pub fn derive(model: &Model) -> Derivation {
             moment[pi] = cx.vadd(moment[pi], nm);
         }
     }
+
+    // The generalised force of each coordinate: Jᵀ τ_body, J = ∂q_body/∂q constant.
+    let tau = project(cx.g, model, &tau_body);
 
     // Forward kinematics of the body frames and named frames.
     let mut body_poses: Vec<(M3, V3)> = Vec::with_capacity(n);
@@ -336,15 +341,16 @@ pub fn derive(model: &Model) -> Derivation {
     // M by the composite-rigid-body algorithm: on the PUMA 560 it needs fewer operations than
     // differentiating τ in q̈ (lower triangle: 361 products).
     let theta: Vec<Id> = (0..p).map(|k| graph.var(Var::Theta(k as u16))).collect();
-    let mass = composite_rigid_body(&mut Ctx { g: &mut graph }, model, &transforms, &theta);
+    let mass_body = composite_rigid_body(&mut Ctx { g: &mut graph }, model, &transforms, &theta);
+    let mass = project_matrix(&mut graph, model, &mass_body);
 
     // The Christoffel C from τ alone. The velocity terms h = C(q, q̇) q̇ = Σ_jk Γ_ijk q̇_j q̇_k
     // are quadratic in q̇ with Γ_ijk symmetric in (j, k), so ∂h_i/∂q̇_m = 2 Σ_k Γ_imk q̇_k = 2 C_im:
     // C = ½ ∂τ/∂q̇ (M q̈ and g do not depend on q̇). One forward derivative pass per column of the
     // RNEA graph, which keeps C as compact as τ's own structure.
     let half = graph.constant(0.5);
-    let mut coriolis = vec![vec![zero; n]; n];
-    for j in 0..n {
+    let mut coriolis = vec![vec![zero; dof]; dof];
+    for j in 0..dof {
         let col = graph.partial(&tau, Var::Qd(j as u16));
         for (i, id) in col.into_iter().enumerate() {
             coriolis[i][j] = graph.mul(half, id);
@@ -359,6 +365,7 @@ pub fn derive(model: &Model) -> Derivation {
     let mut regressor = theta_jacobian(&mut graph, &tau, p, |j| !inertia_column(j));
     {
         let mut cx = Ctx { g: &mut graph };
+        let mut body_rows = vec![vec![zero; p]; n];
         for i in 0..n {
             if model.bodies[i].kind != JointKind::Revolute {
                 continue;
@@ -373,13 +380,19 @@ pub fn derive(model: &Model) -> Derivation {
             for (k, uk) in u.iter().enumerate() {
                 let Some(uk) = uk else { continue };
                 for (j, c) in inertia_coeffs[k].iter().enumerate() {
-                    regressor[i][k * PARAMS_PER_BODY + 4 + j] = cx.dot(*uk, *c);
+                    body_rows[i][k * PARAMS_PER_BODY + 4 + j] = cx.dot(*uk, *c);
                 }
             }
         }
+        for col in (0..p).filter(|&j| inertia_column(j)) {
+            let column: Vec<Id> = body_rows.iter().map(|r| r[col]).collect();
+            for (i, id) in project(cx.g, model, &column).into_iter().enumerate() {
+                regressor[i][col] = id;
+            }
+        }
     }
-    let v: Vec<Id> = (0..n).map(|i| graph.var(Var::V(i as u16))).collect();
-    let a: Vec<Id> = (0..n).map(|i| graph.var(Var::A(i as u16))).collect();
+    let v: Vec<Id> = (0..dof).map(|i| graph.var(Var::V(i as u16))).collect();
+    let a: Vec<Id> = (0..dof).map(|i| graph.var(Var::A(i as u16))).collect();
     // M a + g = τ(q, 0, a) and C v = ½ Σ_j ∂τ/∂q̇_j v_j, the derivative of τ along v in q̇.
     let m_a_g = graph.substitute(&tau, |x| match x {
         Var::Qd(_) => Some(zero),
@@ -390,7 +403,7 @@ pub fn derive(model: &Model) -> Derivation {
         Var::Qd(i) => Some(v[i as usize]),
         _ => None,
     });
-    let sl: Vec<Id> = (0..n)
+    let sl: Vec<Id> = (0..dof)
         .map(|i| {
             let cv = graph.mul(half, c_v[i]);
             graph.add(m_a_g[i], cv)
@@ -400,7 +413,7 @@ pub fn derive(model: &Model) -> Derivation {
 
     Derivation {
         graph,
-        dof: n,
+        dof,
         params: p,
         tau,
         mass,
@@ -413,6 +426,58 @@ pub fn derive(model: &Model) -> Derivation {
     }
 }
 
+/// The joint value (`position`: with the offset), rate or acceleration of every body:
+/// `multiplier · x[coordinate] (+ offset)`, the bare variable for an independent joint.
+fn body_values(cx: &mut Ctx, model: &Model, f: fn(u16) -> Var, position: bool) -> Vec<Id> {
+    model
+        .bodies
+        .iter()
+        .map(|b| {
+            let x = cx.g.var(f(b.coordinate as u16));
+            let m = cx.c(b.multiplier);
+            let mx = cx.g.mul(m, x);
+            let off = cx.c(if position { b.offset } else { 0.0 });
+            cx.g.add(mx, off)
+        })
+        .collect()
+}
+
+/// Jᵀ x for a per-body vector x: each coordinate collects its bodies' entries times their
+/// multipliers (the identity without mimic joints).
+fn project(g: &mut Graph, model: &Model, x: &[Id]) -> Vec<Id> {
+    let mut out = vec![g.zero(); model.dof()];
+    for (b, body) in model.bodies.iter().enumerate() {
+        let m = g.constant(body.multiplier);
+        let term = g.mul(m, x[b]);
+        out[body.coordinate] = g.add(out[body.coordinate], term);
+    }
+    out
+}
+
+/// Jᵀ A J for a per-body square matrix A.
+fn project_matrix(g: &mut Graph, model: &Model, a: &[Vec<Id>]) -> Vec<Vec<Id>> {
+    let rows: Vec<Vec<Id>> = (0..a.len())
+        .map(|j| {
+            let col: Vec<Id> = a.iter().map(|r| r[j]).collect();
+            project(g, model, &col)
+        })
+        .collect();
+    // rows[j][i] = (Jᵀ A)_ij; project each row of Jᵀ A on the right, and mirror the upper
+    // triangle so that the result is symmetric to the bit, as A is.
+    let mut out: Vec<Vec<Id>> = (0..model.dof())
+        .map(|i| {
+            let row: Vec<Id> = rows.iter().map(|c| c[i]).collect();
+            project(g, model, &row)
+        })
+        .collect();
+    for i in 0..out.len() {
+        for j in 0..i {
+            out[i][j] = out[j][i];
+        }
+    }
+    out
+}
+
 /// M(q; θ) by the composite-rigid-body algorithm on the graph: composite parameters (mass,
 /// first moment, inertia about the body origin) are accumulated child to parent in body frames,
 /// then each joint's unit-acceleration wrench on its composite body is carried up the tree.
@@ -422,7 +487,7 @@ fn composite_rigid_body(
     transforms: &[(M3, V3)],
     theta: &[Id],
 ) -> Vec<Vec<Id>> {
-    let n = model.dof();
+    let n = model.bodies.len();
     let zero = cx.g.zero();
     let mut mc: Vec<Id> = (0..n).map(|i| theta[i * PARAMS_PER_BODY]).collect();
     let mut hc: Vec<V3> = (0..n)

@@ -235,6 +235,33 @@ impl Graph {
         acc
     }
 
+    /// The nodes reachable from `roots`, one per line in topological order (`%12 = %3 * %7`),
+    /// then each root as `name = %id`: the graph as straight-line code, for debugging.
+    pub fn dump(&self, roots: &[(String, Id)]) -> String {
+        use std::fmt::Write;
+        let ids: Vec<Id> = roots.iter().map(|(_, id)| *id).collect();
+        let mut out = String::new();
+        for id in self.reachable(&ids) {
+            let _ = writeln!(out, "%{} = {}", id.0, self.describe(id));
+        }
+        for (name, id) in roots {
+            let _ = writeln!(out, "{name} = %{}", id.0);
+        }
+        out
+    }
+
+    fn describe(&self, id: Id) -> String {
+        match self.node(id) {
+            Node::Const(bits) => format!("{}", f64::from_bits(bits)),
+            Node::Var(v) => format!("{v:?}").to_lowercase(),
+            Node::Sin(x) => format!("sin %{}", x.0),
+            Node::Cos(x) => format!("cos %{}", x.0),
+            Node::Neg(x) => format!("-%{}", x.0),
+            Node::Add(a, b) => format!("%{} + %{}", a.0, b.0),
+            Node::Mul(a, b) => format!("%{} * %{}", a.0, b.0),
+        }
+    }
+
     /// Sorted ids of every node reachable from `roots` (operands included).
     pub fn reachable(&self, roots: &[Id]) -> Vec<Id> {
         let mut seen = vec![false; self.len()];

@@ -150,5 +150,5 @@ fn urdf_files_are_accepted_like_toml() {
     let (ok, out, _) = run(&["stats", "generated/robots/rrbot.urdf", "--json"]);
     assert!(ok && out.contains("\"inverse_dynamics\""));
     let (ok, out, _) = run(&["emit", "generated/robots/ur5.toml"]);
-    assert!(ok && out.contains("impl crate::Robot<6, 60> for Ur5"));
+    assert!(ok && out.contains("impl ::symdyn::Robot<6, 60> for Ur5"));
 }

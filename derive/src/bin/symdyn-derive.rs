@@ -1,10 +1,10 @@
 //! `symdyn-derive`: emit, count or evaluate the generated dynamics of one description file.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use symdyn_derive::{derive, eval, load, stats};
+use symdyn_derive::{derive, eval, load_with, stats, Id, Model};
 
 #[derive(Parser)]
 #[command(
@@ -13,6 +13,9 @@ use symdyn_derive::{derive, eval, load, stats};
     about = "Derive robot dynamics from a description and emit Rust"
 )]
 struct Cli {
+    /// Strict mode: inertias that break the triangle inequality are errors, not warnings.
+    #[arg(long, global = true)]
+    strict: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -20,7 +23,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Print the generated Rust of a description.
-    Emit { file: PathBuf },
+    Emit {
+        file: PathBuf,
+        /// The runtime crate the code names.
+        #[arg(long, default_value = symdyn_derive::DEFAULT_RUNTIME_PATH)]
+        runtime_path: String,
+    },
+    /// Print the derivation's graph as numbered nodes in topological order, then its outputs.
+    Dump { file: PathBuf },
     /// Print the graph size and the operations of each generated function.
     Stats {
         file: PathBuf,
@@ -34,19 +44,19 @@ enum Command {
         #[arg(
             long,
             value_delimiter = ',',
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             required = true
         )]
         q: Vec<f64>,
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qd: Vec<f64>,
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qdd: Vec<f64>,
         /// Slotine–Li reference velocity (with --a).
         #[arg(
             long,
             value_delimiter = ',',
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             requires = "a"
         )]
         v: Option<Vec<f64>>,
@@ -54,12 +64,12 @@ enum Command {
         #[arg(
             long,
             value_delimiter = ',',
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             requires = "v"
         )]
         a: Option<Vec<f64>>,
         /// Gravity acceleration vector, overriding the description's.
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         gravity: Option<Vec<f64>>,
         /// Print one JSON object.
         #[arg(long)]
@@ -83,21 +93,52 @@ fn vector(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, String> {
     Ok(v)
 }
 
+/// Loads a description and prints its warnings on stderr.
+fn load(file: &Path, strict: bool) -> Result<Model, String> {
+    let model = load_with(file, strict).map_err(|e| e.to_string())?;
+    for w in &model.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(model)
+}
+
+fn dump(model: &Model) -> String {
+    let d = derive(model);
+    let mut roots = Vec::new();
+    let mut add = |name: &str, ids: &[Id]| {
+        roots.extend(
+            ids.iter()
+                .enumerate()
+                .map(|(i, &id)| (format!("{name}[{i}]"), id)),
+        )
+    };
+    add("tau", &d.tau);
+    add("g", &d.gravity);
+    for (i, row) in d.mass.iter().enumerate() {
+        add(&format!("M[{i}]"), row);
+    }
+    d.graph.dump(&roots)
+}
+
 fn run(cli: Cli) -> Result<(), String> {
+    let strict = cli.strict;
     match cli.command {
-        Command::Emit { file } => {
-            let model = load(&file).map_err(|e| e.to_string())?;
-            print!("{}", symdyn_derive::generate(&model));
+        Command::Emit { file, runtime_path } => {
+            let model = load(&file, strict)?;
+            let code = symdyn_derive::generate(&model, &runtime_path).map_err(|e| e.to_string())?;
+            print!("{code}");
         }
+        Command::Dump { file } => print!("{}", dump(&load(&file, strict)?)),
         Command::Stats { file, json } => {
-            let model = load(&file).map_err(|e| e.to_string())?;
+            let model = load(&file, strict)?;
             let d = derive(&model);
-            let code = symdyn_derive::generate(&model);
+            let code = symdyn_derive::generate(&model, symdyn_derive::DEFAULT_RUNTIME_PATH)
+                .map_err(|e| e.to_string())?;
             let counts =
                 stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
             let functions: std::collections::BTreeMap<_, _> = counts
                 .into_iter()
-                .filter(|(name, _)| name != "frame_pose")
+                .filter(|(name, _)| !["frame_pose", "body_pose"].contains(&name.as_str()))
                 .collect();
             if json {
                 let out = serde_json::json!({
@@ -129,7 +170,7 @@ fn run(cli: Cli) -> Result<(), String> {
             gravity,
             json,
         } => {
-            let mut model = load(&file).map_err(|e| e.to_string())?;
+            let mut model = load(&file, strict)?;
             if let Some(g) = gravity {
                 let g = vector("gravity", g, 3)?;
                 model.gravity = [g[0], g[1], g[2]];

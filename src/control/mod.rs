@@ -3,8 +3,8 @@
 //!
 //! Errors are e = q_d − q throughout. The adaptive laws are integrated once per control step.
 
-use crate::params;
-use crate::trajectory::Desired;
+use crate::dynamics::params;
+use crate::simulation::trajectory::Desired;
 use crate::Robot;
 
 /// A feedback law. `control` returns the torque for the coming step and then advances the

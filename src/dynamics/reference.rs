@@ -16,6 +16,21 @@ fn m3(a: [[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| a[i][j])
 }
 
+/// A body's joint rate or acceleration from the generalised one (mimic joints follow theirs).
+fn rate(b: &BodyInfo, x: &[f64]) -> f64 {
+    b.multiplier * x[b.coordinate]
+}
+
+/// Jᵀ x: the generalised force of per-body joint forces x, J = ∂q_body/∂q.
+fn project(bodies: &[BodyInfo], x: &[f64]) -> Vec<f64> {
+    let n = bodies.iter().map(|b| b.coordinate + 1).max().unwrap_or(0);
+    let mut out = vec![0.0; n];
+    for (b, xb) in bodies.iter().zip(x) {
+        out[b.coordinate] += b.multiplier * xb;
+    }
+    out
+}
+
 fn axis_angle(axis: Vector3<f64>, angle: f64) -> Matrix3<f64> {
     nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle).into_inner()
 }
@@ -28,10 +43,10 @@ pub struct Placement {
     pub axis: Vector3<f64>,
 }
 
-/// Forward kinematics of every body.
+/// Forward kinematics of every body at generalised coordinates q.
 pub fn placements(bodies: &[BodyInfo], q: &[f64]) -> Vec<Placement> {
     let mut out: Vec<Placement> = Vec::with_capacity(bodies.len());
-    for (i, b) in bodies.iter().enumerate() {
+    for b in bodies {
         let (pr, po) = match b.parent {
             Some(p) => (out[p].rotation, out[p].origin),
             None => (Matrix3::identity(), Vector3::zeros()),
@@ -40,8 +55,8 @@ pub fn placements(bodies: &[BodyInfo], q: &[f64]) -> Vec<Placement> {
         let p0 = v3(b.origin.translation);
         let k = v3(b.axis);
         let (rot, origin) = match b.kind {
-            JointKind::Revolute => (pr * r0 * axis_angle(k, q[i]), po + pr * p0),
-            JointKind::Prismatic => (pr * r0, po + pr * (p0 + r0 * k * q[i])),
+            JointKind::Revolute => (pr * r0 * axis_angle(k, b.joint_value(q)), po + pr * p0),
+            JointKind::Prismatic => (pr * r0, po + pr * (p0 + r0 * k * b.joint_value(q))),
         };
         out.push(Placement {
             rotation: rot,
@@ -96,8 +111,8 @@ fn velocities(
         };
         let v = vp + wp.cross(&(pl[i].origin - op));
         out.push(match b.kind {
-            JointKind::Revolute => (wp + pl[i].axis * qd[i], v),
-            JointKind::Prismatic => (wp, v + pl[i].axis * qd[i]),
+            JointKind::Revolute => (wp + pl[i].axis * rate(b, qd), v),
+            JointKind::Prismatic => (wp, v + pl[i].axis * rate(b, qd)),
         });
     }
     out
@@ -155,16 +170,17 @@ pub fn rnea(
         let r = pl[i].origin - op;
         let z = pl[i].axis;
         let a_point = ap + wdp.cross(&r) + wp.cross(&wp.cross(&r));
+        let (qd, qdd) = (rate(b, qd), rate(b, qdd));
         match b.kind {
             JointKind::Revolute => {
-                w[i] = wp + z * qd[i];
-                wd[i] = wdp + wp.cross(&(z * qd[i])) + z * qdd[i];
+                w[i] = wp + z * qd;
+                wd[i] = wdp + wp.cross(&(z * qd)) + z * qdd;
                 a[i] = a_point;
             }
             JointKind::Prismatic => {
                 w[i] = wp;
                 wd[i] = wdp;
-                a[i] = a_point + wp.cross(&(z * qd[i])) * 2.0 + z * qdd[i];
+                a[i] = a_point + wp.cross(&(z * qd)) * 2.0 + z * qdd;
             }
         }
     }
@@ -188,7 +204,7 @@ pub fn rnea(
             nm[p] += ni + r.cross(&fi);
         }
     }
-    tau
+    project(bodies, &tau)
 }
 
 fn skew(v: Vector3<f64>) -> Matrix3<f64> {
@@ -245,5 +261,12 @@ pub fn crba(bodies: &[BodyInfo], q: &[f64], theta: &[f64]) -> Vec<Vec<f64>> {
             j = bodies[k].parent;
         }
     }
-    m
+    // Jᵀ M J: project the columns, then the rows.
+    let cols: Vec<Vec<f64>> = (0..n)
+        .map(|j| project(bodies, &m.iter().map(|r| r[j]).collect::<Vec<_>>()))
+        .collect();
+    let dof = cols.first().map_or(0, Vec::len);
+    (0..dof)
+        .map(|i| project(bodies, &cols.iter().map(|c| c[i]).collect::<Vec<_>>()))
+        .collect()
 }

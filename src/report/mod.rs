@@ -1,18 +1,21 @@
 //! The report of a scenario: figures, animation, CSV time series, metrics JSON, and report.md /
 //! report.html (the latter self-contained, images embedded).
 
+pub mod animation;
+pub mod plots;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use base64::Engine as _;
 
-use crate::animation::{self, Animation};
 use crate::error::{Error, Result};
-use crate::metrics::Metrics;
-use crate::plots::{self, controller_color, Figure, Line, Mark, Panel, DESIRED, PALETTE};
-use crate::run::Outcome;
-use crate::scenario::{Gain, Scenario};
+use crate::simulation::metrics::Metrics;
+use crate::simulation::run::Outcome;
+use crate::simulation::scenario::{Gain, Scenario};
+use animation::Animation;
+use plots::{controller_color, Figure, Line, Mark, Panel, DESIRED, PALETTE};
 
 /// What a report wrote and how long the rendering took.
 pub struct Written {

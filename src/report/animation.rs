@@ -7,7 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::plots::{controller_color, init_font, DESIRED, FONT};
+use crate::report::plots::{controller_color, init_font, DESIRED, FONT};
 use crate::simulation::Run;
 
 /// Frames per second of simulated time.

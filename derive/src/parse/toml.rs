@@ -18,12 +18,12 @@ struct File {
     gravity: Vec3,
     /// A URDF file (relative to this one) that gives the links and joints.
     urdf: Option<Spanned<String>>,
-    /// Whether link inertias must obey the triangle inequality (default true; off only for
-    /// published data sets that break it).
-    #[serde(default = "yes")]
-    check_triangle_inequality: bool,
+    /// Strict mode: inertias that break the triangle inequality are errors, not warnings.
+    strict: Option<bool>,
+    /// The older spelling: `check_triangle_inequality = true` is `strict = true`.
+    check_triangle_inequality: Option<Spanned<bool>>,
     /// A DH table that gives the links and joints.
-    dh: Option<crate::dh::DhTable>,
+    dh: Option<super::dh::DhTable>,
     #[serde(default)]
     links: Vec<Spanned<Link>>,
     #[serde(default)]
@@ -102,15 +102,22 @@ struct Frame {
     origin: Origin,
 }
 
-fn yes() -> bool {
-    true
-}
-
 fn at<T: Clone>(source: &str, s: &Spanned<T>) -> At<T> {
     At::new(
         s.get_ref().clone(),
         Some(Location::from_offset(source, s.span().start)),
     )
+}
+
+/// `strict`, or else the older `check_triangle_inequality`, which asked for the same check; both
+/// default to false now that a triangle violation is a warning.
+fn strict_mode(file: &File) -> bool {
+    file.strict
+        .or(file
+            .check_triangle_inequality
+            .as_ref()
+            .map(|s| *s.get_ref()))
+        .unwrap_or(false)
 }
 
 /// Parses a TOML description; `path` is used in messages only.
@@ -161,6 +168,7 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
                 child: at(source, &j.child),
                 origin: Transform::from_xyz_rpy(j.origin.xyz, j.origin.rpy),
                 axis: j.axis.as_ref().map(|a| at(source, a)),
+                mimic: None,
             }
         })
         .collect();
@@ -176,15 +184,11 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
             }
         })
         .collect();
-    let mut spec = RobotSpec {
-        path: path.to_owned(),
-        name: at(source, &file.name),
-        gravity: file.gravity,
-        links,
-        joints,
-        frames,
-        check_triangle: file.check_triangle_inequality,
-    };
+    let mut spec = RobotSpec::new(path, at(source, &file.name), file.gravity);
+    spec.links = links;
+    spec.joints = joints;
+    spec.frames = frames;
+    spec.strict = strict_mode(&file);
     let loc = |offset: usize| Location::from_offset(source, offset);
     let item = format!("robot `{}`", spec.name.value);
     if let (Some(_), Some(u)) = (&file.dh, &file.urdf) {
@@ -211,13 +215,14 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
     if let Some(u) = &file.urdf {
         let urdf_path = path.parent().unwrap_or(Path::new("")).join(u.get_ref());
         let text = std::fs::read_to_string(&urdf_path).map_err(|e| Error::io(&urdf_path, e))?;
-        let mut urdf = crate::urdf::parse_urdf(&urdf_path, &text, spec.name.clone(), spec.gravity)?;
+        let mut urdf = super::urdf::parse_urdf(&urdf_path, &text, spec.name.clone(), spec.gravity)?;
         urdf.frames = std::mem::take(&mut spec.frames);
-        urdf.check_triangle = spec.check_triangle;
+        urdf.strict = spec.strict;
+        urdf.sources.insert(0, path.to_owned());
         return Ok(urdf);
     }
     if let Some(dh) = &file.dh {
-        let (links, joints) = crate::dh::links_and_joints(dh, &loc);
+        let (links, joints) = super::dh::links_and_joints(dh, &loc);
         spec.links = links;
         spec.joints = joints;
     }

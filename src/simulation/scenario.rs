@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::controller::{Actc, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
+use crate::control::{Actc, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
 use crate::error::{Error, Result};
+use crate::simulation::trajectory::JointTrajectory;
 use crate::simulation::{Integrator, Payload, Setup};
-use crate::trajectory::JointTrajectory;
 use crate::Robot;
 
 /// A diagonal gain: one number for every joint (or parameter), or one per joint.

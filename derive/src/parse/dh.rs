@@ -90,7 +90,7 @@ fn trans(x: f64, y: f64, z: f64) -> Transform {
 }
 
 /// Links and joints of a DH table; `loc` turns a byte offset into a location.
-pub fn links_and_joints(
+pub(crate) fn links_and_joints(
     table: &DhTable,
     loc: &dyn Fn(usize) -> crate::error::Location,
 ) -> (Vec<LinkSpec>, Vec<JointSpec>) {
@@ -136,6 +136,7 @@ pub fn links_and_joints(
                     child: name.clone(),
                     origin,
                     axis: Some(z.clone()),
+                    mimic: None,
                 });
                 links.push(LinkSpec {
                     name: name.clone(),
@@ -153,6 +154,7 @@ pub fn links_and_joints(
                     child: At::new(rotor.clone(), None),
                     origin: Transform::IDENTITY,
                     axis: Some(z.clone()),
+                    mimic: None,
                 });
                 let fixed = rot_z(row.theta)
                     .compose(&trans(0.0, 0.0, row.d))
@@ -165,6 +167,7 @@ pub fn links_and_joints(
                     child: name.clone(),
                     origin: fixed,
                     axis: None,
+                    mimic: None,
                 });
                 links.push(LinkSpec {
                     name: At::new(rotor, None),

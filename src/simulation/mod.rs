@@ -3,12 +3,17 @@
 //!
 //! The controller runs once per step and its torque is held over the step (zero-order hold).
 
+pub mod metrics;
+pub mod run;
+pub mod scenario;
+pub mod trajectory;
+
 use nalgebra::SMatrix;
 
-use crate::controller::Controller;
+use crate::control::Controller;
+use crate::dynamics::params;
 use crate::error::{Error, Result};
-use crate::params;
-use crate::trajectory::{desired, JointTrajectory};
+use crate::simulation::trajectory::{desired, JointTrajectory};
 use crate::Robot;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -191,7 +196,7 @@ fn tool_position<R: Robot<N, P>, const N: usize, const P: usize>(
 ) -> [f64; 3] {
     match frame.and_then(|f| R::frame_pose(q, f)) {
         Some(p) => p.translation,
-        None => R::body_poses(q)[N - 1].translation,
+        None => R::body_poses(q).last().map_or([0.0; 3], |p| p.translation),
     }
 }
 
@@ -238,10 +243,7 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
             .push(tool_position::<R, N, P>(&des.q, setup.tool_frame));
         let tool = tool_position::<R, N, P>(&state.0, setup.tool_frame);
         series.tool.push(tool);
-        let mut skeleton: Vec<[f64; 3]> = R::body_poses(&state.0)
-            .iter()
-            .map(|p| p.translation)
-            .collect();
+        let mut skeleton: Vec<[f64; 3]> = R::body_poses(&state.0).map(|p| p.translation).collect();
         skeleton.push(tool);
         series.skeleton.push(skeleton);
         if k % 256 == 0 {
@@ -301,7 +303,7 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
             .collect(),
         tool_body: match setup.tool_frame {
             Some(f) => R::FRAMES[f].body,
-            None => Some(N - 1),
+            None => R::BODIES.len().checked_sub(1),
         },
         series,
         params_true: theta.to_vec(),

@@ -2,8 +2,8 @@
 //! simulate each controller and compute its metrics.
 
 use crate::error::{Error, Result};
-use crate::metrics::{metrics, Metrics};
-use crate::scenario::{ControllerKind, Scenario};
+use crate::simulation::metrics::{metrics, Metrics};
+use crate::simulation::scenario::{ControllerKind, Scenario};
 use crate::simulation::{simulate, Run};
 use crate::Robot;
 

@@ -1,0 +1,131 @@
+//! symdyn-core: the [`Robot`] trait that generated dynamics implement and the plain types it
+//! speaks in. No dependencies, so that generated code compiles anywhere.
+//!
+//! Parameters θ follow symdyn's convention: per moving body
+//! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]` ([`PARAM_SUFFIXES`]), the inertia
+//! tensor about the body frame's origin in body axes. Matrices are arrays of rows.
+
+#![no_std]
+
+/// Parameters per moving body.
+pub const PARAMS_PER_BODY: usize = 10;
+
+/// Names of the ten per-body parameters, in θ order; a parameter is named `<link>.<suffix>`.
+pub const PARAM_SUFFIXES: [&str; PARAMS_PER_BODY] = [
+    "m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz",
+];
+
+/// A rigid pose: `x_world = rotation · x_local + translation`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    pub rotation: [[f64; 3]; 3],
+    pub translation: [f64; 3],
+}
+
+impl Pose {
+    pub const IDENTITY: Pose = Pose {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+/// The kinematic data of one moving body, for code that needs the tree itself (the numeric
+/// reference dynamics, payload placement, drawing).
+///
+/// A body's joint variable is `multiplier · q[coordinate] + offset`: an independent joint has
+/// its own coordinate, multiplier 1 and offset 0; a URDF `<mimic>` joint follows another's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyInfo {
+    pub link: &'static str,
+    pub joint: &'static str,
+    /// Index of the parent body, `None` when the parent is the fixed root.
+    pub parent: Option<usize>,
+    pub kind: JointKind,
+    /// Unit joint axis in the body frame.
+    pub axis: [f64; 3],
+    /// Joint frame at q = 0 in the parent body frame.
+    pub origin: Pose,
+    /// Index into q of the coordinate that drives this body's joint.
+    pub coordinate: usize,
+    pub multiplier: f64,
+    pub offset: f64,
+}
+
+impl BodyInfo {
+    /// This body's joint value, velocity or acceleration from the generalised one.
+    pub fn joint_value(&self, q: &[f64]) -> f64 {
+        self.multiplier * q[self.coordinate] + self.offset
+    }
+
+    /// Whether the joint follows another (a URDF `<mimic>`).
+    pub fn is_mimic(&self) -> bool {
+        self.multiplier != 1.0 || self.offset != 0.0
+    }
+}
+
+/// A named frame rigidly attached to a body (`None`: to the fixed root).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameInfo {
+    pub name: &'static str,
+    pub body: Option<usize>,
+    /// The frame in its body's frame.
+    pub offset: Pose,
+}
+
+/// One generated robot with `N` independent joints and `P = 10 ×` (moving bodies) standard
+/// inertial parameters. Without mimic joints there is one body per joint and `P = 10 N`.
+///
+/// Every dynamics function is straight-line code; θ is an argument so parameters may change at
+/// run time. Joints are ordered depth first from the root, parents before children, siblings
+/// in file order; mimic joints are not coordinates.
+pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 'static {
+    const NAME: &'static str;
+    /// File name of the description the code was generated from.
+    const SOURCE: &'static str;
+    const JOINT_NAMES: [&'static str; N];
+    const PARAM_NAMES: [&'static str; P];
+    /// θ of the description.
+    const NOMINAL_PARAMS: [f64; P];
+    /// Gravity acceleration in the root frame.
+    const GRAVITY: [f64; 3];
+    /// Every moving body, mimic bodies included, parents first.
+    const BODIES: &'static [BodyInfo];
+    const FRAMES: &'static [FrameInfo];
+    /// What the generator warned about (e.g. inertias that break the triangle inequality).
+    const WARNINGS: &'static [&'static str];
+
+    /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
+    fn inverse_dynamics(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> [f64; N];
+    /// The joint-space inertia matrix M(q), as rows.
+    fn mass_matrix(q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
+    /// The Coriolis matrix in Christoffel form, as rows: Ṁ − 2C is skew-symmetric.
+    fn coriolis_matrix(q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
+    /// The gravity torque g(q).
+    fn gravity(q: &[f64; N], theta: &[f64; P]) -> [f64; N];
+    /// Y(q, q̇, q̈) with τ = Y θ, as N rows of P.
+    fn regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N];
+    /// The Slotine–Li regressor: Y(q, q̇, v, a) θ = M a + C v + g.
+    fn regressor_sl(q: &[f64; N], qd: &[f64; N], v: &[f64; N], a: &[f64; N]) -> [[f64; P]; N];
+    /// World pose of body `body` (index into `BODIES`).
+    fn body_pose(q: &[f64; N], body: usize) -> Option<Pose>;
+    /// World pose of named frame `frame` (index into `FRAMES`).
+    fn frame_pose(q: &[f64; N], frame: usize) -> Option<Pose>;
+
+    /// World pose of every body, in `BODIES` order (for drawing; the generated type's
+    /// `body_pose_array` gives them as an array in one pass).
+    fn body_poses(q: &[f64; N]) -> impl Iterator<Item = Pose> {
+        let q = *q;
+        (0..Self::BODIES.len()).filter_map(move |b| Self::body_pose(&q, b))
+    }
+
+    /// Index of the named frame, if any.
+    fn frame_index(name: &str) -> Option<usize> {
+        Self::FRAMES.iter().position(|f| f.name == name)
+    }
+}

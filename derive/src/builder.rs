@@ -1,0 +1,247 @@
+//! The build-script API, in the manner of prost-build: a [`Builder`] collects descriptions and
+//! options, [`Builder::generate`] returns the files' text, [`Builder::compile`] writes them.
+
+use std::path::{Path, PathBuf};
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::codegen::{format_file, type_name};
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+/// One generated file: its name in the output folder and its text.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GeneratedFile {
+    pub name: String,
+    pub text: String,
+}
+
+/// Generates the dynamics of robot descriptions for a build script.
+///
+/// ```no_run
+/// // build.rs
+/// fn main() -> Result<(), symdyn_derive::Error> {
+///     symdyn_derive::Builder::new().robot("robots/arm.urdf").compile()
+/// }
+/// ```
+///
+/// writes `OUT_DIR/arm.rs` (a module `arm` with `pub struct Arm` implementing
+/// `symdyn::Robot<N, P>`, re-exported) and `OUT_DIR/robots.rs`, which includes every robot.
+#[derive(Clone, Debug)]
+pub struct Builder {
+    robots: Vec<PathBuf>,
+    runtime_path: String,
+    strict: bool,
+    macros: bool,
+    out_dir: Option<PathBuf>,
+}
+
+impl Default for Builder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Builder {
+    pub fn new() -> Self {
+        Builder {
+            robots: Vec::new(),
+            runtime_path: crate::DEFAULT_RUNTIME_PATH.to_owned(),
+            strict: false,
+            macros: false,
+            out_dir: None,
+        }
+    }
+
+    /// Adds a description file (`.toml` or `.urdf`), relative to the build script's crate.
+    pub fn robot(mut self, path: impl AsRef<Path>) -> Self {
+        self.robots.push(path.as_ref().to_owned());
+        self
+    }
+
+    /// Adds several description files.
+    pub fn robots<P: AsRef<Path>>(mut self, paths: impl IntoIterator<Item = P>) -> Self {
+        self.robots
+            .extend(paths.into_iter().map(|p| p.as_ref().to_owned()));
+        self
+    }
+
+    /// The absolute path by which generated code names its runtime crate, which must export
+    /// `Robot`, `Pose`, `BodyInfo`, `FrameInfo` and `JointKind` (default `::symdyn`).
+    pub fn runtime_path(mut self, path: impl Into<String>) -> Self {
+        self.runtime_path = path.into();
+        self
+    }
+
+    /// Strict mode: inertias that break the triangle inequality are errors, not warnings.
+    pub fn strict(mut self, strict: bool) -> Self {
+        self.strict = strict;
+        self
+    }
+
+    /// Also emit `for_each_robot!` and `with_robot!` in `robots.rs`, for a crate that includes
+    /// it at its root and wants code generic over its robots.
+    pub fn robot_macros(mut self, yes: bool) -> Self {
+        self.macros = yes;
+        self
+    }
+
+    /// Where [`compile`](Self::compile) writes (default: `OUT_DIR`).
+    pub fn out_dir(mut self, dir: impl AsRef<Path>) -> Self {
+        self.out_dir = Some(dir.as_ref().to_owned());
+        self
+    }
+
+    /// Loads and checks every description, in the order given.
+    pub fn models(&self) -> Result<Vec<Model>> {
+        let mut models: Vec<Model> = Vec::new();
+        for path in &self.robots {
+            let model = crate::load_with(path, self.strict)?;
+            if let Some(other) = models.iter().find(|m| m.name == model.name) {
+                return Err(Error::invalid(
+                    path,
+                    None,
+                    format!("robot `{}`", model.name),
+                    "name",
+                    format!("the name is already used by {}", other.source.display()),
+                ));
+            }
+            models.push(model);
+        }
+        Ok(models)
+    }
+
+    /// The pure step: every robot's file (`<name>.rs`) and the index `robots.rs`.
+    pub fn generate(&self) -> Result<Vec<GeneratedFile>> {
+        let models = self.models()?;
+        self.generate_models(&models)
+    }
+
+    fn generate_models(&self, models: &[Model]) -> Result<Vec<GeneratedFile>> {
+        let mut files = Vec::new();
+        for m in models {
+            files.push(GeneratedFile {
+                name: format!("{}.rs", m.name),
+                text: crate::generate(m, &self.runtime_path)?,
+            });
+        }
+        files.push(GeneratedFile {
+            name: "robots.rs".into(),
+            text: index(models, self.macros),
+        });
+        Ok(files)
+    }
+
+    /// Generates and writes into the output folder, rewriting only files whose text changed,
+    /// and tells cargo to rerun on every file read and to show every warning.
+    pub fn compile(&self) -> Result<()> {
+        let dir = match &self.out_dir {
+            Some(d) => d.clone(),
+            None => std::env::var_os("OUT_DIR").map(PathBuf::from).ok_or_else(|| {
+                Error::io(Path::new("OUT_DIR"), std::io::Error::other("OUT_DIR is not set: call compile() from a build script, or set out_dir()"))
+            })?,
+        };
+        for path in &self.robots {
+            // Before loading, so that a broken file is watched too.
+            println!("cargo:rerun-if-changed={}", path.display());
+        }
+        let models = self.models()?;
+        for m in &models {
+            for source in &m.sources {
+                println!("cargo:rerun-if-changed={}", source.display());
+            }
+            for w in &m.warnings {
+                println!("cargo:warning={w}");
+            }
+        }
+        for file in self.generate_models(&models)? {
+            write_if_changed(&dir.join(&file.name), &file.text)?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes `text` unless the file already holds it, so that unchanged code is not recompiled.
+pub fn write_if_changed(path: &Path, text: &str) -> Result<()> {
+    if std::fs::read_to_string(path).ok().as_deref() == Some(text) {
+        return Ok(());
+    }
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+/// Parses a runtime path such as `::symdyn` or `crate::core`.
+pub(crate) fn runtime_tokens(path: &str) -> Result<TokenStream> {
+    syn::parse_str::<syn::Path>(path)
+        .map(|p| quote!(#p))
+        .map_err(|e| {
+            Error::syntax(
+                Path::new("runtime_path"),
+                None,
+                format!("`{path}` is not a Rust path: {e}"),
+            )
+        })
+}
+
+/// The index that includes every robot's file from `OUT_DIR`, the list of names and, with
+/// `macros`, the `for_each_robot!` / `with_robot!` macros that make code generic over robots.
+fn index(models: &[Model], macros: bool) -> String {
+    let files = models.iter().map(|m| format!("/{}.rs", m.name));
+    let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
+    let count = Literal::usize_unsuffixed(names.len());
+    let sizes = |m: &Model| {
+        (
+            Literal::usize_unsuffixed(m.dof()),
+            Literal::usize_unsuffixed(m.param_count()),
+        )
+    };
+    let each = models.iter().map(|m| {
+        let module = format_ident!("{}", m.name);
+        let ty = format_ident!("{}", type_name(&m.name));
+        let (n, p) = sizes(m);
+        quote!($m!(#module, $crate::#ty, #n, #p);)
+    });
+    let arms = models.iter().map(|m| {
+        let name = &m.name;
+        let ty = format_ident!("{}", type_name(&m.name));
+        let (n, p) = sizes(m);
+        quote!(#name => {
+            #[allow(non_camel_case_types, dead_code)]
+            type $r = $crate::#ty;
+            #[allow(non_upper_case_globals, dead_code)]
+            const $n: usize = #n;
+            #[allow(non_upper_case_globals, dead_code)]
+            const $p: usize = #p;
+            ::core::option::Option::Some($body)
+        })
+    });
+    let macros = macros.then(|| {
+        quote! {
+            /// Calls `$m!(module, Type, DOF, PARAMS)` once per generated robot.
+            #[macro_export]
+            macro_rules! for_each_robot {
+                ($m:ident) => { #(#each)* };
+            }
+
+            /// Runs `$body` with `$r` the robot type named `$name` and `$n`, `$p` its joint and
+            /// parameter counts: `Some(result)`, or `None` for an unknown name.
+            #[macro_export]
+            macro_rules! with_robot {
+                ($name:expr, $r:ident, $n:ident, $p:ident => $body:expr) => {
+                    match $name {
+                        #(#arms)*
+                        _ => ::core::option::Option::None,
+                    }
+                };
+            }
+        }
+    });
+    format_file(quote! {
+        #(include!(concat!(env!("OUT_DIR"), #files));)*
+
+        /// Names of every generated robot, in the order given to the builder.
+        pub const ROBOT_NAMES: [&str; #count] = [#(#names),*];
+
+        #macros
+    })
+}

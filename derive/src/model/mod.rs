@@ -1,0 +1,206 @@
+//! The kinematic tree every description format is read into: moving bodies in depth-first
+//! order with their joint and standard inertial parameters, fixed joints merged away.
+//!
+//! The parameter convention, everywhere in symdyn: ten per moving body,
+//! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, the inertia tensor taken about the
+//! body frame's origin in body-frame axes (tensor entries, so `Ixy = −∫ x y dm`).
+
+mod math;
+mod tree;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::Location;
+
+pub use math::{symmetric_eigenvalues, Mat3, Transform, Vec3};
+
+/// Parameters per moving body.
+pub const PARAMS_PER_BODY: usize = 10;
+
+/// Names of the ten per-body parameters, in order.
+pub const PARAM_SUFFIXES: [&str; PARAMS_PER_BODY] = [
+    "m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz",
+];
+
+/// A value with the place in the source it came from.
+#[derive(Clone, Debug)]
+pub struct At<T> {
+    pub value: T,
+    pub location: Option<Location>,
+}
+
+impl<T> At<T> {
+    pub fn new(value: T, location: Option<Location>) -> Self {
+        At { value, location }
+    }
+}
+
+/// Inertial data of a link as the formats give it: mass, centre of mass in the link frame,
+/// and the inertia tensor about the centre of mass in axes `inertia_frame` (relative to the
+/// link frame; identity for symdyn's TOML, the `<inertial><origin rpy>` for URDF).
+#[derive(Clone, Debug)]
+pub struct InertialSpec {
+    pub mass: At<f64>,
+    pub com: Vec3,
+    pub inertia_frame: Mat3,
+    pub inertia: At<Mat3>,
+}
+
+#[derive(Clone, Debug)]
+pub struct LinkSpec {
+    pub name: At<String>,
+    pub inertial: Option<InertialSpec>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointType {
+    Revolute,
+    Prismatic,
+    Fixed,
+}
+
+#[derive(Clone, Debug)]
+pub struct JointSpec {
+    pub name: At<String>,
+    pub kind: JointType,
+    pub parent: At<String>,
+    pub child: At<String>,
+    pub origin: Transform,
+    /// Joint axis in the joint (child) frame; may be missing for fixed joints.
+    pub axis: Option<At<Vec3>>,
+    /// URDF's `<mimic>`: this joint's value is `multiplier · q_joint + offset`.
+    pub mimic: Option<MimicSpec>,
+}
+
+#[derive(Clone, Debug)]
+pub struct MimicSpec {
+    pub joint: At<String>,
+    pub multiplier: f64,
+    pub offset: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct FrameSpec {
+    pub name: At<String>,
+    pub link: At<String>,
+    pub origin: Transform,
+}
+
+/// A description in the format-neutral form: what the TOML, URDF and DH readers produce.
+#[derive(Clone, Debug)]
+pub struct RobotSpec {
+    pub path: PathBuf,
+    pub name: At<String>,
+    pub gravity: Vec3,
+    pub links: Vec<LinkSpec>,
+    pub joints: Vec<JointSpec>,
+    pub frames: Vec<FrameSpec>,
+    /// Strict mode: warnings (triangle-inequality violations) become errors.
+    pub strict: bool,
+    /// What the reader skipped or doubted, for the user.
+    pub warnings: Vec<String>,
+    /// Every file read, the description first (for `rerun-if-changed`).
+    pub sources: Vec<PathBuf>,
+}
+
+impl RobotSpec {
+    pub fn new(path: &Path, name: At<String>, gravity: Vec3) -> Self {
+        RobotSpec {
+            path: path.to_owned(),
+            name,
+            gravity,
+            links: Vec::new(),
+            joints: Vec::new(),
+            frames: Vec::new(),
+            strict: false,
+            warnings: Vec::new(),
+            sources: vec![path.to_owned()],
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+/// A moving body: the link (and everything fixed to it) behind one revolute or prismatic joint.
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub link: String,
+    pub joint: String,
+    pub parent: Option<usize>,
+    pub kind: JointKind,
+    /// Unit joint axis in the body frame.
+    pub axis: Vec3,
+    /// Joint frame at q = 0 relative to the parent body frame (or the root link).
+    pub origin: Transform,
+    /// Nominal standard inertial parameters.
+    pub params: [f64; PARAMS_PER_BODY],
+    /// The joint value is `multiplier · q[coordinate] + offset` (1 and 0 unless a mimic).
+    pub coordinate: usize,
+    pub multiplier: f64,
+    pub offset: f64,
+}
+
+impl Body {
+    pub fn is_mimic(&self) -> bool {
+        self.multiplier != 1.0 || self.offset != 0.0
+    }
+}
+
+/// A named frame rigidly attached to a body (`None`: to the root link).
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub name: String,
+    pub body: Option<usize>,
+    pub transform: Transform,
+}
+
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub name: String,
+    pub source: PathBuf,
+    /// Gravity as an acceleration vector in the root frame.
+    pub gravity: Vec3,
+    pub bodies: Vec<Body>,
+    pub frames: Vec<Frame>,
+    /// Joint names of the independent coordinates, in q order.
+    pub coordinates: Vec<String>,
+    /// Warnings for the user: skipped elements, inertias that break the triangle inequality.
+    pub warnings: Vec<String>,
+    /// Every file read, the description first.
+    pub sources: Vec<PathBuf>,
+}
+
+impl Model {
+    /// Independent coordinates: moving joints that are not mimics.
+    pub fn dof(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    pub fn param_count(&self) -> usize {
+        self.bodies.len() * PARAMS_PER_BODY
+    }
+
+    pub fn nominal_params(&self) -> Vec<f64> {
+        self.bodies.iter().flat_map(|b| b.params).collect()
+    }
+
+    pub fn joint_names(&self) -> Vec<String> {
+        self.coordinates.clone()
+    }
+
+    pub fn param_names(&self) -> Vec<String> {
+        self.bodies
+            .iter()
+            .flat_map(|b| {
+                PARAM_SUFFIXES
+                    .iter()
+                    .map(move |s| format!("{}.{s}", b.link))
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,42 @@
+//! nalgebra views of the generated dynamics. The generated functions return arrays of rows,
+//! while nalgebra's `From<[[f64; C]; R]>` reads an array as columns: these build the matrices
+//! entry by entry, so that `m[(i, j)]` is M_ij and C is never silently transposed.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Robot;
+
+fn rows<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
+    SMatrix::from_fn(|i, j| a[i][j])
+}
+
+/// `SMatrix` / `SVector` forms of M, C, g, τ and Y for every [`Robot`].
+pub trait RobotExt<const N: usize, const P: usize>: Robot<N, P> {
+    /// M(q), with `m[(i, j)] = M_ij`.
+    fn mass_smatrix(q: &[f64; N], theta: &[f64; P]) -> SMatrix<f64, N, N> {
+        rows(&Self::mass_matrix(q, theta))
+    }
+    /// C(q, q̇), with `c[(i, j)] = C_ij`, so that `c * qd` is the Coriolis torque.
+    fn coriolis_smatrix(q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> SMatrix<f64, N, N> {
+        rows(&Self::coriolis_matrix(q, qd, theta))
+    }
+    /// g(q).
+    fn gravity_svector(q: &[f64; N], theta: &[f64; P]) -> SVector<f64, N> {
+        SVector::from(Self::gravity(q, theta))
+    }
+    /// τ = M q̈ + C q̇ + g.
+    fn inverse_dynamics_svector(
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        theta: &[f64; P],
+    ) -> SVector<f64, N> {
+        SVector::from(Self::inverse_dynamics(q, qd, qdd, theta))
+    }
+    /// Y(q, q̇, q̈), N × P, with `y * theta = τ`.
+    fn regressor_smatrix(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> SMatrix<f64, N, P> {
+        rows(&Self::regressor(q, qd, qdd))
+    }
+}
+
+impl<R: Robot<N, P>, const N: usize, const P: usize> RobotExt<N, P> for R {}

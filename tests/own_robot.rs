@@ -1,0 +1,102 @@
+//! A robot brought the way a user brings one: `symdyn::robot!` on a URDF of the tests' own
+//! (`tests/robots/gripper.urdf`, two mimic joints), plus the nalgebra views' orientation.
+
+use symdyn::{Robot, RobotExt};
+
+use crate::common::*;
+
+symdyn::robot!(Gripper, "tests/robots/gripper.urdf");
+
+#[test]
+fn macro_robot_counts_only_independent_joints() {
+    assert_eq!(Gripper::JOINT_NAMES, ["j1", "j_left"]);
+    assert_eq!(Gripper::BODIES.len(), 4);
+    assert_eq!(Gripper::PARAM_NAMES.len(), 40);
+    let mimics: Vec<(&str, usize, f64, f64)> = Gripper::BODIES
+        .iter()
+        .filter(|b| b.is_mimic())
+        .map(|b| (b.joint, b.coordinate, b.multiplier, b.offset))
+        .collect();
+    assert_eq!(mimics, [("j_tilt", 0, 0.5, 0.1), ("j_right", 1, -1.0, 0.0)]);
+}
+
+#[test]
+fn macro_robot_carries_the_readers_warnings() {
+    let w = Gripper::WARNINGS.join("\n");
+    for kind in ["<gazebo>", "<transmission>", "xacro", "root body `base`"] {
+        assert!(w.contains(kind), "no warning about {kind} in\n{w}");
+    }
+}
+
+/// The mimic joints move as URDF says: j_right = −j_left (the finger slides the other way
+/// along the palm's y axis) and j_tilt = 0.5 j1 + 0.1 (a rotation about the wrist's x).
+#[test]
+fn mimic_joints_follow_their_joint() {
+    let bodies = |q: [f64; 2]| Gripper::body_pose_array(&q);
+    let (a, b) = (bodies([0.3, 0.0]), bodies([0.3, 0.01]));
+    let palm_y = [0, 1, 2].map(|i| a[1].rotation[i][1]);
+    for i in 0..3 {
+        let left = b[2].translation[i] - a[2].translation[i];
+        let right = b[3].translation[i] - a[3].translation[i];
+        assert!(
+            (left - 0.01 * palm_y[i]).abs() < 1e-15,
+            "left finger moves +0.01 along y"
+        );
+        assert!(
+            (right + 0.01 * palm_y[i]).abs() < 1e-15,
+            "right finger moves −0.01 along y"
+        );
+    }
+    // The wrist's rotation relative to the arm is its origin rotation times Rx(0.5 q1 + 0.1).
+    let q1 = 0.3;
+    let rel = |p: &symdyn::Pose, c: &symdyn::Pose| -> [[f64; 3]; 3] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| (0..3).map(|k| p.rotation[k][i] * c.rotation[k][j]).sum())
+        })
+    };
+    let r = rel(&a[0], &a[1]);
+    let (s0, c0) = 0.2f64.sin_cos();
+    let (s, c) = (0.5 * q1 + 0.1f64).sin_cos();
+    // Rx(0.2) Rx(0.5 q1 + 0.1) = Rx(0.2 + 0.5 q1 + 0.1).
+    let (st, ct) = (s0 * c + c0 * s, c0 * c - s0 * s);
+    let expect = [[1.0, 0.0, 0.0], [0.0, ct, -st], [0.0, st, ct]];
+    assert_close(
+        "wrist rotation",
+        &r.concat(),
+        &expect.concat(),
+        1e-14,
+        Some(1.0),
+    );
+}
+
+/// The nalgebra views keep rows as rows: C is not symmetric, so a transposed C fails
+/// τ = M q̈ + C q̇ + g by far more than rounding.
+#[test]
+fn nalgebra_views_are_not_transposed() {
+    let mut rng = rng(11);
+    let q = vector::<2>(&mut rng, 2.0);
+    let qd = vector::<2>(&mut rng, 2.0);
+    let qdd = vector::<2>(&mut rng, 2.0);
+    let theta = Gripper::NOMINAL_PARAMS;
+    let c = Gripper::coriolis_smatrix(&q, &qd, &theta);
+    let rows = Gripper::coriolis_matrix(&q, &qd, &theta);
+    assert!(
+        (rows[0][1] - rows[1][0]).abs() > 1e-6,
+        "the test needs an asymmetric C"
+    );
+    assert_eq!(c[(0, 1)], rows[0][1]);
+    let m = Gripper::mass_smatrix(&q, &theta);
+    let g = Gripper::gravity_svector(&q, &theta);
+    let tau = m * nalgebra::SVector::from(qdd) + c * nalgebra::SVector::from(qd) + g;
+    let direct = Gripper::inverse_dynamics_svector(&q, &qd, &qdd, &theta);
+    assert_close(
+        "M q̈ + C q̇ + g",
+        tau.as_slice(),
+        direct.as_slice(),
+        1e-12,
+        None,
+    );
+    let y = Gripper::regressor_smatrix(&q, &qd, &qdd);
+    let y_theta = y * nalgebra::SVector::from(theta);
+    assert_close("Y θ", y_theta.as_slice(), direct.as_slice(), 1e-12, None);
+}
