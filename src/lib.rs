@@ -12,6 +12,8 @@
 //! let m = Arm::mass_smatrix(&[0.1, 0.2], &Arm::NOMINAL_PARAMS);  // nalgebra SMatrix
 //! ```
 
+/// The nalgebra symdyn is built with, for the `RobotExt` views.
+pub use nalgebra;
 pub use symdyn_core::{
     BodyInfo, FrameInfo, JointKind, Pose, Robot, PARAMS_PER_BODY, PARAM_SUFFIXES,
 };

@@ -72,6 +72,88 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+/// `x` to 4 significant digits: fixed point between 1e-3 and 1e4, scientific outside.
+fn sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..4).contains(&e) {
+        format!("{x:.*}", (3 - e) as usize)
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// One controller's metrics as an aligned table: a row per metric, a column per joint, each
+/// value with its unit (rad or m, N·m or N by joint kind).
+fn metrics_table(
+    m: &symdyn::simulation::metrics::Metrics,
+    joints: &[String],
+    prismatic: &[bool],
+) -> String {
+    let unit = |j: usize, force: bool| match (prismatic.get(j).copied().unwrap_or(false), force) {
+        (false, false) => "rad",
+        (true, false) => "m",
+        (false, true) => "N·m",
+        (true, true) => "N",
+    };
+    let row = |label: &str, v: &[f64], force: bool| -> Vec<String> {
+        let mut r = vec![label.to_owned()];
+        r.extend(
+            v.iter()
+                .enumerate()
+                .map(|(j, x)| format!("{} {}", sig4(*x), unit(j, force))),
+        );
+        r
+    };
+    let mut head = vec!["metric".to_owned()];
+    head.extend(joints.iter().cloned());
+    let settle = match m.settling_time {
+        Some(t) => format!("{} s", sig4(t)),
+        None => "never".into(),
+    };
+    let rows = [
+        head,
+        row("rms error before load", &m.rms_error_before, false),
+        row("rms error after load", &m.rms_error_after, false),
+        row("max error after load", &m.max_error_after, false),
+        row("final error", &m.final_error, false),
+        row("max torque", &m.max_torque, true),
+        vec!["settling time".into(), settle],
+    ];
+    let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let width: Vec<usize> = (0..cols)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|s| s.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let load = m.t_load.map_or(String::new(), |t| {
+        format!(" (payload at t = {} s)", sig4(t))
+    });
+    let mut out = format!("{} on {}{load}\n", m.controller, m.robot);
+    for r in &rows {
+        let cells: Vec<String> = r
+            .iter()
+            .enumerate()
+            .map(|(c, s)| {
+                let pad = width[c] - s.chars().count();
+                if c == 0 {
+                    format!("{s}{}", " ".repeat(pad))
+                } else {
+                    format!("{}{s}", " ".repeat(pad))
+                }
+            })
+            .collect();
+        out += &format!("  {}\n", cells.join("   ").trim_end());
+    }
+    out
+}
+
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate {
@@ -93,14 +175,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             } else {
                 for o in &outcomes {
-                    let m = &o.metrics;
-                    println!("{} on {}:", m.controller, m.robot);
-                    println!("  rms error before load  {:?}", m.rms_error_before);
-                    println!("  rms error after load   {:?}", m.rms_error_after);
-                    println!("  max error after load   {:?}", m.max_error_after);
-                    println!("  final error            {:?}", m.final_error);
-                    println!("  settling time          {:?}", m.settling_time);
-                    println!("  max torque             {:?}", m.max_torque);
+                    print!(
+                        "{}",
+                        metrics_table(&o.metrics, &o.run.joint_names, &o.run.prismatic)
+                    );
                     if let Err(e) = o.run.check() {
                         println!("  DIVERGED: {e}");
                     }

@@ -13,6 +13,8 @@ pub struct Outcome {
     pub metrics: Metrics,
 }
 
+// Unused only in a build with no shipped robot, where `with_robot!` has no arm.
+#[cfg_attr(not(feature = "robots"), allow(dead_code))]
 fn run_for<R: Robot<N, P>, const N: usize, const P: usize>(
     scenario: &Scenario,
     only: Option<ControllerKind>,
@@ -36,6 +38,7 @@ pub fn run_scenario(
     only: Option<ControllerKind>,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Vec<Outcome>> {
+    let _ = (&only, &progress);
     crate::with_robot!(scenario.robot.as_str(), R, N, P => run_for::<R, N, P>(scenario, only, progress)).unwrap_or_else(|| {
         Err(Error::Scenario {
             path: scenario.path.clone(),
