@@ -30,7 +30,7 @@ fn bench_robot<R: Robot<N, P>, const N: usize, const P: usize>(c: &mut Criterion
             xs.iter()
                 .map(|(q, qd, qdd)| {
                     black_box(reference::rnea(
-                        &R::BODIES,
+                        R::BODIES,
                         R::GRAVITY,
                         black_box(q),
                         qd,
@@ -51,7 +51,7 @@ fn bench_robot<R: Robot<N, P>, const N: usize, const P: usize>(c: &mut Criterion
     g.bench_function("mass_matrix/reference_crba", |b| {
         b.iter(|| {
             xs.iter()
-                .map(|(q, _, _)| black_box(reference::crba(&R::BODIES, black_box(q), &theta))[0][0])
+                .map(|(q, _, _)| black_box(reference::crba(R::BODIES, black_box(q), &theta))[0][0])
                 .sum::<f64>()
         })
     });

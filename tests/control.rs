@@ -188,8 +188,8 @@ fn rk4_plant_conserves_energy_without_torque() {
         let energy = |k: usize| {
             let q = &r.series.q[k];
             let qd = &r.series.qd[k];
-            reference::kinetic_energy(&Planar2r::BODIES, q, qd, &theta)
-                + reference::potential_energy(&Planar2r::BODIES, Planar2r::GRAVITY, q, &theta)
+            reference::kinetic_energy(Planar2r::BODIES, q, qd, &theta)
+                + reference::potential_energy(Planar2r::BODIES, Planar2r::GRAVITY, q, &theta)
         };
         let e0 = energy(0);
         let drift = (0..r.series.t.len())

@@ -29,7 +29,7 @@ pub fn mass_is_kinetic_hessian<R: Robot<N, P>, const N: usize, const P: usize>()
         let q = vector::<N>(&mut rng, 3.0);
         let qd = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let t = |v: &[f64; N]| reference::kinetic_energy(&R::BODIES, &q, v, &theta);
+        let t = |v: &[f64; N]| reference::kinetic_energy(R::BODIES, &q, v, &theta);
         let h = 0.5;
         let mut hess = vec![0.0; N * N];
         for i in 0..N {
@@ -57,7 +57,7 @@ pub fn gravity_is_potential_gradient<R: Robot<N, P>, const N: usize, const P: us
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
         let theta = physical_params::<P>(&mut rng);
-        let u = |q: &[f64; N]| reference::potential_energy(&R::BODIES, R::GRAVITY, q, &theta);
+        let u = |q: &[f64; N]| reference::potential_energy(R::BODIES, R::GRAVITY, q, &theta);
         let h = 1e-5;
         let grad: Vec<f64> = (0..N)
             .map(|i| {
@@ -98,8 +98,8 @@ pub fn euler_lagrange_residual_vanishes<R: Robot<N, P>, const N: usize, const P:
             )
         };
         let lagrangian = |q: &[f64; N], qd: &[f64; N]| {
-            reference::kinetic_energy(&R::BODIES, q, qd, &theta)
-                - reference::potential_energy(&R::BODIES, R::GRAVITY, q, &theta)
+            reference::kinetic_energy(R::BODIES, q, qd, &theta)
+                - reference::potential_energy(R::BODIES, R::GRAVITY, q, &theta)
         };
         let dl_dqd = |q: &[f64; N], qd: &[f64; N]| -> [f64; N] {
             std::array::from_fn(|i| {
@@ -248,7 +248,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
         let qd = vector::<N>(&mut rng, 2.0);
         let qdd = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let tau = reference::rnea(&R::BODIES, R::GRAVITY, &q, &qd, &qdd, &theta);
+        let tau = reference::rnea(R::BODIES, R::GRAVITY, &q, &qd, &qdd, &theta);
         assert_close(
             "τ vs RNEA",
             &R::inverse_dynamics(&q, &qd, &qdd, &theta),
@@ -256,7 +256,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
             1e-12,
             None,
         );
-        let m = reference::crba(&R::BODIES, &q, &theta);
+        let m = reference::crba(R::BODIES, &q, &theta);
         assert_close(
             "M vs CRBA",
             &flat(&R::mass_matrix(&q, &theta)),
@@ -264,7 +264,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
             1e-12,
             None,
         );
-        let g = reference::rnea(&R::BODIES, R::GRAVITY, &q, &[0.0; N], &[0.0; N], &theta);
+        let g = reference::rnea(R::BODIES, R::GRAVITY, &q, &[0.0; N], &[0.0; N], &theta);
         assert_close(
             "g vs RNEA(q, 0, 0)",
             &R::gravity(&q, &theta),
@@ -272,7 +272,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
             1e-12,
             None,
         );
-        let cqd = reference::rnea(&R::BODIES, [0.0; 3], &q, &qd, &[0.0; N], &theta);
+        let cqd = reference::rnea(R::BODIES, [0.0; 3], &q, &qd, &[0.0; N], &theta);
         let c = R::coriolis_matrix(&q, &qd, &theta);
         assert_close(
             "C q̇ vs RNEA(q, q̇, 0) without gravity",
@@ -282,7 +282,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
             None,
         );
         let poses: Vec<symdyn::Pose> = R::body_poses(&q).collect();
-        let pl = reference::placements(&R::BODIES, &q);
+        let pl = reference::placements(R::BODIES, &q);
         for (i, p) in poses.iter().enumerate() {
             let o = pl[i].origin;
             assert_close(
@@ -302,7 +302,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
             );
         }
         for (k, f) in R::FRAMES.iter().enumerate() {
-            let (r, o) = reference::frame_pose(&R::BODIES, &q, f.body, &f.offset);
+            let (r, o) = reference::frame_pose(R::BODIES, &q, f.body, &f.offset);
             let p = R::frame_pose(&q, k).expect("frame index in range");
             assert_close(
                 "frame origin vs reference",
