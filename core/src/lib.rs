@@ -58,7 +58,8 @@ pub struct BodyInfo {
 }
 
 impl BodyInfo {
-    /// This body's joint value, velocity or acceleration from the generalised one.
+    /// This body's joint value from the generalised coordinates (its rate is
+    /// `multiplier · qd[coordinate]`, without the offset).
     pub fn joint_value(&self, q: &[f64]) -> f64 {
         self.multiplier * q[self.coordinate] + self.offset
     }
