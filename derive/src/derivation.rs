@@ -159,7 +159,6 @@ pub fn derive(model: &Model) -> Derivation {
     let p = model.param_count();
     let mut graph = Graph::new();
     let mut cx = Ctx { g: &mut graph };
-    let var = |cx: &mut Ctx, f: fn(u16) -> Var, i: usize| cx.g.var(f(i as u16));
 
     // Each body's joint value, rate and acceleration; a mimic body follows its coordinate.
     let q: Vec<Id> = body_values(&mut cx, model, Var::Q, true);
@@ -173,140 +172,10 @@ pub fn derive(model: &Model) -> Derivation {
         .map(|(i, b)| joint_transform(&mut cx, &b.origin, b.kind, b.axis, q[i]))
         .collect();
 
-    // Forward pass: velocities and accelerations of each body frame, in that frame. Gravity
-    // enters as an upward acceleration of the base, so the bodies need no separate weight term.
+    let motion = forward_pass(&mut cx, model, &transforms, &qd, &qdd);
+    let (force, moment, inertia_coeffs) = body_wrenches(&mut cx, n, &motion);
+    let tau_body = backward_pass(&mut cx, model, &transforms, force, moment);
     let zero = cx.g.zero();
-    let z3 = [zero; 3];
-    let base_acc = cx.vconst(model.gravity.map(|x| -x));
-    let mut omega = vec![z3; n];
-    let mut omega_dot = vec![z3; n];
-    let mut acc = vec![z3; n];
-    for (i, body) in model.bodies.iter().enumerate() {
-        let (w_p, wd_p, a_p) = match body.parent {
-            Some(pi) => (omega[pi], omega_dot[pi], acc[pi]),
-            None => (z3, z3, base_acc),
-        };
-        let (r, pos) = transforms[i];
-        let k = cx.vconst(body.axis);
-        let w_in = cx.mat_t_vec(&r, w_p);
-        let wd_in = cx.mat_t_vec(&r, wd_p);
-        // Acceleration of the joint origin as a point of the parent body.
-        // ω̇×p + ω×(ω×p) = K p with the parent's K (see `velocity_matrix`), whose products the
-        // parent's wrench shares through hash-consing.
-        let (k_p, _) = velocity_matrix(cx.g, w_p, wd_p);
-        let kp = cx.mat_vec(&k_p, pos);
-        let a1 = cx.vadd(a_p, kp);
-        let a_in = cx.mat_t_vec(&r, a1);
-        match body.kind {
-            JointKind::Revolute => {
-                let kqd = cx.scale(k, qd[i]);
-                let kqdd = cx.scale(k, qdd[i]);
-                omega[i] = cx.vadd(w_in, kqd);
-                let coupling = cx.cross(w_in, kqd);
-                let t = cx.vadd(wd_in, kqdd);
-                omega_dot[i] = cx.vadd(t, coupling);
-                acc[i] = a_in;
-            }
-            JointKind::Prismatic => {
-                omega[i] = w_in;
-                omega_dot[i] = wd_in;
-                let kqd = cx.scale(k, qd[i]);
-                let kqdd = cx.scale(k, qdd[i]);
-                let cor = cx.cross(w_in, kqd);
-                let two = cx.c(2.0);
-                let cor = cx.scale(cor, two);
-                let t = cx.vadd(a_in, cor);
-                acc[i] = cx.vadd(t, kqdd);
-            }
-        }
-    }
-
-    // Body wrenches about the body origin, linear in the body's ten parameters.
-    let mut force = vec![z3; n];
-    let mut moment = vec![z3; n];
-    let mut inertia_coeffs: Vec<[V3; 6]> = Vec::with_capacity(n);
-    for i in 0..n {
-        let th: Vec<Id> = (0..PARAMS_PER_BODY)
-            .map(|k| var(&mut cx, Var::Theta, i * PARAMS_PER_BODY + k))
-            .collect();
-        let m = th[0];
-        let h = [th[1], th[2], th[3]];
-        let (w, wd, a) = (omega[i], omega_dot[i], acc[i]);
-        let [ixx, ixy, iyy, ixz, iyz, izz] = [th[4], th[5], th[6], th[7], th[8], th[9]];
-        // The velocity products are shared by the force and the moment. Written as sums of
-        // parameters times kinematic coefficients, the wrench costs 39 products per body
-        // instead of 51 for the vector form m a + ω̇×h + ω×(ω×h), I ω̇ + ω×(I ω) + h×a.
-        let (k, [xx, yy, zz, xy, xz, yz]) = velocity_matrix(cx.g, w, wd);
-        let [dx, dy, dz] = wd;
-        let kh = cx.mat_vec(&k, h);
-        let ma = cx.scale(a, m);
-        force[i] = cx.vadd(ma, kh);
-        // n = I ω̇ + ω × (I ω) + h × a, component by component.
-        let g = &mut *cx.g;
-        let terms = |g: &mut Graph, pairs: &[(Id, Id)]| -> Id {
-            let t: Vec<Id> = pairs.iter().map(|&(p, c)| g.mul(p, c)).collect();
-            g.sum(t)
-        };
-        let c_xy = g.sub(dy, xz);
-        let c_xz = g.add(dz, xy);
-        let c_yz = g.sub(yy, zz);
-        let d_zy = g.sub(izz, iyy);
-        let nx = terms(
-            g,
-            &[(ixx, dx), (ixy, c_xy), (ixz, c_xz), (iyz, c_yz), (d_zy, yz)],
-        );
-        let c_xy = g.add(dx, yz);
-        let c_yz = g.sub(dz, xy);
-        let c_xz = g.sub(zz, xx);
-        let d_xz = g.sub(ixx, izz);
-        let ny = terms(
-            g,
-            &[(ixy, c_xy), (iyy, dy), (iyz, c_yz), (ixz, c_xz), (d_xz, xz)],
-        );
-        let c_xz = g.sub(dx, yz);
-        let c_yz = g.add(dy, xz);
-        let c_xy = g.sub(xx, yy);
-        let d_yx = g.sub(iyy, ixx);
-        let nz = terms(
-            g,
-            &[(ixz, c_xz), (iyz, c_yz), (izz, dz), (ixy, c_xy), (d_yx, xy)],
-        );
-        let h_x_a = cx.cross(h, a);
-        moment[i] = cx.vadd([nx, ny, nz], h_x_a);
-        // ∂n/∂I for the six inertia parameters, in parameter order (Ixx, Ixy, Iyy, Ixz, Iyz, Izz).
-        let g = &mut *cx.g;
-        let nxy = g.neg(xy);
-        let nyz = g.neg(yz);
-        let nxz = g.neg(xz);
-        inertia_coeffs.push([
-            [dx, xz, nxy],
-            [g.sub(dy, xz), g.add(dx, yz), g.sub(xx, yy)],
-            [nyz, dy, xy],
-            [g.add(dz, xy), g.sub(zz, xx), g.sub(dx, yz)],
-            [g.sub(yy, zz), g.sub(dz, xy), g.add(dy, xz)],
-            [yz, nxz, dz],
-        ]);
-    }
-
-    // Backward pass: children (later in the order) push their wrench into the parent.
-    let mut tau_body = vec![zero; n];
-    for i in (0..n).rev() {
-        let body = &model.bodies[i];
-        let k = cx.vconst(body.axis);
-        tau_body[i] = match body.kind {
-            JointKind::Revolute => cx.dot(k, moment[i]),
-            JointKind::Prismatic => cx.dot(k, force[i]),
-        };
-        if let Some(pi) = body.parent {
-            let (r, pos) = transforms[i];
-            let f = cx.mat_vec(&r, force[i]);
-            let nm = cx.mat_vec(&r, moment[i]);
-            let p_x_f = cx.cross(pos, f);
-            let nm = cx.vadd(nm, p_x_f);
-            force[pi] = cx.vadd(force[pi], f);
-            moment[pi] = cx.vadd(moment[pi], nm);
-        }
-    }
 
     // The generalised force of each coordinate: Jᵀ τ_body, J = ∂q_body/∂q constant.
     let tau = project(cx.g, model, &tau_body);
@@ -424,6 +293,180 @@ pub fn derive(model: &Model) -> Derivation {
         body_poses,
         frame_poses,
     }
+}
+
+/// Velocities and accelerations of each body frame, in that frame.
+struct Motion {
+    omega: Vec<V3>,
+    omega_dot: Vec<V3>,
+    acc: Vec<V3>,
+}
+
+/// Forward pass of the Newton–Euler algorithm. Gravity enters as an upward acceleration of
+/// the base, so the bodies need no separate weight term.
+fn forward_pass(
+    cx: &mut Ctx,
+    model: &Model,
+    transforms: &[(M3, V3)],
+    qd: &[Id],
+    qdd: &[Id],
+) -> Motion {
+    let n = model.bodies.len();
+    let zero = cx.g.zero();
+    let z3 = [zero; 3];
+    let base_acc = cx.vconst(model.gravity.map(|x| -x));
+    let mut omega = vec![z3; n];
+    let mut omega_dot = vec![z3; n];
+    let mut acc = vec![z3; n];
+    for (i, body) in model.bodies.iter().enumerate() {
+        let (w_p, wd_p, a_p) = match body.parent {
+            Some(pi) => (omega[pi], omega_dot[pi], acc[pi]),
+            None => (z3, z3, base_acc),
+        };
+        let (r, pos) = transforms[i];
+        let k = cx.vconst(body.axis);
+        let w_in = cx.mat_t_vec(&r, w_p);
+        let wd_in = cx.mat_t_vec(&r, wd_p);
+        // Acceleration of the joint origin as a point of the parent body.
+        // ω̇×p + ω×(ω×p) = K p with the parent's K (see `velocity_matrix`), whose products the
+        // parent's wrench shares through hash-consing.
+        let (k_p, _) = velocity_matrix(cx.g, w_p, wd_p);
+        let kp = cx.mat_vec(&k_p, pos);
+        let a1 = cx.vadd(a_p, kp);
+        let a_in = cx.mat_t_vec(&r, a1);
+        match body.kind {
+            JointKind::Revolute => {
+                let kqd = cx.scale(k, qd[i]);
+                let kqdd = cx.scale(k, qdd[i]);
+                omega[i] = cx.vadd(w_in, kqd);
+                let coupling = cx.cross(w_in, kqd);
+                let t = cx.vadd(wd_in, kqdd);
+                omega_dot[i] = cx.vadd(t, coupling);
+                acc[i] = a_in;
+            }
+            JointKind::Prismatic => {
+                omega[i] = w_in;
+                omega_dot[i] = wd_in;
+                let kqd = cx.scale(k, qd[i]);
+                let kqdd = cx.scale(k, qdd[i]);
+                let cor = cx.cross(w_in, kqd);
+                let two = cx.c(2.0);
+                let cor = cx.scale(cor, two);
+                let t = cx.vadd(a_in, cor);
+                acc[i] = cx.vadd(t, kqdd);
+            }
+        }
+    }
+    Motion {
+        omega,
+        omega_dot,
+        acc,
+    }
+}
+
+/// Body wrenches about the body origin, linear in the body's ten parameters, with ∂n/∂I.
+#[allow(clippy::type_complexity)]
+fn body_wrenches(cx: &mut Ctx, n: usize, motion: &Motion) -> (Vec<V3>, Vec<V3>, Vec<[V3; 6]>) {
+    let var = |cx: &mut Ctx, f: fn(u16) -> Var, i: usize| cx.g.var(f(i as u16));
+    let z3 = [cx.g.zero(); 3];
+    let mut force = vec![z3; n];
+    let mut moment = vec![z3; n];
+    let mut inertia_coeffs: Vec<[V3; 6]> = Vec::with_capacity(n);
+    for i in 0..n {
+        let th: Vec<Id> = (0..PARAMS_PER_BODY)
+            .map(|k| var(cx, Var::Theta, i * PARAMS_PER_BODY + k))
+            .collect();
+        let m = th[0];
+        let h = [th[1], th[2], th[3]];
+        let (w, wd, a) = (motion.omega[i], motion.omega_dot[i], motion.acc[i]);
+        let [ixx, ixy, iyy, ixz, iyz, izz] = [th[4], th[5], th[6], th[7], th[8], th[9]];
+        // The velocity products are shared by the force and the moment. Written as sums of
+        // parameters times kinematic coefficients, the wrench costs 39 products per body
+        // instead of 51 for the vector form m a + ω̇×h + ω×(ω×h), I ω̇ + ω×(I ω) + h×a.
+        let (k, [xx, yy, zz, xy, xz, yz]) = velocity_matrix(cx.g, w, wd);
+        let [dx, dy, dz] = wd;
+        let kh = cx.mat_vec(&k, h);
+        let ma = cx.scale(a, m);
+        force[i] = cx.vadd(ma, kh);
+        // n = I ω̇ + ω × (I ω) + h × a, component by component.
+        let g = &mut *cx.g;
+        let terms = |g: &mut Graph, pairs: &[(Id, Id)]| -> Id {
+            let t: Vec<Id> = pairs.iter().map(|&(p, c)| g.mul(p, c)).collect();
+            g.sum(t)
+        };
+        let c_xy = g.sub(dy, xz);
+        let c_xz = g.add(dz, xy);
+        let c_yz = g.sub(yy, zz);
+        let d_zy = g.sub(izz, iyy);
+        let nx = terms(
+            g,
+            &[(ixx, dx), (ixy, c_xy), (ixz, c_xz), (iyz, c_yz), (d_zy, yz)],
+        );
+        let c_xy = g.add(dx, yz);
+        let c_yz = g.sub(dz, xy);
+        let c_xz = g.sub(zz, xx);
+        let d_xz = g.sub(ixx, izz);
+        let ny = terms(
+            g,
+            &[(ixy, c_xy), (iyy, dy), (iyz, c_yz), (ixz, c_xz), (d_xz, xz)],
+        );
+        let c_xz = g.sub(dx, yz);
+        let c_yz = g.add(dy, xz);
+        let c_xy = g.sub(xx, yy);
+        let d_yx = g.sub(iyy, ixx);
+        let nz = terms(
+            g,
+            &[(ixz, c_xz), (iyz, c_yz), (izz, dz), (ixy, c_xy), (d_yx, xy)],
+        );
+        let h_x_a = cx.cross(h, a);
+        moment[i] = cx.vadd([nx, ny, nz], h_x_a);
+        // ∂n/∂I for the six inertia parameters, in parameter order (Ixx, Ixy, Iyy, Ixz, Iyz, Izz).
+        let g = &mut *cx.g;
+        let nxy = g.neg(xy);
+        let nyz = g.neg(yz);
+        let nxz = g.neg(xz);
+        inertia_coeffs.push([
+            [dx, xz, nxy],
+            [g.sub(dy, xz), g.add(dx, yz), g.sub(xx, yy)],
+            [nyz, dy, xy],
+            [g.add(dz, xy), g.sub(zz, xx), g.sub(dx, yz)],
+            [g.sub(yy, zz), g.sub(dz, xy), g.add(dy, xz)],
+            [yz, nxz, dz],
+        ]);
+    }
+    (force, moment, inertia_coeffs)
+}
+
+/// Backward pass: children (later in the order) push their wrench into the parent; each
+/// joint takes the component along its axis.
+fn backward_pass(
+    cx: &mut Ctx,
+    model: &Model,
+    transforms: &[(M3, V3)],
+    mut force: Vec<V3>,
+    mut moment: Vec<V3>,
+) -> Vec<Id> {
+    let n = model.bodies.len();
+    let zero = cx.g.zero();
+    let mut tau_body = vec![zero; n];
+    for i in (0..n).rev() {
+        let body = &model.bodies[i];
+        let k = cx.vconst(body.axis);
+        tau_body[i] = match body.kind {
+            JointKind::Revolute => cx.dot(k, moment[i]),
+            JointKind::Prismatic => cx.dot(k, force[i]),
+        };
+        if let Some(pi) = body.parent {
+            let (r, pos) = transforms[i];
+            let f = cx.mat_vec(&r, force[i]);
+            let nm = cx.mat_vec(&r, moment[i]);
+            let p_x_f = cx.cross(pos, f);
+            let nm = cx.vadd(nm, p_x_f);
+            force[pi] = cx.vadd(force[pi], f);
+            moment[pi] = cx.vadd(moment[pi], nm);
+        }
+    }
+    tau_body
 }
 
 /// The joint value (`position`: with the offset), rate or acceleration of every body:
