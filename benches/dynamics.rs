@@ -1,10 +1,12 @@
-//! Generated dynamics against the numeric Newton–Euler / composite-rigid-body reference, on the
-//! same seeded states: `cargo bench`. Quote the ratio of the two, measured in one run.
+//! Generated dynamics against the numeric Newton–Euler / composite-rigid-body reference and
+//! against the same derivation interpreted at run time (what the CLI does for a description
+//! file), on the same seeded states: `cargo bench`. Quote ratios measured in one run.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
+use symdyn::dynamics::{reference, Dynamics, Interpreted};
 use symdyn::robots::{Panda, Planar2r, Puma560};
-use symdyn::{dynamics::reference, Robot};
+use symdyn::Robot;
 
 fn states<const N: usize>(count: usize) -> Vec<([f64; N], [f64; N], [f64; N])> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(42);
@@ -59,6 +61,34 @@ fn bench_robot<R: Robot<N, P>, const N: usize, const P: usize>(c: &mut Criterion
         b.iter(|| {
             xs.iter()
                 .map(|(q, qd, _)| black_box(R::coriolis_matrix(black_box(q), qd, &theta))[0][0])
+                .sum::<f64>()
+        })
+    });
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("generated/robots")
+        .join(R::SOURCE);
+    let interp = Interpreted::<N, P>::load(&path).expect("the shipped description loads");
+    g.bench_function("inverse_dynamics/interpreted", |b| {
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, qd, qdd)| {
+                    black_box(Dynamics::inverse_dynamics(
+                        &interp,
+                        black_box(q),
+                        qd,
+                        qdd,
+                        &theta,
+                    ))[0]
+                })
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("mass_matrix/interpreted", |b| {
+        b.iter(|| {
+            xs.iter()
+                .map(|(q, _, _)| {
+                    black_box(Dynamics::mass_matrix(&interp, black_box(q), &theta))[0][0]
+                })
                 .sum::<f64>()
         })
     });

@@ -29,6 +29,9 @@ pub enum Error {
         time: f64,
         what: String,
     },
+    /// A description file the generator refused; the message names the file, line and field.
+    #[error("{0}")]
+    Description(String),
     #[error("writing {path}: {message}")]
     Output { path: PathBuf, message: String },
 }

@@ -5,7 +5,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::Robot;
+use crate::dynamics::Dynamics;
 
 /// A state (q, q̇, q̈) of `N` joints.
 pub type Sample<const N: usize> = ([f64; N], [f64; N], [f64; N]);
@@ -62,12 +62,13 @@ impl BaseParameters {
 }
 
 /// The regressors of all samples stacked: (N · samples) × P.
-pub fn stacked_regressor<R: Robot<N, P>, const N: usize, const P: usize>(
+pub fn stacked_regressor<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     samples: &[Sample<N>],
 ) -> DMatrix<f64> {
     let mut y = DMatrix::zeros(N * samples.len(), P);
     for (s, (q, qd, qdd)) in samples.iter().enumerate() {
-        let ys = R::regressor(q, qd, qdd);
+        let ys = robot.regressor(q, qd, qdd);
         for i in 0..N {
             for j in 0..P {
                 y[(s * N + i, j)] = ys[i][j];
@@ -125,12 +126,13 @@ pub fn base_parameters(y: &DMatrix<f64>, tol: f64) -> BaseParameters {
 }
 
 /// Least-squares base parameters from measured torques (`tau[s]` at `samples[s]`).
-pub fn identify<R: Robot<N, P>, const N: usize, const P: usize>(
+pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     samples: &[Sample<N>],
     tau: &[[f64; N]],
     base: &BaseParameters,
 ) -> Option<Vec<f64>> {
-    let y = stacked_regressor::<R, N, P>(samples).select_columns(&base.independent);
+    let y = stacked_regressor(robot, samples).select_columns(&base.independent);
     let b = DMatrix::from_iterator(N * tau.len(), 1, tau.iter().flat_map(|t| t.iter().copied()));
     let beta = y.svd(true, true).solve(&b, 1e-12).ok()?;
     Some(beta.iter().copied().collect())

@@ -1,9 +1,10 @@
 //! The `symdyn` command line: simulate scenarios, write reports, run the paper's experiment.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use symdyn::dynamics::Dynamics;
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
 
@@ -51,7 +52,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Print the base parameters of a generated robot (from its regressor at random states).
+    /// Print the base parameters of a generated robot or a description file (from its regressor
+    /// at random states).
     BaseParams {
         robot: String,
         #[arg(long, default_value_t = 400)]
@@ -197,14 +199,19 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             quiet,
         } => report(&scenario, &out, None, quiet)?,
         Command::BaseParams { robot, samples } => {
-            let lines =
-                symdyn::with_robot!(robot.as_str(), R, N, P => base_params::<R, N, P>(samples))
+            let lines = if is_description(&robot) {
+                let model = symdyn::simulation::run::load_description(Path::new(&robot))?;
+                symdyn::with_interpreted!(&model, d, N, P => base_params(&d, samples))
+                    .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
+            } else {
+                symdyn::with_robot!(robot.as_str(), R, N, P => base_params(&R::default(), samples))
                     .ok_or_else(|| {
                         anyhow::anyhow!(
-                            "no generated robot `{robot}`; the robots are {}",
+                            "no generated robot `{robot}`; the robots are {} (or give a .toml or .urdf description file)",
                             symdyn::ROBOT_NAMES.join(", ")
                         )
-                    })?;
+                    })?
+            };
             for l in lines {
                 println!("{l}");
             }
@@ -276,8 +283,17 @@ fn report(
     Ok(())
 }
 
-/// Base parameters of `R` from its regressor stacked over seeded pseudo-random states.
-fn base_params<R: symdyn::Robot<N, P>, const N: usize, const P: usize>(
+/// Whether a `robot` argument is a description file rather than a generated robot's name.
+fn is_description(robot: &str) -> bool {
+    Path::new(robot)
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| symdyn_derive::EXTENSIONS.contains(&e))
+}
+
+/// Base parameters of `robot` from its regressor stacked over seeded pseudo-random states.
+fn base_params<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     samples: usize,
 ) -> Vec<String> {
     // A small linear congruential sequence keeps the states reproducible without a rand dependency.
@@ -297,15 +313,15 @@ fn base_params<R: symdyn::Robot<N, P>, const N: usize, const P: usize>(
             )
         })
         .collect();
-    let y = symdyn::identification::stacked_regressor::<R, N, P>(&states);
+    let y = symdyn::identification::stacked_regressor(robot, &states);
     let base = symdyn::identification::base_parameters(&y, 1e-8);
     let mut out = vec![format!(
         "{}: {} of {P} standard parameters are identifiable (base parameters):",
-        R::NAME,
+        robot.name(),
         base.rank()
     )];
     out.extend(
-        base.describe(&R::PARAM_NAMES)
+        base.describe(robot.param_names())
             .into_iter()
             .enumerate()
             .map(|(i, d)| format!("  β{} = {d}", i + 1)),

@@ -79,10 +79,7 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
     let qdd: [f64; 2] =
         std::array::from_fn(|j| (series.qd[last][j] - series.qd[last - 2][j]) / (2.0 * dt));
     let t = series.t[last - 1];
-    let des = symdyn::simulation::trajectory::desired(
-        &s.setup::<Planar2r, 2, 20>().unwrap().trajectory,
-        t,
-    );
+    let des = symdyn::simulation::trajectory::desired(&s.setup(&Planar2r).unwrap().trajectory, t);
     let e = series.error(last - 1);
     let ed: [f64; 2] = std::array::from_fn(|j| des.qd[j] - qd[j]);
     let edd: [f64; 2] = std::array::from_fn(|j| des.qdd[j] - qdd[j]);
@@ -179,12 +176,12 @@ fn rk4_plant_conserves_energy_without_torque() {
     for (integrator, must_hold) in [(Integrator::Rk4, true), (Integrator::Euler, false)] {
         let mut s = scenario("paper.toml");
         s.payload.clear();
-        let mut setup: Setup<2> = s.setup::<Planar2r, 2, 20>().unwrap();
+        let mut setup: Setup<2> = s.setup(&Planar2r).unwrap();
         setup.integrator = integrator;
         setup.initial = Some(([0.3, 1.2], [0.5, -0.7]));
-        let r = simulate::<Planar2r, 2, 20>(&setup, &mut Zero, |_, _| {});
+        let r = simulate(&Planar2r, &setup, &mut Zero, |_, _| {});
         assert!(r.diverged.is_none());
-        let theta = true_params::<Planar2r, 2, 20>(&[], 0.0, setup.dt);
+        let theta = true_params(&Planar2r, &[], 0.0, setup.dt);
         let energy = |k: usize| {
             let q = &r.series.q[k];
             let qd = &r.series.qd[k];

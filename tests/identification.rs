@@ -23,7 +23,7 @@ fn samples<const N: usize>(count: usize, seed: u64) -> Vec<Sample<N>> {
 /// Izz1 + m2 l1², m·cx2, m·cy2, Izz2 (m1 and every out-of-plane parameter vanish; l1 = 1 m).
 #[test]
 fn planar_2r_has_the_six_textbook_base_parameters() {
-    let y = stacked_regressor::<Planar2r, 2, 20>(&samples(200, 1));
+    let y = stacked_regressor(&Planar2r, &samples(200, 1));
     let base = base_parameters(&y, 1e-8);
     assert_eq!(
         base.rank(),
@@ -77,14 +77,14 @@ fn planar_2r_has_the_six_textbook_base_parameters() {
 #[test]
 fn identification_recovers_the_dynamics_of_the_puma() {
     let train = samples::<6>(300, 4);
-    let base = base_parameters(&stacked_regressor::<Puma560, 6, 60>(&train), 1e-8);
+    let base = base_parameters(&stacked_regressor(&Puma560, &train), 1e-8);
     assert!(base.rank() < 60 && base.rank() > 20, "rank {}", base.rank());
     let theta = Puma560::NOMINAL_PARAMS;
     let tau: Vec<[f64; 6]> = train
         .iter()
         .map(|(q, qd, qdd)| Puma560::inverse_dynamics(q, qd, qdd, &theta))
         .collect();
-    let beta = identify::<Puma560, 6, 60>(&train, &tau, &base).unwrap();
+    let beta = identify(&Puma560, &train, &tau, &base).unwrap();
     assert_close(
         "identified β vs projected θ",
         &beta,

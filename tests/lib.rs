@@ -5,6 +5,7 @@ mod control;
 mod descriptions;
 mod dynamics;
 mod identification;
+mod interpreted;
 mod own_robot;
 mod planar_2r;
 mod real_arms;

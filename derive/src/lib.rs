@@ -20,6 +20,7 @@ mod expr;
 mod model;
 mod parse;
 pub mod stats;
+mod tape;
 
 use std::path::Path;
 
@@ -29,6 +30,7 @@ pub use error::{Error, Location, Result};
 pub use expr::{Graph, Id, Node, Var};
 pub use model::{Body, Frame, JointKind, Model, PARAMS_PER_BODY, PARAM_SUFFIXES};
 pub use parse::EXTENSIONS;
+pub use tape::Tape;
 
 /// Reads and validates a description file (not in strict mode).
 pub fn load(path: &Path) -> Result<Model> {

@@ -4,8 +4,8 @@
 //! Errors are e = q_d − q throughout. The adaptive laws are integrated once per control step.
 
 use crate::dynamics::params;
+use crate::dynamics::Dynamics;
 use crate::simulation::trajectory::Desired;
-use crate::Robot;
 
 /// A feedback law. `control` returns the torque for the coming step and then advances the
 /// controller's internal state (its parameter estimate) over `dt`.
@@ -31,25 +31,25 @@ fn y_theta<const N: usize, const P: usize>(y: &[[f64; P]; N], theta: &[f64; P]) 
 
 /// Computed-torque control on a fixed model (the paper's eq. 2):
 /// τ = M(q̈_d + K_d ė + K_p e) + C q̇ + g, with M, C, g from `model`.
-pub struct Ctc<R, const N: usize, const P: usize> {
+pub struct Ctc<D, const N: usize, const P: usize> {
+    pub robot: D,
     pub kp: [f64; N],
     pub kd: [f64; N],
     pub model: [f64; P],
-    _robot: std::marker::PhantomData<R>,
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> Ctc<R, N, P> {
-    pub fn new(kp: [f64; N], kd: [f64; N], model: [f64; P]) -> Self {
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Ctc<D, N, P> {
+    pub fn new(robot: D, kp: [f64; N], kd: [f64; N], model: [f64; P]) -> Self {
         Ctc {
+            robot,
             kp,
             kd,
             model,
-            _robot: std::marker::PhantomData,
         }
     }
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Ctc<R, N, P> {
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Ctc<D, N, P> {
     fn name(&self) -> String {
         "ctc".into()
     }
@@ -59,7 +59,7 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Ctc<R,
         let qdd_r: [f64; N] =
             std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
         // M q̈_r + C q̇ + g is the inverse dynamics at (q, q̇, q̈_r).
-        R::inverse_dynamics(q, qd, &qdd_r, &self.model)
+        self.robot.inverse_dynamics(q, qd, &qdd_r, &self.model)
     }
 }
 
@@ -102,7 +102,8 @@ pub enum AdaptationSign {
 
 /// Adaptive computed-torque control (the paper's Section IV, sign corrected by default):
 /// τ = Y(q, q̇, q̈_r) θ̂ with q̈_r = q̈_d + K_d ė + K_p e; s = ė + Λ e; θ̂' = ±Γ Yᵀ s.
-pub struct Actc<R, const N: usize, const P: usize> {
+pub struct Actc<D, const N: usize, const P: usize> {
+    pub robot: D,
     pub kp: [f64; N],
     pub kd: [f64; N],
     pub lambda: [f64; N],
@@ -110,11 +111,11 @@ pub struct Actc<R, const N: usize, const P: usize> {
     pub sign: AdaptationSign,
     pub projection: Projection<P>,
     pub theta: [f64; P],
-    _robot: std::marker::PhantomData<R>,
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> Actc<R, N, P> {
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
     pub fn new(
+        robot: D,
         kp: [f64; N],
         kd: [f64; N],
         lambda: [f64; N],
@@ -122,6 +123,7 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Actc<R, N, P> {
         initial: [f64; P],
     ) -> Self {
         Actc {
+            robot,
             kp,
             kd,
             lambda,
@@ -129,12 +131,11 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Actc<R, N, P> {
             sign: AdaptationSign::Corrected,
             projection: Projection::default(),
             theta: initial,
-            _robot: std::marker::PhantomData,
         }
     }
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Actc<R, N, P> {
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Actc<D, N, P> {
     fn name(&self) -> String {
         match self.sign {
             AdaptationSign::Corrected => "actc".into(),
@@ -147,7 +148,7 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Actc<R
         let qdd_r: [f64; N] =
             std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
         let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
-        let y = R::regressor(q, qd, &qdd_r);
+        let y = self.robot.regressor(q, qd, &qdd_r);
         let tau = y_theta(&y, &self.theta);
         let sign = if self.sign == AdaptationSign::Corrected {
             1.0
@@ -169,29 +170,35 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Actc<R
 
 /// Slotine–Li adaptive control: q̇_r = q̇_d + Λ e, q̈_r = q̈_d + Λ ė, s = ė + Λ e,
 /// τ = Y_sl(q, q̇, q̇_r, q̈_r) θ̂ + K_D s, θ̂' = Γ Y_slᵀ s.
-pub struct SlotineLi<R, const N: usize, const P: usize> {
+pub struct SlotineLi<D, const N: usize, const P: usize> {
+    pub robot: D,
     pub lambda: [f64; N],
     pub k_d: [f64; N],
     pub gamma: [f64; P],
     pub projection: Projection<P>,
     pub theta: [f64; P],
-    _robot: std::marker::PhantomData<R>,
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> SlotineLi<R, N, P> {
-    pub fn new(lambda: [f64; N], k_d: [f64; N], gamma: [f64; P], initial: [f64; P]) -> Self {
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
+    pub fn new(
+        robot: D,
+        lambda: [f64; N],
+        k_d: [f64; N],
+        gamma: [f64; P],
+        initial: [f64; P],
+    ) -> Self {
         SlotineLi {
+            robot,
             lambda,
             k_d,
             gamma,
             projection: Projection::default(),
             theta: initial,
-            _robot: std::marker::PhantomData,
         }
     }
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for SlotineLi<R, N, P> {
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for SlotineLi<D, N, P> {
     fn name(&self) -> String {
         "slotine-li".into()
     }
@@ -201,7 +208,7 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Controller<N, P> for Slotin
         let v: [f64; N] = std::array::from_fn(|i| des.qd[i] + self.lambda[i] * e[i]);
         let a: [f64; N] = std::array::from_fn(|i| des.qdd[i] + self.lambda[i] * ed[i]);
         let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
-        let y = R::regressor_sl(q, qd, &v, &a);
+        let y = self.robot.regressor_sl(q, qd, &v, &a);
         let ff = y_theta(&y, &self.theta);
         let tau = std::array::from_fn(|i| ff[i] + self.k_d[i] * s[i]);
         for j in 0..P {

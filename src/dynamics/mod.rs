@@ -1,8 +1,12 @@
-//! Helpers over any generated [`Robot`](crate::Robot): nalgebra views of its dynamics, its
-//! inertial parameters, and the numeric reference dynamics used as a test oracle.
+//! Robots as values ([`Dynamics`]: generated or interpreted at run time), nalgebra views of
+//! the generated dynamics, inertial parameters, and the numeric reference used as a test oracle.
 
+mod interpreted;
+mod model;
 mod nalgebra_views;
 pub mod params;
 pub mod reference;
 
+pub use interpreted::Interpreted;
+pub use model::Dynamics;
 pub use nalgebra_views::RobotExt;

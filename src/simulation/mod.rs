@@ -12,9 +12,9 @@ use nalgebra::SMatrix;
 
 use crate::control::Controller;
 use crate::dynamics::params;
+use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::{desired, JointTrajectory};
-use crate::Robot;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -112,14 +112,15 @@ impl Run {
 }
 
 /// q̈ = M⁻¹(τ − (C q̇ + g)), the bias computed as inverse dynamics at q̈ = 0.
-pub fn forward_dynamics<R: Robot<N, P>, const N: usize, const P: usize>(
+pub fn forward_dynamics<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     q: &[f64; N],
     qd: &[f64; N],
     tau: &[f64; N],
     theta: &[f64; P],
 ) -> Option<[f64; N]> {
-    let bias = R::inverse_dynamics(q, qd, &[0.0; N], theta);
-    let m = R::mass_matrix(q, theta);
+    let bias = robot.inverse_dynamics(q, qd, &[0.0; N], theta);
+    let m = robot.mass_matrix(q, theta);
     let m = SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]);
     let rhs = SMatrix::<f64, N, 1>::from_fn(|i, _| tau[i] - bias[i]);
     let sol = m.cholesky()?.solve(&rhs);
@@ -133,16 +134,16 @@ fn axpy<const N: usize>(x: &[f64; N], a: f64, y: &[f64; N]) -> [f64; N] {
 }
 
 /// One step of the plant with the torque held constant.
-pub fn step<R: Robot<N, P>, const N: usize, const P: usize>(
+pub fn step<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     integrator: Integrator,
     (q, qd): State<N>,
     tau: &[f64; N],
     theta: &[f64; P],
     dt: f64,
 ) -> Option<State<N>> {
-    let f = |q: &[f64; N], qd: &[f64; N]| {
-        forward_dynamics::<R, N, P>(q, qd, tau, theta).map(|a| (*qd, a))
-    };
+    let f =
+        |q: &[f64; N], qd: &[f64; N]| forward_dynamics(robot, q, qd, tau, theta).map(|a| (*qd, a));
     match integrator {
         Integrator::Euler => {
             let (v, a) = f(&q, &qd)?;
@@ -170,14 +171,15 @@ pub fn step<R: Robot<N, P>, const N: usize, const P: usize>(
 }
 
 /// The true parameters at time `t`: nominal plus every payload attached by then.
-pub fn true_params<R: Robot<N, P>, const N: usize, const P: usize>(
+pub fn true_params<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     payloads: &[Payload],
     t: f64,
     dt: f64,
 ) -> [f64; P] {
-    let mut theta = R::NOMINAL_PARAMS;
+    let mut theta = robot.nominal_params();
     for p in payloads.iter().filter(|p| p.time <= t + 1e-9 * dt) {
-        let f = &R::FRAMES[p.frame];
+        let f = &robot.frames()[p.frame];
         // A payload on a frame of the fixed root moves nothing and changes no parameter.
         if let Some(b) = f.body {
             params::add_point_mass(
@@ -190,19 +192,24 @@ pub fn true_params<R: Robot<N, P>, const N: usize, const P: usize>(
     theta
 }
 
-fn tool_position<R: Robot<N, P>, const N: usize, const P: usize>(
+fn tool_position<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     q: &[f64; N],
     frame: Option<usize>,
 ) -> [f64; 3] {
-    match frame.and_then(|f| R::frame_pose(q, f)) {
+    match frame.and_then(|f| robot.frame_pose(q, f)) {
         Some(p) => p.translation,
-        None => R::body_poses(q).last().map_or([0.0; 3], |p| p.translation),
+        None => robot
+            .body_poses(q)
+            .last()
+            .map_or([0.0; 3], |p| p.translation),
     }
 }
 
 /// Runs `controller` on the plant for the whole setup. A non-finite value or a state beyond
 /// the bounds stops the run; the returned [`Run`] then carries the divergence.
-pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
+pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
     setup: &Setup<N>,
     controller: &mut dyn Controller<N, P>,
     mut progress: impl FnMut(usize, usize),
@@ -213,7 +220,7 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
     let mut state = setup.initial.unwrap_or((d0.q, d0.qd));
     let mut series = Series::default();
     let mut diverged = None;
-    let mut theta = R::NOMINAL_PARAMS;
+    let mut theta = robot.nominal_params();
     let mut attached = usize::MAX;
     for k in 0..=steps {
         let t = k as f64 * dt;
@@ -224,7 +231,7 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
             .filter(|p| p.time <= t + 1e-9 * dt)
             .count();
         if now != attached {
-            theta = true_params::<R, N, P>(&setup.payloads, t, dt);
+            theta = true_params(robot, &setup.payloads, t, dt);
             attached = now;
         }
         let des = desired(&setup.trajectory, t);
@@ -240,10 +247,14 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
         }
         series
             .tool_des
-            .push(tool_position::<R, N, P>(&des.q, setup.tool_frame));
-        let tool = tool_position::<R, N, P>(&state.0, setup.tool_frame);
+            .push(tool_position(robot, &des.q, setup.tool_frame));
+        let tool = tool_position(robot, &state.0, setup.tool_frame);
         series.tool.push(tool);
-        let mut skeleton: Vec<[f64; 3]> = R::body_poses(&state.0).map(|p| p.translation).collect();
+        let mut skeleton: Vec<[f64; 3]> = robot
+            .body_poses(&state.0)
+            .iter()
+            .map(|p| p.translation)
+            .collect();
         skeleton.push(tool);
         series.skeleton.push(skeleton);
         if k % 256 == 0 {
@@ -252,14 +263,14 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
         if let Some(i) = tau.iter().position(|x| !x.is_finite()) {
             diverged = Some(Divergence {
                 time: t,
-                what: format!("torque of joint {} is {}", R::JOINT_NAMES[i], tau[i]),
+                what: format!("torque of joint {} is {}", robot.joint_names()[i], tau[i]),
             });
             break;
         }
         if k == steps {
             break;
         }
-        let Some(next) = step::<R, N, P>(setup.integrator, state, &tau, &theta, dt) else {
+        let Some(next) = step(robot, setup.integrator, state, &tau, &theta, dt) else {
             diverged = Some(Divergence {
                 time: t,
                 what: "the mass matrix is not positive definite".into(),
@@ -272,13 +283,13 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
             if !q.is_finite() || q.abs() > setup.max_position {
                 Some(format!(
                     "position of joint {} is {q:.6e}, beyond ±{}",
-                    R::JOINT_NAMES[i],
+                    robot.joint_names()[i],
                     setup.max_position
                 ))
             } else if !v.is_finite() || v.abs() > setup.max_velocity {
                 Some(format!(
                     "velocity of joint {} is {v:.6e}, beyond ±{}",
-                    R::JOINT_NAMES[i],
+                    robot.joint_names()[i],
                     setup.max_velocity
                 ))
             } else {
@@ -292,18 +303,19 @@ pub fn simulate<R: Robot<N, P>, const N: usize, const P: usize>(
     }
     progress(steps, steps);
     Run {
-        robot: R::NAME.into(),
+        robot: robot.name().into(),
         controller: controller.name(),
-        joint_names: R::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-        param_names: R::PARAM_NAMES.iter().map(|s| s.to_string()).collect(),
-        parents: R::BODIES.iter().map(|b| b.parent).collect(),
-        prismatic: R::BODIES
+        joint_names: robot.joint_names().iter().map(|s| s.to_string()).collect(),
+        param_names: robot.param_names().iter().map(|s| s.to_string()).collect(),
+        parents: robot.bodies().iter().map(|b| b.parent).collect(),
+        prismatic: robot
+            .bodies()
             .iter()
             .map(|b| b.kind == crate::JointKind::Prismatic)
             .collect(),
         tool_body: match setup.tool_frame {
-            Some(f) => R::FRAMES[f].body,
-            None => R::BODIES.len().checked_sub(1),
+            Some(f) => robot.frames()[f].body,
+            None => robot.bodies().len().checked_sub(1),
         },
         series,
         params_true: theta.to_vec(),

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::control::{Actc, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
+use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::JointTrajectory;
 use crate::simulation::{Integrator, Payload, Setup};
-use crate::Robot;
 
 /// A diagonal gain: one number for every joint (or parameter), or one per joint.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -241,17 +241,35 @@ impl Scenario {
                 format!("`{}` is not one of xy, xz, yz", self.report.plane),
             ));
         }
-        if !crate::ROBOT_NAMES.contains(&self.robot.as_str()) {
-            return Err(self.err(
-                "robot",
-                format!(
-                    "no generated robot `{}`; the robots are {}",
-                    self.robot,
-                    crate::ROBOT_NAMES.join(", ")
-                ),
-            ));
+        match self.robot_file() {
+            Some(file) if !file.is_file() => {
+                return Err(self.err("robot", format!("no description file {}", file.display())))
+            }
+            None if !crate::ROBOT_NAMES.contains(&self.robot.as_str()) => {
+                return Err(self.err(
+                    "robot",
+                    format!(
+                        "no generated robot `{}`; the robots are {} (or give a .toml or .urdf description file)",
+                        self.robot,
+                        crate::ROBOT_NAMES.join(", ")
+                    ),
+                ))
+            }
+            _ => {}
         }
         Ok(())
+    }
+
+    /// The description file `robot` names, relative to the scenario file, when it is a path
+    /// (ends in `.toml` or `.urdf`) rather than the name of a generated robot.
+    pub fn robot_file(&self) -> Option<std::path::PathBuf> {
+        let ext = std::path::Path::new(&self.robot).extension()?.to_str()?;
+        symdyn_derive::EXTENSIONS.contains(&ext).then(|| {
+            self.path
+                .parent()
+                .unwrap_or(std::path::Path::new(""))
+                .join(&self.robot)
+        })
     }
 
     /// The time of the first payload event, which the metrics split at.
@@ -321,26 +339,29 @@ impl Scenario {
         })
     }
 
-    /// The simulation setup for robot `R`.
-    pub fn setup<R: Robot<N, P>, const N: usize, const P: usize>(&self) -> Result<Setup<N>> {
+    /// The simulation setup for `robot`.
+    pub fn setup<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+    ) -> Result<Setup<N>> {
         if self.trajectory.len() != N {
             return Err(self.err(
                 "trajectory",
                 format!(
                     "has {} joints; `{}` has {N}",
                     self.trajectory.len(),
-                    R::NAME
+                    robot.name()
                 ),
             ));
         }
         let frame = |field: &str, name: &str| {
-            R::frame_index(name).ok_or_else(|| {
-                let names: Vec<&str> = R::FRAMES.iter().map(|f| f.name).collect();
+            robot.frame_index(name).ok_or_else(|| {
+                let names: Vec<&str> = robot.frames().iter().map(|f| f.name).collect();
                 self.err(
                     field,
                     format!(
                         "`{}` has no frame `{name}`; its frames are [{}]",
-                        R::NAME,
+                        robot.name(),
                         names.join(", ")
                     ),
                 )
@@ -358,7 +379,7 @@ impl Scenario {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        let tool_frame = if R::FRAMES.is_empty() && self.tool == default_tool() {
+        let tool_frame = if robot.frames().is_empty() && self.tool == default_tool() {
             None
         } else {
             Some(frame("tool", &self.tool)?)
@@ -391,8 +412,9 @@ impl Scenario {
 
     /// The controllers to run: `only` if given, else every one the scenario configures (the
     /// paper-sign ACTC only on request).
-    pub fn controllers<R: Robot<N, P>, const N: usize, const P: usize>(
+    pub fn controllers<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
+        robot: &D,
         only: Option<ControllerKind>,
     ) -> Result<Vec<Box<dyn Controller<N, P>>>> {
         let c = &self.controllers;
@@ -410,7 +432,7 @@ impl Scenario {
         if wanted.is_empty() {
             return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc] or [controllers.slotine_li]"));
         }
-        let nominal = R::NOMINAL_PARAMS;
+        let nominal = robot.nominal_params();
         let mut out: Vec<Box<dyn Controller<N, P>>> = Vec::new();
         for kind in wanted {
             match kind {
@@ -419,7 +441,8 @@ impl Scenario {
                         .ctc
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.ctc", "not configured"))?;
-                    out.push(Box::new(Ctc::<R, N, P>::new(
+                    out.push(Box::new(Ctc::new(
+                        robot.clone(),
                         self.positive("controllers.ctc.kp", &s.kp, "joints")?,
                         self.positive("controllers.ctc.kd", &s.kd, "joints")?,
                         nominal,
@@ -430,7 +453,8 @@ impl Scenario {
                         .actc
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.actc", "not configured"))?;
-                    let mut a = Actc::<R, N, P>::new(
+                    let mut a = Actc::new(
+                        robot.clone(),
                         self.positive("controllers.actc.kp", &s.kp, "joints")?,
                         self.positive("controllers.actc.kd", &s.kd, "joints")?,
                         self.positive("controllers.actc.lambda", &s.lambda, "joints")?,
@@ -448,7 +472,8 @@ impl Scenario {
                         .slotine_li
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.slotine_li", "not configured"))?;
-                    let mut sl = SlotineLi::<R, N, P>::new(
+                    let mut sl = SlotineLi::new(
+                        robot.clone(),
                         self.positive("controllers.slotine_li.lambda", &s.lambda, "joints")?,
                         self.positive("controllers.slotine_li.kd", &s.kd, "joints")?,
                         self.positive("controllers.slotine_li.gamma", &s.gamma, "parameters")?,

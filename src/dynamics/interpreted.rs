@@ -1,0 +1,300 @@
+//! A description file's dynamics without compiling it: the generator's graph flattened into
+//! tapes ([`symdyn_derive::Tape`]) and interpreted. What the CLI uses for `robot = "arm.urdf"`.
+//!
+//! The names and tree data are leaked once per loaded robot, so that an interpreted robot
+//! answers with the same `&'static` data as a generated one.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use symdyn_derive::{Model, Tape, Var};
+
+use super::Dynamics;
+use crate::error::{Error, Result};
+use crate::{BodyInfo, FrameInfo, JointKind, Pose};
+
+struct Inner {
+    name: &'static str,
+    joint_names: &'static [&'static str],
+    param_names: &'static [&'static str],
+    nominal: Vec<f64>,
+    gravity: [f64; 3],
+    bodies: &'static [BodyInfo],
+    frames: &'static [FrameInfo],
+    tau: Tape,
+    mass: Tape,
+    coriolis: Tape,
+    grav: Tape,
+    regressor: Tape,
+    regressor_sl: Tape,
+    body_poses: Tape,
+    frame_poses: Tape,
+}
+
+/// A robot with `N` joints and `P` parameters interpreted from its description.
+#[derive(Clone)]
+pub struct Interpreted<const N: usize, const P: usize> {
+    inner: Arc<Inner>,
+}
+
+fn leak(s: &str) -> &'static str {
+    Box::leak(s.to_owned().into_boxed_str())
+}
+
+fn leak_names(v: Vec<String>) -> &'static [&'static str] {
+    Box::leak(
+        v.iter()
+            .map(|s| leak(s))
+            .collect::<Vec<_>>()
+            .into_boxed_slice(),
+    )
+}
+
+fn pose(m: [[f64; 3]; 3], t: [f64; 3]) -> Pose {
+    Pose {
+        rotation: m,
+        translation: t,
+    }
+}
+
+fn tree(model: &Model) -> (&'static [BodyInfo], &'static [FrameInfo]) {
+    let bodies: Vec<BodyInfo> = model
+        .bodies
+        .iter()
+        .map(|b| BodyInfo {
+            link: leak(&b.link),
+            joint: leak(&b.joint),
+            parent: b.parent,
+            kind: match b.kind {
+                symdyn_derive::JointKind::Revolute => JointKind::Revolute,
+                symdyn_derive::JointKind::Prismatic => JointKind::Prismatic,
+            },
+            axis: b.axis,
+            origin: pose(b.origin.rotation, b.origin.translation),
+            coordinate: b.coordinate,
+            multiplier: b.multiplier,
+            offset: b.offset,
+        })
+        .collect();
+    let frames: Vec<FrameInfo> = model
+        .frames
+        .iter()
+        .map(|f| FrameInfo {
+            name: leak(&f.name),
+            body: f.body,
+            offset: pose(f.transform.rotation, f.transform.translation),
+        })
+        .collect();
+    (
+        Box::leak(bodies.into_boxed_slice()),
+        Box::leak(frames.into_boxed_slice()),
+    )
+}
+
+/// The ids of a list of poses, rotation rows then translation, 12 per pose.
+fn pose_ids(
+    poses: &[([[symdyn_derive::Id; 3]; 3], [symdyn_derive::Id; 3])],
+) -> Vec<symdyn_derive::Id> {
+    poses
+        .iter()
+        .flat_map(|(r, t)| r.iter().flatten().chain(t).copied().collect::<Vec<_>>())
+        .collect()
+}
+
+impl<const N: usize, const P: usize> Interpreted<N, P> {
+    /// Derives `model` and flattens its functions; the model must have `N` joints and `P`
+    /// parameters.
+    pub fn new(model: &Model) -> Result<Self> {
+        if model.dof() != N || model.param_count() != P {
+            return Err(Error::Description(format!(
+                "{}: {} joints and {} parameters, not {N} and {P}",
+                model.source.display(),
+                model.dof(),
+                model.param_count()
+            )));
+        }
+        let d = symdyn_derive::derive(model);
+        let g = &d.graph;
+        let flat = |rows: &[Vec<symdyn_derive::Id>]| Tape::new(g, &rows.concat());
+        let (bodies, frames) = tree(model);
+        let inner = Inner {
+            name: leak(&model.name),
+            joint_names: leak_names(model.joint_names()),
+            param_names: leak_names(model.param_names()),
+            nominal: model.nominal_params(),
+            gravity: model.gravity,
+            bodies,
+            frames,
+            tau: Tape::new(g, &d.tau),
+            mass: flat(&d.mass),
+            coriolis: flat(&d.coriolis),
+            grav: Tape::new(g, &d.gravity),
+            regressor: flat(&d.regressor),
+            regressor_sl: flat(&d.regressor_sl),
+            body_poses: Tape::new(g, &pose_ids(&d.body_poses)),
+            frame_poses: Tape::new(g, &pose_ids(&d.frame_poses)),
+        };
+        Ok(Interpreted {
+            inner: Arc::new(inner),
+        })
+    }
+
+    /// Loads a description file and interprets it.
+    pub fn load(path: &Path) -> Result<Self> {
+        let model = symdyn_derive::load(path).map_err(|e| Error::Description(e.to_string()))?;
+        Self::new(&model)
+    }
+}
+
+/// The value of each input variable from the state arguments.
+fn inputs<'a>(
+    q: &'a [f64],
+    qd: &'a [f64],
+    qdd: &'a [f64],
+    v: &'a [f64],
+    a: &'a [f64],
+    theta: &'a [f64],
+) -> impl Fn(Var) -> f64 + 'a {
+    move |var| match var {
+        Var::Q(i) => q[i as usize],
+        Var::Qd(i) => qd[i as usize],
+        Var::Qdd(i) => qdd[i as usize],
+        Var::V(i) => v[i as usize],
+        Var::A(i) => a[i as usize],
+        Var::Theta(i) => theta[i as usize],
+    }
+}
+
+fn rows<const R: usize, const C: usize>(flat: &[f64]) -> [[f64; C]; R] {
+    std::array::from_fn(|i| std::array::from_fn(|j| flat[i * C + j]))
+}
+
+fn poses(flat: &[f64]) -> Vec<Pose> {
+    flat.chunks_exact(12)
+        .map(|c| pose(rows::<3, 3>(&c[..9]), [c[9], c[10], c[11]]))
+        .collect()
+}
+
+impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
+    fn name(&self) -> &'static str {
+        self.inner.name
+    }
+    fn joint_names(&self) -> &'static [&'static str] {
+        self.inner.joint_names
+    }
+    fn param_names(&self) -> &'static [&'static str] {
+        self.inner.param_names
+    }
+    fn nominal_params(&self) -> [f64; P] {
+        std::array::from_fn(|j| self.inner.nominal[j])
+    }
+    fn gravity_vector(&self) -> [f64; 3] {
+        self.inner.gravity
+    }
+    fn bodies(&self) -> &'static [BodyInfo] {
+        self.inner.bodies
+    }
+    fn frames(&self) -> &'static [FrameInfo] {
+        self.inner.frames
+    }
+    fn inverse_dynamics(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        theta: &[f64; P],
+    ) -> [f64; N] {
+        let mut out = [0.0; N];
+        self.inner
+            .tau
+            .eval(inputs(q, qd, qdd, &[], &[], theta), &mut out);
+        out
+    }
+    fn mass_matrix(&self, q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
+        let mut out = vec![0.0; N * N];
+        self.inner
+            .mass
+            .eval(inputs(q, &[], &[], &[], &[], theta), &mut out);
+        rows(&out)
+    }
+    fn coriolis_matrix(&self, q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
+        let mut out = vec![0.0; N * N];
+        self.inner
+            .coriolis
+            .eval(inputs(q, qd, &[], &[], &[], theta), &mut out);
+        rows(&out)
+    }
+    fn gravity(&self, q: &[f64; N], theta: &[f64; P]) -> [f64; N] {
+        let mut out = [0.0; N];
+        self.inner
+            .grav
+            .eval(inputs(q, &[], &[], &[], &[], theta), &mut out);
+        out
+    }
+    fn regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N] {
+        let mut out = vec![0.0; N * P];
+        self.inner
+            .regressor
+            .eval(inputs(q, qd, qdd, &[], &[], &[]), &mut out);
+        rows(&out)
+    }
+    fn regressor_sl(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> [[f64; P]; N] {
+        let mut out = vec![0.0; N * P];
+        self.inner
+            .regressor_sl
+            .eval(inputs(q, qd, &[], v, a, &[]), &mut out);
+        rows(&out)
+    }
+    fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
+        let mut out = vec![0.0; self.inner.body_poses.len()];
+        self.inner
+            .body_poses
+            .eval(inputs(q, &[], &[], &[], &[], &[]), &mut out);
+        poses(&out)
+    }
+    fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
+        let mut out = vec![0.0; self.inner.frame_poses.len()];
+        self.inner
+            .frame_poses
+            .eval(inputs(q, &[], &[], &[], &[], &[]), &mut out);
+        poses(&out).get(frame).copied()
+    }
+}
+
+/// Runs `$body` with `$d` the interpreted robot of `$model` (a `symdyn_derive::Model`) and
+/// `$n`, `$p` its joint and parameter counts: `Some(result)` for 1 to 7 joints without mimic
+/// joints (one body per joint), `None` otherwise. Each size is compiled code of its own.
+#[macro_export]
+macro_rules! with_interpreted {
+    ($model:expr, $d:ident, $n:ident, $p:ident => $body:expr) => {{
+        let model = $model;
+        macro_rules! arm {
+            ($k:literal, $q:literal) => {{
+                #[allow(non_upper_case_globals, dead_code)]
+                const $n: usize = $k;
+                #[allow(non_upper_case_globals, dead_code)]
+                const $p: usize = $q;
+                match $crate::dynamics::Interpreted::<$k, $q>::new(model) {
+                    Ok($d) => Some(Ok($body)),
+                    Err(e) => Some(Err(e)),
+                }
+            }};
+        }
+        match (model.dof(), model.param_count()) {
+            (1, 10) => arm!(1, 10),
+            (2, 20) => arm!(2, 20),
+            (3, 30) => arm!(3, 30),
+            (4, 40) => arm!(4, 40),
+            (5, 50) => arm!(5, 50),
+            (6, 60) => arm!(6, 60),
+            (7, 70) => arm!(7, 70),
+            _ => None,
+        }
+    }};
+}

@@ -1,0 +1,182 @@
+//! Description files run without compiling them: the interpreted derivation equals the
+//! generated code, and a scenario whose `robot` is a file runs like one naming the robot.
+
+use std::path::{Path, PathBuf};
+
+use symdyn::dynamics::{Dynamics, Interpreted};
+use symdyn::robots::Puma560;
+use symdyn::simulation::run::run_scenario;
+use symdyn::simulation::scenario::Scenario;
+
+use crate::common::*;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Same graph, same operations: the tape and the compiled code agree to rounding (1e-13
+/// relative allows for the compiler's evaluation order of the emitted expressions).
+#[test]
+fn interpreted_puma_equals_generated() {
+    let interp = Interpreted::<6, 60>::load(&root().join("generated/robots/puma560.toml")).unwrap();
+    let robot = Puma560;
+    assert_eq!(interp.joint_names(), robot.joint_names());
+    assert_eq!(interp.nominal_params(), robot.nominal_params());
+    assert_eq!(interp.bodies(), robot.bodies());
+    let mut rng = rng(21);
+    for _ in 0..10 {
+        let (q, qd, qdd) = (
+            vector::<6>(&mut rng, 3.0),
+            vector::<6>(&mut rng, 2.0),
+            vector::<6>(&mut rng, 2.0),
+        );
+        let theta = physical_params::<60>(&mut rng);
+        let t = 1e-13;
+        assert_close(
+            "τ",
+            &interp.inverse_dynamics(&q, &qd, &qdd, &theta),
+            &robot.inverse_dynamics(&q, &qd, &qdd, &theta),
+            t,
+            None,
+        );
+        assert_close(
+            "M",
+            &interp.mass_matrix(&q, &theta).concat(),
+            &robot.mass_matrix(&q, &theta).concat(),
+            t,
+            None,
+        );
+        assert_close(
+            "C",
+            &interp.coriolis_matrix(&q, &qd, &theta).concat(),
+            &robot.coriolis_matrix(&q, &qd, &theta).concat(),
+            t,
+            None,
+        );
+        assert_close(
+            "g",
+            &interp.gravity(&q, &theta),
+            &robot.gravity(&q, &theta),
+            t,
+            None,
+        );
+        assert_close(
+            "Y",
+            &interp.regressor(&q, &qd, &qdd).concat(),
+            &robot.regressor(&q, &qd, &qdd).concat(),
+            t,
+            None,
+        );
+        assert_close(
+            "Y_sl",
+            &interp.regressor_sl(&q, &qd, &qd, &qdd).concat(),
+            &robot.regressor_sl(&q, &qd, &qd, &qdd).concat(),
+            t,
+            None,
+        );
+        let (a, b) = (interp.body_poses(&q), robot.body_poses(&q));
+        assert_close(
+            "body poses",
+            &a.iter().flat_map(|p| p.translation).collect::<Vec<_>>(),
+            &b.iter().flat_map(|p| p.translation).collect::<Vec<_>>(),
+            t,
+            Some(1.0),
+        );
+        let f = robot.frame_index("ee").unwrap();
+        assert_close(
+            "ee",
+            &interp.frame_pose(&q, f).unwrap().translation,
+            &robot.frame_pose(&q, f).unwrap().translation,
+            t,
+            Some(1.0),
+        );
+    }
+}
+
+/// A scratch folder of the test's own, holding a scenario and the description it names.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("symdyn-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The paper's scenario with `robot = "my_arm.toml"`, a copy of planar_2r's description beside
+/// it: every controller's metrics match the compiled run (the closed loops are stable, so
+/// rounding differences of the interpreter stay at the 1e-9 level over the 10 000 steps).
+#[test]
+fn scenario_with_a_description_file_runs_interpreted() {
+    let dir = scratch("interp");
+    std::fs::copy(
+        root().join("generated/robots/planar_2r.toml"),
+        dir.join("my_arm.toml"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/paper.toml")).unwrap();
+    assert!(text.contains("robot = \"planar_2r\""));
+    let file = dir.join("paper.toml");
+    std::fs::write(
+        &file,
+        text.replace("robot = \"planar_2r\"", "robot = \"my_arm.toml\""),
+    )
+    .unwrap();
+    let by_file = run_scenario(&Scenario::load(&file).unwrap(), None, &mut |_, _, _| {}).unwrap();
+    let by_name = run_scenario(
+        &Scenario::load(&root().join("scenarios/paper.toml")).unwrap(),
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(by_file.len(), by_name.len());
+    for (a, b) in by_file.iter().zip(&by_name) {
+        assert_eq!(a.metrics.controller, b.metrics.controller);
+        assert_close(
+            "rms error after load",
+            &a.metrics.rms_error_after,
+            &b.metrics.rms_error_after,
+            1e-9,
+            None,
+        );
+        assert_close(
+            "max torque",
+            &a.metrics.max_torque,
+            &b.metrics.max_torque,
+            1e-9,
+            None,
+        );
+    }
+}
+
+#[test]
+fn file_robots_the_interpreter_cannot_size_get_a_clear_error() {
+    let dir = scratch("mimic");
+    std::fs::copy(
+        root().join("tests/robots/gripper.urdf"),
+        dir.join("gripper.urdf"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/paper.toml")).unwrap();
+    let file = dir.join("s.toml");
+    std::fs::write(
+        &file,
+        text.replace("robot = \"planar_2r\"", "robot = \"gripper.urdf\""),
+    )
+    .unwrap();
+    let Err(e) = run_scenario(&Scenario::load(&file).unwrap(), None, &mut |_, _, _| {}) else {
+        panic!("a mimic robot ran interpreted");
+    };
+    let e = e.to_string();
+    assert!(
+        e.contains("gripper.urdf") && e.contains("mimic") && e.contains("robot!"),
+        "{e}"
+    );
+    std::fs::write(
+        &file,
+        text.replace("robot = \"planar_2r\"", "robot = \"missing.urdf\""),
+    )
+    .unwrap();
+    let e = Scenario::load(&file).unwrap_err().to_string();
+    assert!(
+        e.contains("field `robot`") && e.contains("missing.urdf"),
+        "{e}"
+    );
+}
