@@ -2,7 +2,6 @@
 
 mod common;
 mod control;
-mod descriptions;
 mod dynamics;
 mod identification;
 mod interpreted;
@@ -10,4 +9,3 @@ mod own_robot;
 mod planar_2r;
 mod real_arms;
 mod report;
-mod urdf;

@@ -152,3 +152,79 @@ fn urdf_files_are_accepted_like_toml() {
     let (ok, out, _) = run(&["emit", "generated/robots/ur5.toml"]);
     assert!(ok && out.contains("impl ::symdyn::Robot<6, 60> for Ur5"));
 }
+
+/// A negative first value is a value, not a flag; the human output is aligned numbers.
+#[test]
+fn negative_values_and_human_output() {
+    let (ok, out, err) = run(&[
+        "eval",
+        "generated/robots/planar_2r.toml",
+        "--q",
+        "-0.3,0.4",
+        "--qd",
+        "-0.1,0.2",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("M (kg") && out.contains("tau = M qdd"),
+        "{out}"
+    );
+    let (ok, json, _) = run(&[
+        "eval",
+        "generated/robots/planar_2r.toml",
+        "--q",
+        "-0.3,0.4",
+        "--json",
+    ]);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    // g of the 2R arm is not even in q1: −0.3 must have been read as −0.3.
+    let (_, plus, _) = run(&[
+        "eval",
+        "generated/robots/planar_2r.toml",
+        "--q",
+        "0.3,0.4",
+        "--json",
+    ]);
+    let w: serde_json::Value = serde_json::from_str(&plus).unwrap();
+    assert_ne!(v["g"], w["g"]);
+}
+
+/// Warnings go to stderr; `--strict` turns the PUMA 560's triangle warnings into an error.
+#[test]
+fn strict_flag_and_warnings() {
+    let (ok, _, err) = run(&["stats", "generated/robots/puma560.toml"]);
+    assert!(
+        ok && err.contains("warning:") && err.contains("triangle"),
+        "{err}"
+    );
+    let (ok, _, err) = run(&["--strict", "stats", "generated/robots/puma560.toml"]);
+    assert!(
+        !ok && err.contains("puma560.toml:22:") && err.contains("triangle"),
+        "{err}"
+    );
+}
+
+/// `dump` lists every node before its use, then the outputs.
+#[test]
+fn dump_is_topological() {
+    let (ok, out, err) = run(&["dump", "generated/robots/planar_2r.toml"]);
+    assert!(ok, "{err}");
+    let mut defined = std::collections::BTreeSet::new();
+    for line in out.lines() {
+        let (lhs, rhs) = line.split_once(" = ").expect("name = expression");
+        for used in rhs
+            .split(|c: char| !(c.is_ascii_digit() || c == '%'))
+            .filter(|t| t.starts_with('%'))
+        {
+            assert!(
+                defined.contains(used),
+                "{used} used before it is defined in `{line}`"
+            );
+        }
+        if lhs.starts_with('%') {
+            defined.insert(lhs.to_owned());
+        }
+    }
+    assert!(out.contains("tau[1] = %") && out.contains("M[0][1] = %"));
+}

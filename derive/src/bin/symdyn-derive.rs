@@ -120,6 +120,127 @@ fn dump(model: &Model) -> String {
     d.graph.dump(&roots)
 }
 
+fn stats_cmd(model: &Model, json: bool) -> Result<(), String> {
+    let d = derive(model);
+    let code = symdyn_derive::generate(model, symdyn_derive::DEFAULT_RUNTIME_PATH)
+        .map_err(|e| e.to_string())?;
+    let counts = stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
+    let functions: std::collections::BTreeMap<_, _> = counts
+        .into_iter()
+        .filter(|(name, _)| !["frame_pose", "body_pose"].contains(&name.as_str()))
+        .collect();
+    if json {
+        let out = serde_json::json!({
+            "robot": model.name, "dof": model.dof(), "params": model.param_count(),
+            "graph_nodes": d.graph.len(), "functions": functions,
+        });
+        println!("{out}");
+        return Ok(());
+    }
+    println!(
+        "robot {}: {} joints, {} parameters, {} graph nodes",
+        model.name,
+        model.dof(),
+        model.param_count(),
+        d.graph.len()
+    );
+    println!("{:<18} {:>8} {:>8} {:>6}", "function", "mul", "add", "trig");
+    for (name, c) in &functions {
+        println!("{name:<18} {:>8} {:>8} {:>6}", c.mul, c.add, c.trig);
+    }
+    Ok(())
+}
+
+/// `x` to 4 significant digits: fixed point between 1e-3 and 1e4, scientific outside.
+fn sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..4).contains(&e) {
+        format!("{x:.*}", (3 - e) as usize)
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// Rows of numbers as an aligned block under `title`.
+fn print_rows(title: &str, rows: &[Vec<f64>]) {
+    let cells: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| r.iter().map(|&x| sig4(x)).collect())
+        .collect();
+    let width = cells.iter().flatten().map(String::len).max().unwrap_or(0);
+    println!("{title}");
+    for r in &cells {
+        let line: Vec<String> = r.iter().map(|c| format!("{c:>width$}")).collect();
+        println!("  {}", line.join("  "));
+    }
+}
+
+fn print_evaluation(model: &Model, e: &eval::Evaluation) {
+    println!(
+        "{}: {} joints ({}), nominal parameters",
+        model.name,
+        e.dof,
+        e.joint_names.join(", ")
+    );
+    print_rows("M (kg·m², kg·m or kg by joint kinds)", &e.m);
+    print_rows("C (N·m·s, N·s)", &e.c);
+    print_rows("g (N·m or N)", std::slice::from_ref(&e.g));
+    print_rows(
+        "tau = M qdd + C qd + g (N·m or N)",
+        std::slice::from_ref(&e.tau),
+    );
+    println!(
+        "Y: {} × {} and Y_sl with --v, --a: see --json",
+        e.dof,
+        e.param_names.len()
+    );
+}
+
+#[allow(clippy::too_many_arguments)]
+fn eval_cmd(
+    mut model: Model,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    va: Option<(Vec<f64>, Vec<f64>)>,
+    gravity: Option<Vec<f64>>,
+    json: bool,
+) -> Result<(), String> {
+    if let Some(g) = gravity {
+        let g = vector("gravity", g, 3)?;
+        model.gravity = [g[0], g[1], g[2]];
+    }
+    let n = model.dof();
+    let (q, qd, qdd) = (
+        vector("q", q, n)?,
+        vector("qd", qd, n)?,
+        vector("qdd", qdd, n)?,
+    );
+    let va = match va {
+        Some((v, a)) => Some((vector("v", v, n)?, vector("a", a, n)?)),
+        None => None,
+    };
+    let theta = model.nominal_params();
+    let d = derive(&model);
+    let state = eval::State {
+        q: &q,
+        qd: &qd,
+        qdd: &qdd,
+        va: va.as_ref().map(|(v, a)| (v.as_slice(), a.as_slice())),
+        theta: &theta,
+    };
+    let e = eval::evaluate(&model, &d, &state);
+    if json {
+        println!("{}", serde_json::to_string(&e).map_err(|e| e.to_string())?);
+    } else {
+        print_evaluation(&model, &e);
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     let strict = cli.strict;
     match cli.command {
@@ -129,37 +250,7 @@ fn run(cli: Cli) -> Result<(), String> {
             print!("{code}");
         }
         Command::Dump { file } => print!("{}", dump(&load(&file, strict)?)),
-        Command::Stats { file, json } => {
-            let model = load(&file, strict)?;
-            let d = derive(&model);
-            let code = symdyn_derive::generate(&model, symdyn_derive::DEFAULT_RUNTIME_PATH)
-                .map_err(|e| e.to_string())?;
-            let counts =
-                stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
-            let functions: std::collections::BTreeMap<_, _> = counts
-                .into_iter()
-                .filter(|(name, _)| !["frame_pose", "body_pose"].contains(&name.as_str()))
-                .collect();
-            if json {
-                let out = serde_json::json!({
-                    "robot": model.name, "dof": model.dof(), "params": model.param_count(),
-                    "graph_nodes": d.graph.len(), "functions": functions,
-                });
-                println!("{out}");
-            } else {
-                println!(
-                    "robot {}: {} joints, {} parameters, {} graph nodes",
-                    model.name,
-                    model.dof(),
-                    model.param_count(),
-                    d.graph.len()
-                );
-                println!("{:<18} {:>8} {:>8} {:>6}", "function", "mul", "add", "trig");
-                for (name, c) in &functions {
-                    println!("{name:<18} {:>8} {:>8} {:>6}", c.mul, c.add, c.trig);
-                }
-            }
-        }
+        Command::Stats { file, json } => stats_cmd(&load(&file, strict)?, json)?,
         Command::Eval {
             file,
             q,
@@ -170,37 +261,8 @@ fn run(cli: Cli) -> Result<(), String> {
             gravity,
             json,
         } => {
-            let mut model = load(&file, strict)?;
-            if let Some(g) = gravity {
-                let g = vector("gravity", g, 3)?;
-                model.gravity = [g[0], g[1], g[2]];
-            }
-            let n = model.dof();
-            let q = vector("q", q, n)?;
-            let qd = vector("qd", qd, n)?;
-            let qdd = vector("qdd", qdd, n)?;
-            let va = match (v, a) {
-                (Some(v), Some(a)) => Some((vector("v", v, n)?, vector("a", a, n)?)),
-                _ => None,
-            };
-            let theta = model.nominal_params();
-            let d = derive(&model);
-            let state = eval::State {
-                q: &q,
-                qd: &qd,
-                qdd: &qdd,
-                va: va.as_ref().map(|(v, a)| (v.as_slice(), a.as_slice())),
-                theta: &theta,
-            };
-            let e = eval::evaluate(&model, &d, &state);
-            if json {
-                println!("{}", serde_json::to_string(&e).map_err(|e| e.to_string())?);
-            } else {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&e).map_err(|e| e.to_string())?
-                );
-            }
+            let va = v.zip(a);
+            eval_cmd(load(&file, strict)?, q, qd, qdd, va, gravity, json)?
         }
     }
     Ok(())

@@ -44,6 +44,38 @@ fn merged(link: &str) -> Merged {
     }
 }
 
+/// What a walk of the tree finds.
+struct Walk<'s> {
+    /// Where each link sits: (body it is fixed to, link frame in that body's frame).
+    placement: BTreeMap<&'s str, (Option<usize>, Transform)>,
+    bodies: Vec<Body>,
+    /// The merged inertial data of each body, and of the root body.
+    masses: Vec<Merged>,
+    root_mass: Merged,
+    /// The joint behind each body.
+    joint_of_body: Vec<usize>,
+    /// Links reached from the root.
+    reached: usize,
+}
+
+impl Walk<'_> {
+    /// Adds link `link`'s inertia, placed at `link_tf`, to the body it is fixed to.
+    fn merge(&mut self, body: Option<usize>, link: &str, spec: &LinkSpec, link_tf: &Transform) {
+        let acc = match body {
+            Some(b) => &mut self.masses[b],
+            None => &mut self.root_mass,
+        };
+        if let Some(inertial) = &spec.inertial {
+            acc.links.push(link.to_owned());
+            for (a, x) in acc.params.iter_mut().zip(link_params(inertial, link_tf)) {
+                *a += x;
+            }
+            acc.mass_at = acc.mass_at.or(inertial.mass.location);
+            acc.inertia_at = acc.inertia_at.or(inertial.inertia.location);
+        }
+    }
+}
+
 impl RobotSpec {
     fn err(&self, location: Option<Location>, item: String, field: &str, message: String) -> Error {
         Error::invalid(&self.path, location, item, field, message)
@@ -216,60 +248,47 @@ impl RobotSpec {
         }
     }
 
-    /// Validates the tree and builds the model: depth-first from the root, parents before
-    /// children, siblings in file order; fixed joints merge their child into the parent body.
-    pub fn build(&self) -> Result<Model> {
-        let (links, parent_joint) = self.index()?;
-        let root = self.root(&parent_joint)?;
+    /// Walks the tree depth first from `root`, siblings in file order, numbering each moving
+    /// body when its child link is reached (so each subtree is contiguous, parents first) and
+    /// merging every link's inertia into the body it is fixed to.
+    fn walk<'s>(&'s self, root: &'s LinkSpec, links: &BTreeMap<&str, usize>) -> Walk<'s> {
         let mut children: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
         for (j, joint) in self.joints.iter().enumerate() {
             children.entry(&joint.parent.value).or_default().push(j);
         }
-        // Where each link sits: (body it is fixed to, link frame in that body's frame).
-        let mut placement: BTreeMap<&str, (Option<usize>, Transform)> = BTreeMap::new();
-        let mut bodies: Vec<Body> = Vec::new();
-        let mut masses: Vec<Merged> = Vec::new();
-        let mut root_mass = merged(&root.name.value);
-        let mut joint_of_body: Vec<usize> = Vec::new();
-        placement.insert(&root.name.value, (None, Transform::IDENTITY));
-        // Depth first with siblings in file order: push in reverse, pop in order.
-        let mut stack: Vec<&str> = vec![&root.name.value];
-        let mut reached = 0;
-        // A moving joint's body is numbered when its child link is reached, so that bodies are
-        // in depth-first order: each subtree contiguous, parents first.
+        let mut w = Walk {
+            placement: BTreeMap::from([(root.name.value.as_str(), (None, Transform::IDENTITY))]),
+            bodies: Vec::new(),
+            masses: Vec::new(),
+            root_mass: merged(&root.name.value),
+            joint_of_body: Vec::new(),
+            reached: 0,
+        };
         let mut pending: BTreeMap<&str, (usize, Option<usize>, Transform)> = BTreeMap::new();
+        // Push in reverse, pop in order.
+        let mut stack: Vec<&str> = vec![&root.name.value];
         while let Some(link) = stack.pop() {
-            reached += 1;
+            w.reached += 1;
             if let Some((j, parent, joint_tf)) = pending.remove(link) {
-                bodies.push(self.body_of(&self.joints[j], parent, joint_tf));
-                masses.push(merged(link));
-                joint_of_body.push(j);
-                placement.insert(link, (Some(bodies.len() - 1), Transform::IDENTITY));
+                w.bodies
+                    .push(self.body_of(&self.joints[j], parent, joint_tf));
+                w.masses.push(merged(link));
+                w.joint_of_body.push(j);
+                w.placement
+                    .insert(link, (Some(w.bodies.len() - 1), Transform::IDENTITY));
             }
-            let (body, link_tf) = placement[link];
-            let spec = &self.links[links[link]];
-            let acc = match body {
-                Some(b) => &mut masses[b],
-                None => &mut root_mass,
-            };
-            if let Some(inertial) = &spec.inertial {
-                acc.links.push(link.to_owned());
-                for (a, x) in acc.params.iter_mut().zip(link_params(inertial, &link_tf)) {
-                    *a += x;
-                }
-                acc.mass_at = acc.mass_at.or(inertial.mass.location);
-                acc.inertia_at = acc.inertia_at.or(inertial.inertia.location);
-            }
+            let (body, link_tf) = w.placement[link];
+            w.merge(body, link, &self.links[links[link]], &link_tf);
             let kids = children.get(link).cloned().unwrap_or_default();
             for &j in &kids {
                 let joint = &self.joints[j];
                 let child = joint.child.value.as_str();
                 let joint_tf = link_tf.compose(&joint.origin).snapped();
                 if joint.kind == JointType::Fixed {
-                    placement.insert(child, (body, joint_tf));
+                    w.placement.insert(child, (body, joint_tf));
                 } else {
                     pending.insert(child, (j, body, joint_tf));
-                    placement.insert(child, (None, Transform::IDENTITY));
+                    w.placement.insert(child, (None, Transform::IDENTITY));
                 }
             }
             stack.extend(
@@ -278,6 +297,22 @@ impl RobotSpec {
                     .map(|&j| self.joints[j].child.value.as_str()),
             );
         }
+        w
+    }
+
+    /// Validates the tree and builds the model: depth-first from the root, parents before
+    /// children, siblings in file order; fixed joints merge their child into the parent body.
+    pub fn build(&self) -> Result<Model> {
+        let (links, parent_joint) = self.index()?;
+        let root = self.root(&parent_joint)?;
+        let Walk {
+            placement,
+            mut bodies,
+            masses,
+            root_mass,
+            joint_of_body,
+            reached,
+        } = self.walk(root, &links);
         if reached != self.links.len() {
             let lost = self
                 .links
@@ -302,7 +337,6 @@ impl RobotSpec {
         for (b, m) in bodies.iter_mut().zip(&masses) {
             b.params = m.params;
         }
-        // Bodies are numbered as their joint is met, depth first, so parents come first.
         let coordinates = self.resolve_mimics(&mut bodies, &joint_of_body)?;
         let frames = self.frames(&placement)?;
         Ok(Model {

@@ -89,6 +89,40 @@ fn trans(x: f64, y: f64, z: f64) -> Transform {
     }
 }
 
+/// The inertial data of one row, in DH frame i.
+fn row_inertial(row: &DhRow, loc: &dyn Fn(usize) -> crate::error::Location) -> InertialSpec {
+    let t = row.inertia.get_ref();
+    let inertia: Mat3 = [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ];
+    InertialSpec {
+        mass: At::new(*row.mass.get_ref(), Some(loc(row.mass.span().start))),
+        com: row.com,
+        inertia_frame: Transform::IDENTITY.rotation,
+        inertia: At::new(inertia, Some(loc(row.inertia.span().start))),
+    }
+}
+
+fn joint(
+    name: At<String>,
+    kind: JointType,
+    parent: &str,
+    child: At<String>,
+    origin: Transform,
+) -> JointSpec {
+    JointSpec {
+        name,
+        kind,
+        parent: At::new(parent.to_owned(), None),
+        child,
+        origin,
+        axis: (kind != JointType::Fixed).then(|| At::new([0.0, 0.0, 1.0], None)),
+        mimic: None,
+    }
+}
+
 /// Links and joints of a DH table; `loc` turns a byte offset into a location.
 pub(crate) fn links_and_joints(
     table: &DhTable,
@@ -99,22 +133,10 @@ pub(crate) fn links_and_joints(
         inertial: None,
     }];
     let mut joints = Vec::new();
-    let z = At::new([0.0, 0.0, 1.0], None);
     let mut parent = "base".to_string();
     for (k, row) in table.links.iter().enumerate() {
         let i = k + 1;
-        let t = row.inertia.get_ref();
-        let inertia: Mat3 = [
-            [t.ixx, t.ixy, t.ixz],
-            [t.ixy, t.iyy, t.iyz],
-            [t.ixz, t.iyz, t.izz],
-        ];
-        let inertial = InertialSpec {
-            mass: At::new(*row.mass.get_ref(), Some(loc(row.mass.span().start))),
-            com: row.com,
-            inertia_frame: Transform::IDENTITY.rotation,
-            inertia: At::new(inertia, Some(loc(row.inertia.span().start))),
-        };
+        let inertial = Some(row_inertial(row, loc));
         let kind = if row.kind == DhJoint::Prismatic {
             JointType::Prismatic
         } else {
@@ -122,6 +144,7 @@ pub(crate) fn links_and_joints(
         };
         // For a prismatic joint θ is a constant rotation and d the offset of the coordinate.
         let name = At::new(format!("link{i}"), Some(loc(row.mass.span().start)));
+        let joint_name = At::new(format!("joint{i}"), name.location);
         match table.convention {
             Convention::Modified => {
                 // The joint turns about z of its own frame, which is frame i of the table.
@@ -129,56 +152,41 @@ pub(crate) fn links_and_joints(
                     .compose(&trans(row.a, 0.0, 0.0))
                     .compose(&rot_z(row.theta))
                     .compose(&trans(0.0, 0.0, row.d));
-                joints.push(JointSpec {
-                    name: At::new(format!("joint{i}"), name.location),
-                    kind,
-                    parent: At::new(parent.clone(), None),
-                    child: name.clone(),
-                    origin,
-                    axis: Some(z.clone()),
-                    mimic: None,
-                });
-                links.push(LinkSpec {
-                    name: name.clone(),
-                    inertial: Some(inertial),
-                });
+                joints.push(joint(joint_name, kind, &parent, name.clone(), origin));
             }
             Convention::Standard => {
                 // The joint turns about z_{i−1}: a massless joint-frame link carries the motion and
                 // frame i (with the link's inertia) is fixed to it by Rz(θ) Tz(d) Tx(a) Rx(α).
-                let rotor = format!("link{i}_joint");
-                joints.push(JointSpec {
-                    name: At::new(format!("joint{i}"), name.location),
+                let rotor = At::new(format!("link{i}_joint"), None);
+                joints.push(joint(
+                    joint_name,
                     kind,
-                    parent: At::new(parent.clone(), None),
-                    child: At::new(rotor.clone(), None),
-                    origin: Transform::IDENTITY,
-                    axis: Some(z.clone()),
-                    mimic: None,
-                });
+                    &parent,
+                    rotor.clone(),
+                    Transform::IDENTITY,
+                ));
                 let fixed = rot_z(row.theta)
                     .compose(&trans(0.0, 0.0, row.d))
                     .compose(&trans(row.a, 0.0, 0.0))
                     .compose(&rot_x(row.alpha));
-                joints.push(JointSpec {
-                    name: At::new(format!("link{i}_dh"), None),
-                    kind: JointType::Fixed,
-                    parent: At::new(rotor.clone(), None),
-                    child: name.clone(),
-                    origin: fixed,
-                    axis: None,
-                    mimic: None,
-                });
+                let dh = At::new(format!("link{i}_dh"), None);
+                joints.push(joint(
+                    dh,
+                    JointType::Fixed,
+                    &rotor.value,
+                    name.clone(),
+                    fixed,
+                ));
                 links.push(LinkSpec {
-                    name: At::new(rotor, None),
+                    name: rotor,
                     inertial: None,
-                });
-                links.push(LinkSpec {
-                    name: name.clone(),
-                    inertial: Some(inertial),
                 });
             }
         }
+        links.push(LinkSpec {
+            name: name.clone(),
+            inertial,
+        });
         parent = name.value.clone();
     }
     (links, joints)

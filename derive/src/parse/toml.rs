@@ -109,6 +109,52 @@ fn at<T: Clone>(source: &str, s: &Spanned<T>) -> At<T> {
     )
 }
 
+fn link(source: &str, l: &Link) -> LinkSpec {
+    LinkSpec {
+        name: at(source, &l.name),
+        inertial: l.inertial.as_ref().map(|i| {
+            let t = i.inertia.get_ref();
+            InertialSpec {
+                mass: at(source, &i.mass),
+                com: i.com,
+                inertia_frame: Transform::IDENTITY.rotation,
+                inertia: At::new(
+                    [
+                        [t.ixx, t.ixy, t.ixz],
+                        [t.ixy, t.iyy, t.iyz],
+                        [t.ixz, t.iyz, t.izz],
+                    ],
+                    Some(Location::from_offset(source, i.inertia.span().start)),
+                ),
+            }
+        }),
+    }
+}
+
+fn joint(source: &str, j: &Joint) -> JointSpec {
+    JointSpec {
+        name: at(source, &j.name),
+        kind: match j.kind {
+            Kind::Revolute | Kind::Continuous => JointType::Revolute,
+            Kind::Prismatic => JointType::Prismatic,
+            Kind::Fixed => JointType::Fixed,
+        },
+        parent: at(source, &j.parent),
+        child: at(source, &j.child),
+        origin: Transform::from_xyz_rpy(j.origin.xyz, j.origin.rpy),
+        axis: j.axis.as_ref().map(|a| at(source, a)),
+        mimic: None,
+    }
+}
+
+fn frame(source: &str, f: &Frame) -> FrameSpec {
+    FrameSpec {
+        name: at(source, &f.name),
+        link: at(source, &f.link),
+        origin: Transform::from_xyz_rpy(f.origin.xyz, f.origin.rpy),
+    }
+}
+
 /// `strict`, or else the older `check_triangle_inequality`, which asked for the same check; both
 /// default to false now that a triangle violation is a warning.
 fn strict_mode(file: &File) -> bool {
@@ -129,60 +175,17 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
     let links = file
         .links
         .iter()
-        .map(|l| {
-            let l = l.get_ref();
-            LinkSpec {
-                name: at(source, &l.name),
-                inertial: l.inertial.as_ref().map(|i| {
-                    let t = i.inertia.get_ref();
-                    InertialSpec {
-                        mass: at(source, &i.mass),
-                        com: i.com,
-                        inertia_frame: Transform::IDENTITY.rotation,
-                        inertia: At::new(
-                            [
-                                [t.ixx, t.ixy, t.ixz],
-                                [t.ixy, t.iyy, t.iyz],
-                                [t.ixz, t.iyz, t.izz],
-                            ],
-                            Some(Location::from_offset(source, i.inertia.span().start)),
-                        ),
-                    }
-                }),
-            }
-        })
+        .map(|l| link(source, l.get_ref()))
         .collect();
     let joints = file
         .joints
         .iter()
-        .map(|j| {
-            let j = j.get_ref();
-            JointSpec {
-                name: at(source, &j.name),
-                kind: match j.kind {
-                    Kind::Revolute | Kind::Continuous => JointType::Revolute,
-                    Kind::Prismatic => JointType::Prismatic,
-                    Kind::Fixed => JointType::Fixed,
-                },
-                parent: at(source, &j.parent),
-                child: at(source, &j.child),
-                origin: Transform::from_xyz_rpy(j.origin.xyz, j.origin.rpy),
-                axis: j.axis.as_ref().map(|a| at(source, a)),
-                mimic: None,
-            }
-        })
+        .map(|j| joint(source, j.get_ref()))
         .collect();
     let frames = file
         .frames
         .iter()
-        .map(|f| {
-            let f = f.get_ref();
-            FrameSpec {
-                name: at(source, &f.name),
-                link: at(source, &f.link),
-                origin: Transform::from_xyz_rpy(f.origin.xyz, f.origin.rpy),
-            }
-        })
+        .map(|f| frame(source, f.get_ref()))
         .collect();
     let mut spec = RobotSpec::new(path, at(source, &file.name), file.gravity);
     spec.links = links;

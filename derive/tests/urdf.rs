@@ -223,7 +223,7 @@ fn mimic_errors_name_the_joint() {
 /// loads with a warning for each, with no flag, and strict mode refuses it.
 #[test]
 fn puma560_loads_without_the_old_flag() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots/puma560.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots/puma560.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(!text.contains("check_triangle_inequality"));
     let m = symdyn_derive::load(&path).unwrap();

@@ -1,0 +1,161 @@
+//! Rendering graph nodes as Rust expressions: operator precedence, signs folded into
+//! subtractions, names of bound nodes, and the shape of a function's return value.
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::expr::{Graph, Id, Node, Var};
+
+/// The shape of a generated function's return value.
+pub enum Out {
+    Scalar(Id),
+    Array(Vec<Out>),
+    /// `<runtime>::Pose { rotation, translation }`.
+    Pose([[Id; 3]; 3], [Id; 3]),
+}
+
+impl Out {
+    pub(super) fn ids(&self, acc: &mut Vec<Id>) {
+        match self {
+            Out::Scalar(id) => acc.push(*id),
+            Out::Array(items) => items.iter().for_each(|o| o.ids(acc)),
+            Out::Pose(r, t) => {
+                acc.extend(r.iter().flatten());
+                acc.extend(t);
+            }
+        }
+    }
+
+    pub fn vector(ids: &[Id]) -> Out {
+        Out::Array(ids.iter().map(|&i| Out::Scalar(i)).collect())
+    }
+
+    pub fn matrix(rows: &[Vec<Id>]) -> Out {
+        Out::Array(rows.iter().map(|r| Out::vector(r)).collect())
+    }
+}
+
+const ADD: u8 = 1;
+const MUL: u8 = 2;
+const UNARY: u8 = 3;
+const ATOM: u8 = 4;
+/// Single-use subexpressions nested deeper than this get a `let` of their own, which keeps
+/// the emitted expressions readable and rustc's recursion shallow.
+pub(super) const MAX_INLINE_DEPTH: u32 = 32;
+
+pub(super) struct Emitter<'g> {
+    pub(super) graph: &'g Graph,
+    /// The path of the runtime crate that defines `Pose`.
+    pub(super) rt: &'g TokenStream,
+    /// Name of each bound node.
+    pub(super) names: Vec<Option<proc_macro2::Ident>>,
+}
+
+pub(super) fn strip_neg(graph: &Graph, id: Id) -> Id {
+    match graph.node(id) {
+        Node::Neg(x) => x,
+        _ => id,
+    }
+}
+
+pub(super) fn render_var(v: Var) -> TokenStream {
+    {
+        let (name, i) = match v {
+            Var::Q(i) => ("q", i),
+            Var::Qd(i) => ("qd", i),
+            Var::Qdd(i) => ("qdd", i),
+            Var::V(i) => ("v", i),
+            Var::A(i) => ("a", i),
+            Var::Theta(i) => ("theta", i),
+        };
+        let name = format_ident!("{}", name);
+        let i = Literal::usize_unsuffixed(i as usize);
+        quote!(#name[#i])
+    }
+}
+
+impl Emitter<'_> {
+    fn operand(&self, id: Id, min: u8) -> TokenStream {
+        let (ts, prec) = self.render(id);
+        if prec < min {
+            quote!((#ts))
+        } else {
+            ts
+        }
+    }
+
+    pub(super) fn render(&self, id: Id) -> (TokenStream, u8) {
+        if let Some(name) = &self.names[id.index()] {
+            return (quote!(#name), ATOM);
+        }
+        let g = self.graph;
+        match g.node(id) {
+            Node::Const(bits) => {
+                let x = f64::from_bits(bits);
+                let lit = Literal::f64_unsuffixed(x.abs());
+                if x < 0.0 {
+                    (quote!(-#lit), UNARY)
+                } else {
+                    (quote!(#lit), ATOM)
+                }
+            }
+            Node::Var(v) => (render_var(v), ATOM),
+            Node::Sin(x) => {
+                let x = self.operand(x, ATOM);
+                (quote!(#x.sin()), ATOM)
+            }
+            Node::Cos(x) => {
+                let x = self.operand(x, ATOM);
+                (quote!(#x.cos()), ATOM)
+            }
+            Node::Neg(x) => {
+                let x = self.operand(x, ATOM);
+                (quote!(-#x), UNARY)
+            }
+            Node::Add(a, b) => {
+                let (na, nb) = (g.node(a), g.node(b));
+                match (na, nb) {
+                    (_, Node::Neg(y)) if !matches!(na, Node::Neg(_)) => {
+                        let l = self.operand(a, ADD);
+                        let r = self.operand(y, ADD + 1);
+                        (quote!(#l - #r), ADD)
+                    }
+                    (Node::Neg(x), _) => {
+                        let l = self.operand(b, ADD);
+                        let r = self.operand(x, ADD + 1);
+                        (quote!(#l - #r), ADD)
+                    }
+                    _ => {
+                        let l = self.operand(a, ADD);
+                        let r = self.operand(b, ADD + 1);
+                        (quote!(#l + #r), ADD)
+                    }
+                }
+            }
+            Node::Mul(a, b) => {
+                let l = self.operand(a, MUL);
+                let r = self.operand(b, MUL + 1);
+                (quote!(#l * #r), MUL)
+            }
+        }
+    }
+
+    pub(super) fn out(&self, out: &Out) -> TokenStream {
+        match out {
+            Out::Scalar(id) => self.render(*id).0,
+            Out::Array(items) => {
+                let items = items.iter().map(|o| self.out(o));
+                quote!([#(#items),*])
+            }
+            Out::Pose(r, t) => {
+                let rows = r.iter().map(|row| {
+                    let row = row.iter().map(|&x| self.render(x).0);
+                    quote!([#(#row),*])
+                });
+                let t = t.iter().map(|&x| self.render(x).0);
+                let rt = self.rt;
+                quote!(#rt::Pose { rotation: [#(#rows),*], translation: [#(#t),*] })
+            }
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! Straight-line Rust from the expression graph: every node used more than once becomes one
+//! `let`, in the graph's topological order; no loops, branches, allocation or panics. This
+//! file lays out a robot's items; `schedule` binds nodes to `let`s, `emit` renders them.
+
+mod emit;
+mod schedule;
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::derivation::Derivation;
+use crate::expr::Id;
+use crate::model::{JointKind, Model};
+pub use emit::Out;
+pub use schedule::function_body;
+
+/// CamelCase type name of a robot: `planar_2r` → `Planar2r`.
+pub fn type_name(robot: &str) -> String {
+    robot
+        .split(['_', '-'])
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            let mut c = s.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
+fn f64_lit(x: f64) -> TokenStream {
+    let lit = Literal::f64_unsuffixed(x.abs());
+    if x < 0.0 {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+fn vec3(v: [f64; 3]) -> TokenStream {
+    let v = v.map(f64_lit);
+    quote!([#(#v),*])
+}
+
+fn mat3(m: [[f64; 3]; 3]) -> TokenStream {
+    let rows = m.map(vec3);
+    quote!([#(#rows),*])
+}
+
+/// The items of one robot: the unit type `ty` implementing `<rt>::Robot<N, P>`, where `rt`
+/// is the absolute path of the runtime crate (`::symdyn` by default).
+pub fn robot_items(
+    model: &Model,
+    d: &Derivation,
+    ty: &proc_macro2::Ident,
+    rt: &TokenStream,
+) -> TokenStream {
+    let n = Literal::usize_unsuffixed(d.dof);
+    let p = Literal::usize_unsuffixed(d.params);
+    let name = &model.name;
+    let source = model
+        .source
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let doc = format!(" `{name}`: {n} joints, {p} inertial parameters, generated from `{source}`.");
+    let joint_names = model.joint_names();
+    let param_names = model.param_names();
+    let nominal = model.nominal_params().into_iter().map(f64_lit);
+    let gravity = vec3(model.gravity);
+    let warnings = &model.warnings;
+    let bodies = model.bodies.iter().map(|b| body_info(b, rt));
+    let frames = model.frames.iter().map(|f| {
+        let fname = &f.name;
+        let body = option_index(f.body);
+        let rot = mat3(f.transform.rotation);
+        let tr = vec3(f.transform.translation);
+        quote!(#rt::FrameInfo { name: #fname, body: #body, offset: #rt::Pose { rotation: #rot, translation: #tr } })
+    });
+    let nb = Literal::usize_unsuffixed(model.bodies.len());
+    let nf = Literal::usize_unsuffixed(model.frames.len());
+    let g = &d.graph;
+    let body = |out: &Out| function_body(g, out, rt);
+    let tau = body(&Out::vector(&d.tau));
+    let mass = body(&Out::matrix(&d.mass));
+    let cor = body(&Out::matrix(&d.coriolis));
+    let grav = body(&Out::vector(&d.gravity));
+    let reg = body(&Out::matrix(&d.regressor));
+    let reg_sl = body(&Out::matrix(&d.regressor_sl));
+    let poses = |ps: &[([[Id; 3]; 3], [Id; 3])]| {
+        Out::Array(ps.iter().map(|(r, t)| Out::Pose(*r, *t)).collect())
+    };
+    let bposes = body(&poses(&d.body_poses));
+    let fposes = body(&poses(&d.frame_poses));
+    quote! {
+        #[doc = #doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct #ty;
+
+        #[allow(unused_variables, clippy::all)]
+        impl #ty {
+            /// World pose of every body frame, in `BODIES` order.
+            pub fn body_pose_array(q: &[f64; #n]) -> [#rt::Pose; #nb] { #bposes }
+            /// World pose of every named frame, in `FRAMES` order.
+            pub fn frame_poses(q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
+        }
+
+        #[allow(unused_variables, clippy::all)]
+        impl #rt::Robot<#n, #p> for #ty {
+            const NAME: &'static str = #name;
+            const SOURCE: &'static str = #source;
+            const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
+            const PARAM_NAMES: [&'static str; #p] = [#(#param_names),*];
+            const NOMINAL_PARAMS: [f64; #p] = [#(#nominal),*];
+            const GRAVITY: [f64; 3] = #gravity;
+            const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
+            const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
+            const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
+
+            fn inverse_dynamics(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #tau }
+            fn mass_matrix(q: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #mass }
+            fn coriolis_matrix(q: &[f64; #n], qd: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #cor }
+            fn gravity(q: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #grav }
+            fn regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #p]; #n] { #reg }
+            fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
+            fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
+                Self::body_pose_array(q).get(body).copied()
+            }
+            fn frame_pose(q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
+                Self::frame_poses(q).get(frame).copied()
+            }
+        }
+    }
+}
+
+fn option_index(i: Option<usize>) -> TokenStream {
+    match i.map(Literal::usize_unsuffixed) {
+        Some(i) => quote!(::core::option::Option::Some(#i)),
+        None => quote!(::core::option::Option::None),
+    }
+}
+
+fn body_info(b: &crate::model::Body, rt: &TokenStream) -> TokenStream {
+    let (link, joint) = (&b.link, &b.joint);
+    let parent = option_index(b.parent);
+    let kind = match b.kind {
+        JointKind::Revolute => quote!(#rt::JointKind::Revolute),
+        JointKind::Prismatic => quote!(#rt::JointKind::Prismatic),
+    };
+    let axis = vec3(b.axis);
+    let rot = mat3(b.origin.rotation);
+    let tr = vec3(b.origin.translation);
+    let coordinate = Literal::usize_unsuffixed(b.coordinate);
+    let (mult, off) = (f64_lit(b.multiplier), f64_lit(b.offset));
+    quote!(#rt::BodyInfo { link: #link, joint: #joint, parent: #parent, kind: #kind, axis: #axis,
+        origin: #rt::Pose { rotation: #rot, translation: #tr },
+        coordinate: #coordinate, multiplier: #mult, offset: #off })
+}
+
+/// The module of one robot, `pub mod <name> { pub struct <Type>; ... }`, and a re-export.
+pub fn robot_module(model: &Model, d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let module = format_ident!("{}", model.name);
+    let ty = format_ident!("{}", type_name(&model.name));
+    let doc = format!(" The generated dynamics of `{}`.", model.name);
+    let items = robot_items(model, d, &ty, rt);
+    quote! {
+        #[doc = #doc]
+        pub mod #module {
+            #items
+        }
+        pub use #module::#ty;
+    }
+}
+
+const HEADER: &str =
+    "// @generated by symdyn-derive. Do not edit: edit the description and rebuild.\n";
+
+/// Formats a token stream as a Rust file with the `@generated` header.
+pub fn format_file(tokens: TokenStream) -> String {
+    let file = syn::parse2::<syn::File>(tokens).expect("generated code parses as a Rust file");
+    format!("{HEADER}{}", prettyplease::unparse(&file))
+}

@@ -1,0 +1,154 @@
+//! Scheduling one function: which nodes get a `let` (used twice, deep, or trigonometric), in
+//! topological order, with sin and cos of one angle from one `sin_cos` call.
+
+use proc_macro2::{Ident, TokenStream};
+use quote::{format_ident, quote};
+
+use super::emit::{render_var, strip_neg, Emitter, Out, MAX_INLINE_DEPTH};
+use crate::expr::{Graph, Id, Node, Var};
+
+struct Schedule<'g> {
+    graph: &'g Graph,
+    rt: &'g TokenStream,
+    order: Vec<Id>,
+    uses: Vec<u32>,
+    names: Vec<Option<Ident>>,
+    depth: Vec<u32>,
+    lets: Vec<TokenStream>,
+    counter: usize,
+}
+
+/// How many times each node is used by the others and by the outputs. A negation is rendered
+/// in place, so a use of −x is a use of x.
+fn count_uses(graph: &Graph, order: &[Id], roots: &[Id]) -> Vec<u32> {
+    let mut uses = vec![0u32; graph.len()];
+    for &id in order {
+        if matches!(graph.node(id), Node::Neg(_)) {
+            continue;
+        }
+        for o in graph.operands(id) {
+            uses[strip_neg(graph, o).index()] += 1;
+        }
+    }
+    for &r in roots {
+        uses[strip_neg(graph, r).index()] += 1;
+    }
+    uses
+}
+
+impl Schedule<'_> {
+    /// Depth of the expression `id` would render to, counting bound operands as leaves.
+    fn depth_of(&self, id: Id) -> u32 {
+        self.graph
+            .operands(id)
+            .map(|o| {
+                if self.names[o.index()].is_some() {
+                    0
+                } else {
+                    self.depth[o.index()]
+                }
+            })
+            .max()
+            .map_or(0, |m| m + 1)
+    }
+
+    fn find(&self, node: Node) -> Option<Id> {
+        self.order
+            .iter()
+            .copied()
+            .find(|&id| self.graph.node(id) == node)
+    }
+
+    /// Binds sin q_j and cos q_j, whichever the function uses, with one call.
+    fn bind_trig(&mut self, x: Id, j: u16) {
+        let s_name = format_ident!("s{}", j as usize);
+        let c_name = format_ident!("c{}", j as usize);
+        let arg = render_var(Var::Q(j));
+        match (self.find(Node::Sin(x)), self.find(Node::Cos(x))) {
+            (Some(s), Some(c)) => {
+                self.lets
+                    .push(quote!(let (#s_name, #c_name) = #arg.sin_cos();));
+                self.names[s.index()] = Some(s_name);
+                self.names[c.index()] = Some(c_name);
+            }
+            (Some(s), None) => {
+                self.lets.push(quote!(let #s_name = #arg.sin();));
+                self.names[s.index()] = Some(s_name);
+            }
+            (None, Some(c)) => {
+                self.lets.push(quote!(let #c_name = #arg.cos();));
+                self.names[c.index()] = Some(c_name);
+            }
+            (None, None) => unreachable!("bind_trig is called for a sin or cos node"),
+        }
+    }
+
+    /// Binds `id` to a fresh `let tK = ...;`.
+    fn bind(&mut self, id: Id) {
+        let name = format_ident!("t{}", self.counter);
+        self.counter += 1;
+        let expr = Emitter {
+            graph: self.graph,
+            rt: self.rt,
+            names: std::mem::take(&mut self.names),
+        };
+        let value = expr.render(id).0;
+        self.names = expr.names;
+        self.lets.push(quote!(let #name = #value;));
+        self.names[id.index()] = Some(name);
+    }
+
+    fn visit(&mut self, id: Id) {
+        let node = self.graph.node(id);
+        let d = self.depth_of(id);
+        self.depth[id.index()] = d;
+        let bind = match node {
+            Node::Const(_) | Node::Var(_) | Node::Neg(_) => false,
+            Node::Sin(_) | Node::Cos(_) => true,
+            _ => self.uses[id.index()] > 1 || d > MAX_INLINE_DEPTH,
+        };
+        if !bind || self.names[id.index()].is_some() {
+            return;
+        }
+        match node {
+            Node::Sin(x) | Node::Cos(x) => match self.graph.node(x) {
+                Node::Var(Var::Q(j)) => self.bind_trig(x, j),
+                _ => self.bind(id),
+            },
+            _ => self.bind(id),
+        }
+    }
+}
+
+/// The body of one function: `let`s for shared nodes, then the return expression.
+pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
+    let mut roots = Vec::new();
+    out.ids(&mut roots);
+    let order = graph.reachable(&roots);
+    let uses = count_uses(graph, &order, &roots);
+    let mut s = Schedule {
+        graph,
+        rt,
+        names: vec![None; graph.len()],
+        depth: vec![0; graph.len()],
+        order,
+        uses,
+        lets: Vec::new(),
+        counter: 0,
+    };
+    for k in 0..s.order.len() {
+        let id = s.order[k];
+        s.visit(id);
+    }
+    let lets = std::mem::take(&mut s.lets);
+    let result = Emitter {
+        graph,
+        rt,
+        names: s.names,
+    }
+    .out(out);
+    quote! {
+        #(#lets)*
+        #result
+    }
+}

@@ -1,0 +1,101 @@
+//! The symbolic derivation: recursive Newton–Euler on the expression graph gives τ(q, q̇, q̈; θ);
+//! g, the Christoffel C and both regressors follow from it by substitution and differentiation,
+//! and M from a composite-rigid-body pass on the same graph.
+//!
+//! Everything is expressed in body frames, so each joint transform is a constant rotation times
+//! an elementary rotation about a constant axis, and constant folding removes its zeros and ones.
+
+mod composite;
+mod ctx;
+mod kinematics;
+mod newton_euler;
+mod regressor;
+
+use crate::expr::{Graph, Id, Var};
+use crate::model::Model;
+use ctx::Ctx;
+
+type V3 = [Id; 3];
+type M3 = [[Id; 3]; 3];
+
+/// The derived quantities of one robot, as nodes of one shared graph.
+pub struct Derivation {
+    pub graph: Graph,
+    pub dof: usize,
+    pub params: usize,
+    /// τ_i(q, q̇, q̈; θ).
+    pub tau: Vec<Id>,
+    /// M_ij(q; θ), row-major, symmetric by construction.
+    pub mass: Vec<Vec<Id>>,
+    /// C_ij(q, q̇; θ), Christoffel form.
+    pub coriolis: Vec<Vec<Id>>,
+    /// g_i(q; θ).
+    pub gravity: Vec<Id>,
+    /// Y_ij(q, q̇, q̈) with τ = Y θ.
+    pub regressor: Vec<Vec<Id>>,
+    /// Y_ij(q, q̇, v, a) with M a + C v + g = Y θ.
+    pub regressor_sl: Vec<Vec<Id>>,
+    /// World pose of every body frame (rotation, translation).
+    pub body_poses: Vec<(M3, V3)>,
+    /// World pose of every named frame.
+    pub frame_poses: Vec<(M3, V3)>,
+}
+
+/// Derives every quantity of `model`, stage by stage on one graph.
+pub fn derive(model: &Model) -> Derivation {
+    let dof = model.dof();
+    let p = model.param_count();
+    let mut graph = Graph::new();
+    let mut cx = Ctx { g: &mut graph };
+    // Each body's joint value, rate and acceleration; a mimic body follows its coordinate.
+    let q = kinematics::body_values(&mut cx, model, Var::Q, true);
+    let qd = kinematics::body_values(&mut cx, model, Var::Qd, false);
+    let qdd = kinematics::body_values(&mut cx, model, Var::Qdd, false);
+    let transforms = kinematics::joint_transforms(&mut cx, model, &q);
+    let motion = kinematics::forward_pass(&mut cx, model, &transforms, &qd, &qdd);
+    let (force, moment, inertia_coeffs) =
+        newton_euler::body_wrenches(&mut cx, model.bodies.len(), &motion);
+    let tau_body = newton_euler::backward_pass(&mut cx, model, &transforms, force, moment);
+    // The generalised force of each coordinate: Jᵀ τ_body, J = ∂q_body/∂q constant.
+    let tau = newton_euler::project(cx.g, model, &tau_body);
+    let (body_poses, frame_poses) = kinematics::poses(&mut cx, model, &transforms);
+    // g = τ(q, 0, 0).
+    let zero = graph.zero();
+    let gravity = graph.substitute(&tau, |v| {
+        matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
+    });
+    let mass = composite::mass_matrix(&mut graph, model, &transforms);
+    let coriolis = christoffel(&mut graph, &tau, dof);
+    let regressor = regressor::regressor(&mut graph, model, &transforms, &inertia_coeffs, &tau);
+    let regressor_sl = regressor::regressor_sl(&mut graph, &tau, dof, p);
+    Derivation {
+        graph,
+        dof,
+        params: p,
+        tau,
+        mass,
+        coriolis,
+        gravity,
+        regressor,
+        regressor_sl,
+        body_poses,
+        frame_poses,
+    }
+}
+
+/// The Christoffel C from τ alone. The velocity terms h = C(q, q̇) q̇ = Σ_jk Γ_ijk q̇_j q̇_k
+/// are quadratic in q̇ with Γ_ijk symmetric in (j, k), so ∂h_i/∂q̇_m = 2 Σ_k Γ_imk q̇_k = 2 C_im:
+/// C = ½ ∂τ/∂q̇ (M q̈ and g do not depend on q̇). One forward derivative pass per column of the
+/// RNEA graph, which keeps C as compact as τ's own structure.
+fn christoffel(graph: &mut Graph, tau: &[Id], dof: usize) -> Vec<Vec<Id>> {
+    let zero = graph.zero();
+    let half = graph.constant(0.5);
+    let mut coriolis = vec![vec![zero; dof]; dof];
+    for j in 0..dof {
+        let col = graph.partial(tau, Var::Qd(j as u16));
+        for (i, id) in col.into_iter().enumerate() {
+            coriolis[i][j] = graph.mul(half, id);
+        }
+    }
+    coriolis
+}

@@ -1,0 +1,6 @@
+//! symdyn-derive's own tests, one binary with a module per concern: the command line, the
+//! description formats and their errors, URDF as vendors ship it.
+
+mod cli;
+mod descriptions;
+mod urdf;
