@@ -8,4 +8,5 @@ mod interpreted;
 mod own_robot;
 mod planar_2r;
 mod real_arms;
+#[cfg(feature = "report")]
 mod report;

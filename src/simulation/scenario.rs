@@ -163,7 +163,8 @@ pub struct Scenario {
 }
 
 /// The controllers a scenario can run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum ControllerKind {
     Ctc,
     Actc,
