@@ -6,6 +6,11 @@ use crate::{BodyInfo, FrameInfo, Pose, Robot};
 
 /// Everything the runtime asks of a robot, through `&self`. Joint and parameter order are the
 /// generator's (see [`Robot`]); matrices are arrays of rows.
+///
+/// Every generated robot type is a `Dynamics` through a blanket impl (`Puma560` is the value).
+/// Its methods share names with [`Robot`]'s associated functions, so code that imports both
+/// traits calls the generated functions as `<Arm as Robot<N, P>>::mass_matrix(..)` or uses
+/// method syntax (`arm.mass_matrix(..)`) for this trait.
 pub trait Dynamics<const N: usize, const P: usize>: Clone + Send + Sync + 'static {
     fn name(&self) -> &'static str;
     fn joint_names(&self) -> &'static [&'static str];
