@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 use symdyn::dynamics::Dynamics;
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
+use symdyn_derive::sig4;
 
 #[derive(Parser)]
 #[command(
@@ -71,19 +72,6 @@ fn main() -> std::process::ExitCode {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }
-    }
-}
-
-/// `x` to 4 significant digits: fixed point between 1e-3 and 1e4, scientific outside.
-fn sig4(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    if (-3..4).contains(&e) {
-        format!("{x:.*}", (3 - e) as usize)
-    } else {
-        format!("{x:.3e}")
     }
 }
 

@@ -89,6 +89,28 @@ pub fn type_name(robot: &str) -> String {
     codegen::type_name(robot)
 }
 
+/// `x` to 4 significant digits, for the human output of symdyn's command lines: fixed point
+/// between 1e-3 and 1e4, scientific outside.
+///
+/// ```
+/// use symdyn_derive::sig4;
+/// assert_eq!(sig4(0.25091858), "0.2509");
+/// assert_eq!(sig4(130.58392), "130.6");
+/// assert_eq!(sig4(1.8174921e-5), "1.817e-5");
+/// assert_eq!(sig4(-0.0070129), "-0.007013");
+/// ```
+pub fn sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..4).contains(&e) {
+        format!("{x:.*}", (3 - e) as usize)
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
 /// The runtime path generated code names by default.
 pub const DEFAULT_RUNTIME_PATH: &str = "::symdyn";
 

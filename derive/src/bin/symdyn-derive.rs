@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use symdyn_derive::{derive, eval, load_with, stats, Id, Model};
+use symdyn_derive::{derive, eval, load_with, sig4, stats, Id, Model};
 
 #[derive(Parser)]
 #[command(
@@ -149,19 +149,6 @@ fn stats_cmd(model: &Model, json: bool) -> Result<(), String> {
         println!("{name:<18} {:>8} {:>8} {:>6}", c.mul, c.add, c.trig);
     }
     Ok(())
-}
-
-/// `x` to 4 significant digits: fixed point between 1e-3 and 1e4, scientific outside.
-fn sig4(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    if (-3..4).contains(&e) {
-        format!("{x:.*}", (3 - e) as usize)
-    } else {
-        format!("{x:.3e}")
-    }
 }
 
 /// Rows of numbers as an aligned block under `title`.
