@@ -39,7 +39,8 @@ impl BaseParameters {
             .collect()
     }
 
-    /// Human-readable definitions, `β_i = name + c·name + ...`, dropping coefficients below 1e-9.
+    /// Human-readable definitions, `β_i = name + c·name + ...` with c to 4 significant digits,
+    /// dropping coefficients below 1e-9.
     pub fn describe(&self, names: &[&str]) -> Vec<String> {
         (0..self.rank())
             .map(|i| {
@@ -48,9 +49,9 @@ impl BaseParameters {
                     let c = self.k[(i, j)];
                     if c.abs() > 1e-9 {
                         s += &format!(
-                            " {} {:.6}·{}",
+                            " {} {}·{}",
                             if c < 0.0 { "−" } else { "+" },
-                            c.abs(),
+                            symdyn_derive::sig4(c.abs()),
                             names[d]
                         );
                     }

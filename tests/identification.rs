@@ -48,8 +48,8 @@ fn planar_2r_has_the_six_textbook_base_parameters() {
         ]
     );
     let text = base.describe(&Planar2r::PARAM_NAMES);
-    assert_eq!(text[0], "link1.mcx + 1.000000·link2.m");
-    assert_eq!(text[2], "link1.izz + 1.000000·link2.m");
+    assert_eq!(text[0], "link1.mcx + 1.000·link2.m");
+    assert_eq!(text[2], "link1.izz + 1.000·link2.m");
     let theta = physical_params::<20>(&mut rng(3));
     let beta = base.project(&theta);
     for (q, qd, qdd) in samples::<2>(20, 9) {

@@ -98,16 +98,24 @@ pub fn type_name(robot: &str) -> String {
 /// assert_eq!(sig4(130.58392), "130.6");
 /// assert_eq!(sig4(1.8174921e-5), "1.817e-5");
 /// assert_eq!(sig4(-0.0070129), "-0.007013");
+/// assert_eq!(sig4(0.99999999), "1.000");
+/// assert_eq!(sig4(9999.7), "1.000e4");
 /// ```
 pub fn sig4(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
-    let e = x.abs().log10().floor() as i32;
+    // The exponent after rounding to 4 digits, so that 0.99999 is 1.000, not 1.0000.
+    let sci = format!("{x:.3e}");
+    let e: i32 = sci
+        .rsplit('e')
+        .next()
+        .and_then(|e| e.parse().ok())
+        .unwrap_or(0);
     if (-3..4).contains(&e) {
         format!("{x:.*}", (3 - e) as usize)
     } else {
-        format!("{x:.3e}")
+        sci
     }
 }
 

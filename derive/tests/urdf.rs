@@ -236,3 +236,14 @@ fn puma560_loads_without_the_old_flag() {
     assert!(tri[0].contains("body `link1`") && tri[1].contains("body `link3`"));
     assert!(symdyn_derive::load_with(&path, true).is_err());
 }
+
+/// Errors about the whole robot point at its <robot> element.
+#[test]
+fn robot_level_errors_name_the_robot_line() {
+    let text = "<?xml version=\"1.0\"?>\n<robot name=\"x\">\n  <link name=\"a\"/>\n</robot>\n";
+    let e = parse(text, false).unwrap_err();
+    assert!(
+        e.contains("two.urdf:2:1") && e.contains("nothing moves"),
+        "{e}"
+    );
+}

@@ -81,9 +81,10 @@ impl RobotSpec {
         Error::invalid(&self.path, location, item, field, message)
     }
 
+    /// An error about the whole robot, placed where the robot is named (TOML) or opened (URDF).
     fn robot_err(&self, field: &str, message: &str) -> Error {
         self.err(
-            None,
+            self.name.location,
             format!("robot `{}`", self.name.value),
             field,
             message.into(),

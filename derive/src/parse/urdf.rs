@@ -324,6 +324,8 @@ pub fn parse_urdf(
             other => r.skip(format!("<{other}>"), c),
         }
     }
+    // A bare URDF's robot is named after the file; its errors point at <robot>.
+    let name = At::new(name.value, name.location.or(r.loc(&root)));
     let mut spec = RobotSpec::new(path, name, gravity);
     spec.links = links;
     spec.joints = joints;
