@@ -15,7 +15,8 @@
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
 pub use symdyn_core::{
-    BodyInfo, FrameInfo, JointKind, Pose, Robot, PARAMS_PER_BODY, PARAM_SUFFIXES,
+    spd_inverse, AllTerms, BodyInfo, FrameInfo, JointKind, Pose, Robot, PARAMS_PER_BODY,
+    PARAM_SUFFIXES,
 };
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};

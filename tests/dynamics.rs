@@ -390,6 +390,124 @@ pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>
     }
 }
 
+/// Forward dynamics inverts inverse dynamics: FD(q, q̇, ID(q, q̇, q̈)) = q̈. The LDLᵀ solve loses
+/// about cond(M)·ε; the random boxes keep cond(M) below ~1e4, so 1e-9 of |q̈| is generous.
+pub fn forward_inverts_inverse<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(31);
+    for _ in 0..SAMPLES {
+        let (q, qd, qdd) = (
+            vector::<N>(&mut rng, 3.0),
+            vector::<N>(&mut rng, 2.0),
+            vector::<N>(&mut rng, 2.0),
+        );
+        let theta = physical_params::<P>(&mut rng);
+        let tau = R::inverse_dynamics(&q, &qd, &qdd, &theta);
+        assert_close(
+            "FD(ID(q̈))",
+            &R::forward_dynamics(&q, &qd, &tau, &theta),
+            &qdd,
+            1e-9,
+            None,
+        );
+    }
+}
+
+/// Central differences of `f` along each coordinate of `x`, as columns of a Jacobian.
+fn central<const N: usize>(
+    x: &[f64; N],
+    h: f64,
+    f: impl Fn(&[f64; N]) -> [f64; N],
+) -> [[f64; N]; N] {
+    let mut jac = [[0.0; N]; N];
+    for j in 0..N {
+        let (mut p, mut m) = (*x, *x);
+        p[j] += h;
+        m[j] -= h;
+        let (fp, fm) = (f(&p), f(&m));
+        for i in 0..N {
+            jac[i][j] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    jac
+}
+
+/// ∂τ/∂q and ∂τ/∂q̇ against central differences with h = 1e-5: the truncation error, h²/6 times
+/// the third derivative, is ~1e-11 of τ's scale and rounding ε·|τ|/h ~1e-11, so 1e-7 of the
+/// larger of |τ| and the Jacobian's entries is a bound that a wrong column exceeds by far.
+pub fn inverse_dynamics_derivatives_match_differences<
+    R: Robot<N, P>,
+    const N: usize,
+    const P: usize,
+>() {
+    let mut rng = rng(32);
+    for _ in 0..SAMPLES {
+        let (q, qd, qdd) = (
+            vector::<N>(&mut rng, 3.0),
+            vector::<N>(&mut rng, 2.0),
+            vector::<N>(&mut rng, 2.0),
+        );
+        let theta = physical_params::<P>(&mut rng);
+        let (dq, dqd) = R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let fq = central(&q, 1e-5, |x| R::inverse_dynamics(x, &qd, &qdd, &theta));
+        let fqd = central(&qd, 1e-5, |x| R::inverse_dynamics(&q, x, &qdd, &theta));
+        let scale = max_abs(&R::inverse_dynamics(&q, &qd, &qdd, &theta)).max(max_abs(&flat(&dq)));
+        assert_close("∂τ/∂q", &flat(&dq), &flat(&fq), 1e-7, Some(scale));
+        assert_close("∂τ/∂q̇", &flat(&dqd), &flat(&fqd), 1e-7, Some(scale));
+    }
+}
+
+/// ∂q̈/∂q, ∂q̈/∂q̇ of the forward dynamics against central differences (h = 1e-5, the same
+/// error budget as above times cond(M) ≲ 1e4 from the solve: 1e-5 of the scale), and M⁻¹ M = E.
+pub fn forward_dynamics_derivatives_match_differences<
+    R: Robot<N, P>,
+    const N: usize,
+    const P: usize,
+>() {
+    let mut rng = rng(33);
+    for _ in 0..SAMPLES {
+        let (q, qd, tau) = (
+            vector::<N>(&mut rng, 3.0),
+            vector::<N>(&mut rng, 2.0),
+            vector::<N>(&mut rng, 5.0),
+        );
+        let theta = physical_params::<P>(&mut rng);
+        let (dq, dqd, minv) = R::forward_dynamics_derivatives(&q, &qd, &tau, &theta);
+        let fq = central(&q, 1e-5, |x| R::forward_dynamics(x, &qd, &tau, &theta));
+        let fqd = central(&qd, 1e-5, |x| R::forward_dynamics(&q, x, &tau, &theta));
+        let scale = max_abs(&R::forward_dynamics(&q, &qd, &tau, &theta))
+            .max(max_abs(&flat(&dq)))
+            .max(max_abs(&flat(&dqd)));
+        assert_close("∂q̈/∂q", &flat(&dq), &flat(&fq), 1e-5, Some(scale));
+        assert_close("∂q̈/∂q̇", &flat(&dqd), &flat(&fqd), 1e-5, Some(scale));
+        let m = R::mass_matrix(&q, &theta);
+        let prod: [[f64; N]; N] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| (0..N).map(|k| minv[i][k] * m[k][j]).sum())
+        });
+        let eye: [[f64; N]; N] =
+            std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+        assert_close("M⁻¹ M", &flat(&prod), &flat(&eye), 1e-9, Some(1.0));
+    }
+}
+
+/// all_terms computes every node as the single functions do, in the same order of operations,
+/// so its results are the same to the bit.
+pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(34);
+    for _ in 0..SAMPLES {
+        let (q, qd, qdd) = (
+            vector::<N>(&mut rng, 3.0),
+            vector::<N>(&mut rng, 2.0),
+            vector::<N>(&mut rng, 2.0),
+        );
+        let theta = physical_params::<P>(&mut rng);
+        let all = R::all_terms(&q, &qd, &qdd, &theta);
+        assert_eq!(all.mass, R::mass_matrix(&q, &theta));
+        assert_eq!(all.coriolis, R::coriolis_matrix(&q, &qd, &theta));
+        assert_eq!(all.gravity, R::gravity(&q, &theta));
+        assert_eq!(all.tau, R::inverse_dynamics(&q, &qd, &qdd, &theta));
+    }
+}
+
 macro_rules! robot_tests {
     ($module:ident, $ty:ty, $n:literal, $p:literal) => {
         mod $module {
@@ -421,6 +539,22 @@ macro_rules! robot_tests {
             #[test]
             fn matches_interpreted_graph() {
                 super::matches_interpreted_graph::<R, $n, $p>();
+            }
+            #[test]
+            fn forward_dynamics_inverts_inverse_dynamics() {
+                super::forward_inverts_inverse::<R, $n, $p>();
+            }
+            #[test]
+            fn inverse_dynamics_derivatives_match_differences() {
+                super::inverse_dynamics_derivatives_match_differences::<R, $n, $p>();
+            }
+            #[test]
+            fn forward_dynamics_derivatives_match_differences() {
+                super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
+            }
+            #[test]
+            fn all_terms_equal_the_single_functions() {
+                super::all_terms_equal_the_single_functions::<R, $n, $p>();
             }
         }
     };

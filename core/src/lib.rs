@@ -79,6 +79,15 @@ pub struct FrameInfo {
     pub offset: Pose,
 }
 
+/// M, C, g and τ at one state, computed by one pass that shares trigonometry and kinematics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AllTerms<const N: usize> {
+    pub mass: [[f64; N]; N],
+    pub coriolis: [[f64; N]; N],
+    pub gravity: [f64; N],
+    pub tau: [f64; N],
+}
+
 /// One generated robot with `N` independent joints and `P = 10 ×` (moving bodies) standard
 /// inertial parameters. Without mimic joints there is one body per joint and `P = 10 N`.
 ///
@@ -113,6 +122,38 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
     fn regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N];
     /// The Slotine–Li regressor: Y(q, q̇, v, a) θ = M a + C v + g.
     fn regressor_sl(q: &[f64; N], qd: &[f64; N], v: &[f64; N], a: &[f64; N]) -> [[f64; P]; N];
+    /// q̈ = M⁻¹(τ − C q̇ − g): generated M and bias, then an unrolled LDLᵀ solve. Not finite
+    /// when M is not positive definite (θ that no body has).
+    fn forward_dynamics(q: &[f64; N], qd: &[f64; N], tau: &[f64; N], theta: &[f64; P]) -> [f64; N];
+    /// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈), as rows: entry (i, j) is ∂τ_i/∂q_j.
+    fn inverse_dynamics_derivatives(
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        theta: &[f64; P],
+    ) -> ([[f64; N]; N], [[f64; N]; N]);
+    /// M, C, g and τ = M q̈ + C q̇ + g from one pass.
+    fn all_terms(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> AllTerms<N>;
+
+    /// (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) of the forward dynamics at (q, q̇, τ): with q̈ = FD(q, q̇, τ),
+    /// ∂q̈/∂x = −M⁻¹ ∂τ/∂x at that q̈ (differentiating M q̈ + h = τ).
+    fn forward_dynamics_derivatives(
+        q: &[f64; N],
+        qd: &[f64; N],
+        tau: &[f64; N],
+        theta: &[f64; P],
+    ) -> ([[f64; N]; N], [[f64; N]; N], [[f64; N]; N]) {
+        let qdd = Self::forward_dynamics(q, qd, tau, theta);
+        let (dq, dqd) = Self::inverse_dynamics_derivatives(q, qd, &qdd, theta);
+        let minv = spd_inverse(&Self::mass_matrix(q, theta));
+        let neg_product = |a: &[[f64; N]; N]| -> [[f64; N]; N] {
+            core::array::from_fn(|i| {
+                core::array::from_fn(|j| -(0..N).map(|k| minv[i][k] * a[k][j]).sum::<f64>())
+            })
+        };
+        (neg_product(&dq), neg_product(&dqd), minv)
+    }
+
     /// World pose of body `body` (index into `BODIES`).
     fn body_pose(q: &[f64; N], body: usize) -> Option<Pose>;
     /// World pose of named frame `frame` (index into `FRAMES`).
@@ -129,4 +170,33 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
     fn frame_index(name: &str) -> Option<usize> {
         Self::FRAMES.iter().position(|f| f.name == name)
     }
+}
+
+/// The inverse of a symmetric positive definite matrix by LDLᵀ (not finite if it is not).
+pub fn spd_inverse<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let mut l = [[0.0; N]; N];
+    let mut d = [0.0; N];
+    for j in 0..N {
+        d[j] = m[j][j] - (0..j).map(|k| l[j][k] * l[j][k] * d[k]).sum::<f64>();
+        l[j][j] = 1.0;
+        for i in j + 1..N {
+            l[i][j] = (m[i][j] - (0..j).map(|k| l[i][k] * l[j][k] * d[k]).sum::<f64>()) / d[j];
+        }
+    }
+    // Column c of the inverse solves L D Lᵀ x = e_c.
+    let mut inv = [[0.0; N]; N];
+    for c in 0..N {
+        let mut y = [0.0; N];
+        for i in 0..N {
+            y[i] = if i == c { 1.0 } else { 0.0 } - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>();
+        }
+        let mut x = [0.0; N];
+        for i in (0..N).rev() {
+            x[i] = y[i] / d[i] - (i + 1..N).map(|k| l[k][i] * x[k]).sum::<f64>();
+        }
+        for i in 0..N {
+            inv[i][c] = x[i];
+        }
+    }
+    inv
 }

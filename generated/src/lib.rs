@@ -4,6 +4,6 @@
 
 #![allow(clippy::excessive_precision, clippy::approx_constant)]
 
-pub use symdyn_core::{BodyInfo, FrameInfo, JointKind, Pose, Robot};
+pub use symdyn_core::{AllTerms, BodyInfo, FrameInfo, JointKind, Pose, Robot};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));

@@ -10,6 +10,8 @@ use crate::expr::{Graph, Id, Node, Var};
 pub enum Out {
     Scalar(Id),
     Array(Vec<Out>),
+    /// `(a, b, ...)`.
+    Tuple(Vec<Out>),
     /// `<runtime>::Pose { rotation, translation }`.
     Pose([[Id; 3]; 3], [Id; 3]),
 }
@@ -18,7 +20,7 @@ impl Out {
     pub(super) fn ids(&self, acc: &mut Vec<Id>) {
         match self {
             Out::Scalar(id) => acc.push(*id),
-            Out::Array(items) => items.iter().for_each(|o| o.ids(acc)),
+            Out::Array(items) | Out::Tuple(items) => items.iter().for_each(|o| o.ids(acc)),
             Out::Pose(r, t) => {
                 acc.extend(r.iter().flatten());
                 acc.extend(t);
@@ -146,6 +148,10 @@ impl Emitter<'_> {
             Out::Array(items) => {
                 let items = items.iter().map(|o| self.out(o));
                 quote!([#(#items),*])
+            }
+            Out::Tuple(items) => {
+                let items = items.iter().map(|o| self.out(o));
+                quote!((#(#items),*))
             }
             Out::Pose(r, t) => {
                 let rows = r.iter().map(|row| {

@@ -4,6 +4,7 @@
 
 mod emit;
 mod schedule;
+mod solve;
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -87,6 +88,17 @@ pub fn robot_items(
     let grav = body(&Out::vector(&d.gravity));
     let reg = body(&Out::matrix(&d.regressor));
     let reg_sl = body(&Out::matrix(&d.regressor_sl));
+    let fd = solve::forward_dynamics_body(d, rt);
+    let id_derivs = body(&Out::Tuple(vec![
+        Out::matrix(&d.tau_dq),
+        Out::matrix(&d.tau_dqd),
+    ]));
+    let all = body(&Out::Tuple(vec![
+        Out::matrix(&d.mass),
+        Out::matrix(&d.coriolis),
+        Out::vector(&d.gravity),
+        Out::vector(&d.tau),
+    ]));
     let poses = |ps: &[([[Id; 3]; 3], [Id; 3])]| {
         Out::Array(ps.iter().map(|(r, t)| Out::Pose(*r, *t)).collect())
     };
@@ -123,6 +135,12 @@ pub fn robot_items(
             fn gravity(q: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #grav }
             fn regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #p]; #n] { #reg }
             fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
+            fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
+            fn inverse_dynamics_derivatives(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> ([[f64; #n]; #n], [[f64; #n]; #n]) { #id_derivs }
+            fn all_terms(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> #rt::AllTerms<#n> {
+                let (mass, coriolis, gravity, tau) = { #all };
+                #rt::AllTerms { mass, coriolis, gravity, tau }
+            }
             fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
                 Self::body_pose_array(q).get(body).copied()
             }

@@ -35,6 +35,12 @@ pub struct Derivation {
     pub regressor: Vec<Vec<Id>>,
     /// Y_ij(q, q̇, v, a) with M a + C v + g = Y θ.
     pub regressor_sl: Vec<Vec<Id>>,
+    /// h_i(q, q̇; θ) = τ_i at q̈ = 0: C q̇ + g, the bias of the forward dynamics.
+    pub bias: Vec<Id>,
+    /// ∂τ_i/∂q_j, rows.
+    pub tau_dq: Vec<Vec<Id>>,
+    /// ∂τ_i/∂q̇_j = 2 C_ij, rows.
+    pub tau_dqd: Vec<Vec<Id>>,
     /// World pose of every body frame (rotation, translation).
     pub body_poses: Vec<(M3, V3)>,
     /// World pose of every named frame.
@@ -68,6 +74,10 @@ pub fn derive(model: &Model) -> Derivation {
     let coriolis = christoffel(&mut graph, &tau, dof);
     let regressor = regressor::regressor(&mut graph, model, &transforms, &inertia_coeffs, &tau);
     let regressor_sl = regressor::regressor_sl(&mut graph, &tau, dof, p);
+    // Created last, so that the functions above keep their nodes and their emitted code.
+    let bias = graph.substitute(&tau, |v| matches!(v, Var::Qdd(_)).then_some(zero));
+    let tau_dq = jacobian(&mut graph, &tau, dof, Var::Q);
+    let tau_dqd = jacobian(&mut graph, &tau, dof, Var::Qd);
     Derivation {
         graph,
         dof,
@@ -78,6 +88,9 @@ pub fn derive(model: &Model) -> Derivation {
         gravity,
         regressor,
         regressor_sl,
+        bias,
+        tau_dq,
+        tau_dqd,
         body_poses,
         frame_poses,
     }
@@ -98,4 +111,16 @@ fn christoffel(graph: &mut Graph, tau: &[Id], dof: usize) -> Vec<Vec<Id>> {
         }
     }
     coriolis
+}
+
+/// ∂rows_i/∂x_j as rows, x the variables `f(0..n)`: one forward derivative pass per column.
+fn jacobian(graph: &mut Graph, rows: &[Id], n: usize, f: fn(u16) -> Var) -> Vec<Vec<Id>> {
+    let zero = graph.zero();
+    let mut out = vec![vec![zero; n]; rows.len()];
+    for j in 0..n {
+        for (i, id) in graph.partial(rows, f(j as u16)).into_iter().enumerate() {
+            out[i][j] = id;
+        }
+    }
+    out
 }
