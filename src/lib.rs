@@ -16,7 +16,7 @@
 pub use nalgebra;
 pub use symdyn_core::{
     spd_inverse, AllTerms, BodyInfo, FrameInfo, JointKind, Pose, Robot, PARAMS_PER_BODY,
-    PARAM_SUFFIXES,
+    PARAM_SUFFIXES, X8,
 };
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};

@@ -508,6 +508,53 @@ pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, cons
     }
 }
 
+/// The batched forms equal the scalar ones lane by lane. They differ only through `wide`'s
+/// vectorised sin/cos (a few ulps from libm's), which the dynamics carry at most ~1e3-fold:
+/// 1e-12 of each function's scale; the solve of FD adds cond(M) ≲ 1e4, so 1e-9 there.
+pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let mut rng = rng(35);
+    let theta = physical_params::<P>(&mut rng);
+    let states: Vec<[[f64; N]; 3]> = (0..8)
+        .map(|_| {
+            [
+                vector::<N>(&mut rng, 3.0),
+                vector::<N>(&mut rng, 2.0),
+                vector::<N>(&mut rng, 2.0),
+            ]
+        })
+        .collect();
+    let soa = |k: usize| -> [[f64; 8]; N] {
+        std::array::from_fn(|i| std::array::from_fn(|l| states[l][k][i]))
+    };
+    let (q, qd, qdd) = (soa(0), soa(1), soa(2));
+    let tau = R::inverse_dynamics_x8(&q, &qd, &qdd, &theta);
+    let m = R::mass_matrix_x8(&q, &theta);
+    let g = R::gravity_x8(&q, &theta);
+    let y = R::regressor_x8(&q, &qd, &qdd);
+    let fd = R::forward_dynamics_x8(&q, &qd, &tau, &theta);
+    for (l, [ql, qdl, qddl]) in states.iter().enumerate() {
+        let lane = |v: &[[f64; 8]; N]| -> Vec<f64> { v.iter().map(|x| x[l]).collect() };
+        assert_close(
+            "τ x8",
+            &lane(&tau),
+            &R::inverse_dynamics(ql, qdl, qddl, &theta),
+            1e-12,
+            None,
+        );
+        assert_close("g x8", &lane(&g), &R::gravity(ql, &theta), 1e-12, None);
+        let ml: Vec<f64> = m.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
+        assert_close("M x8", &ml, &flat(&R::mass_matrix(ql, &theta)), 1e-12, None);
+        let yl: Vec<f64> = y.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
+        let ys: Vec<f64> = R::regressor(ql, qdl, qddl)
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        assert_close("Y x8", &yl, &ys, 1e-12, None);
+        assert_close("FD x8 (of ID x8)", &lane(&fd), qddl, 1e-9, None);
+    }
+}
+
 macro_rules! robot_tests {
     ($module:ident, $ty:ty, $n:literal, $p:literal) => {
         mod $module {
@@ -551,6 +598,10 @@ macro_rules! robot_tests {
             #[test]
             fn forward_dynamics_derivatives_match_differences() {
                 super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
+            }
+            #[test]
+            fn batched_forms_equal_the_scalar_ones() {
+                super::batched_equal_scalar::<R, $n, $p>();
             }
             #[test]
             fn all_terms_equal_the_single_functions() {

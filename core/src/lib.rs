@@ -1,11 +1,15 @@
 //! symdyn-core: the [`Robot`] trait that generated dynamics implement and the plain types it
-//! speaks in. No dependencies, so that generated code compiles anywhere.
+//! speaks in. Its one dependency is `wide`, for the eight-lane batched forms.
 //!
 //! Parameters θ follow symdyn's convention: per moving body
 //! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]` ([`PARAM_SUFFIXES`]), the inertia
 //! tensor about the body frame's origin in body axes. Matrices are arrays of rows.
 
 #![no_std]
+
+mod x8;
+
+pub use x8::X8;
 
 /// Parameters per moving body.
 pub const PARAMS_PER_BODY: usize = 10;
@@ -132,6 +136,32 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
         qdd: &[f64; N],
         theta: &[f64; P],
     ) -> ([[f64; N]; N], [[f64; N]; N]);
+    /// [`inverse_dynamics`](Self::inverse_dynamics) of 8 states at once, structure of arrays:
+    /// `q[i][l]` is joint i of state l; θ is shared. The trigonometry is vectorised (`wide`), so
+    /// results agree with the scalar form to a few ulps, not to the bit.
+    fn inverse_dynamics_x8(
+        q: &[[f64; 8]; N],
+        qd: &[[f64; 8]; N],
+        qdd: &[[f64; 8]; N],
+        theta: &[f64; P],
+    ) -> [[f64; 8]; N];
+    /// [`mass_matrix`](Self::mass_matrix) of 8 states: entry `[i][j][l]`.
+    fn mass_matrix_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[[f64; 8]; N]; N];
+    /// [`gravity`](Self::gravity) of 8 states.
+    fn gravity_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[f64; 8]; N];
+    /// [`regressor`](Self::regressor) of 8 states: entry `[i][j][l]`.
+    fn regressor_x8(
+        q: &[[f64; 8]; N],
+        qd: &[[f64; 8]; N],
+        qdd: &[[f64; 8]; N],
+    ) -> [[[f64; 8]; P]; N];
+    /// [`forward_dynamics`](Self::forward_dynamics) of 8 states.
+    fn forward_dynamics_x8(
+        q: &[[f64; 8]; N],
+        qd: &[[f64; 8]; N],
+        tau: &[[f64; 8]; N],
+        theta: &[f64; P],
+    ) -> [[f64; 8]; N];
     /// M, C, g and τ = M q̈ + C q̇ + g from one pass.
     fn all_terms(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> AllTerms<N>;
 

@@ -51,6 +51,21 @@ pub(super) struct Emitter<'g> {
     pub(super) rt: &'g TokenStream,
     /// Name of each bound node.
     pub(super) names: Vec<Option<proc_macro2::Ident>>,
+    /// What an output leaf is converted to.
+    pub(super) lanes: Lanes,
+}
+
+/// The number type of a function's outputs. The same straight-line body computes f64 or, with
+/// the state arguments rebound to [`X8`](symdyn_core's `X8`) lanes, eight states at once; θ and
+/// constants stay f64 either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lanes {
+    /// f64 outputs.
+    One,
+    /// `X8` outputs, for code that goes on computing with them.
+    X8,
+    /// `[f64; 8]` outputs: the lanes of each result.
+    Arrays,
 }
 
 pub(super) fn strip_neg(graph: &Graph, id: Id) -> Id {
@@ -144,7 +159,16 @@ impl Emitter<'_> {
 
     pub(super) fn out(&self, out: &Out) -> TokenStream {
         match out {
-            Out::Scalar(id) => self.render(*id).0,
+            Out::Scalar(id) => {
+                let e = self.render(*id).0;
+                let rt = self.rt;
+                // A leaf may be an f64 (a θ-only or constant entry): X8::from splats it.
+                match self.lanes {
+                    Lanes::One => e,
+                    Lanes::X8 => quote!(#rt::X8::from(#e)),
+                    Lanes::Arrays => quote!(#rt::X8::from(#e).to_array()),
+                }
+            }
             Out::Array(items) => {
                 let items = items.iter().map(|o| self.out(o));
                 quote!([#(#items),*])

@@ -12,8 +12,9 @@ use quote::{format_ident, quote};
 use crate::derivation::Derivation;
 use crate::expr::Id;
 use crate::model::{JointKind, Model};
+pub use emit::Lanes;
 pub use emit::Out;
-pub use schedule::function_body;
+pub use schedule::{function_body, lanes_body};
 
 /// CamelCase type name of a robot: `planar_2r` → `Planar2r`.
 pub fn type_name(robot: &str) -> String {
@@ -88,7 +89,14 @@ pub fn robot_items(
     let grav = body(&Out::vector(&d.gravity));
     let reg = body(&Out::matrix(&d.regressor));
     let reg_sl = body(&Out::matrix(&d.regressor_sl));
-    let fd = solve::forward_dynamics_body(d, rt);
+    let fd = solve::forward_dynamics_body(d, rt, false);
+    // The batched forms: the same bodies on lanes, the state arguments rebound to X8 rows.
+    let x8 = |out: &Out| lanes_body(g, out, rt, Lanes::Arrays);
+    let tau_x8 = x8(&Out::vector(&d.tau));
+    let mass_x8 = x8(&Out::matrix(&d.mass));
+    let grav_x8 = x8(&Out::vector(&d.gravity));
+    let reg_x8 = x8(&Out::matrix(&d.regressor));
+    let fd_x8 = solve::forward_dynamics_body(d, rt, true);
     let id_derivs = body(&Out::Tuple(vec![
         Out::matrix(&d.tau_dq),
         Out::matrix(&d.tau_dqd),
@@ -117,7 +125,7 @@ pub fn robot_items(
             pub fn frame_poses(q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
         }
 
-        #[allow(unused_variables, clippy::all)]
+        #[allow(unused_variables, unused_parens, clippy::all)]
         impl #rt::Robot<#n, #p> for #ty {
             const NAME: &'static str = #name;
             const SOURCE: &'static str = #source;
@@ -137,6 +145,26 @@ pub fn robot_items(
             fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
             fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
             fn inverse_dynamics_derivatives(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> ([[f64; #n]; #n], [[f64; #n]; #n]) { #id_derivs }
+            fn inverse_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
+                let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
+                #tau_x8
+            }
+            fn mass_matrix_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[[f64; 8]; #n]; #n] {
+                let q = #rt::X8::rows(q);
+                #mass_x8
+            }
+            fn gravity_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
+                let q = #rt::X8::rows(q);
+                #grav_x8
+            }
+            fn regressor_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n]) -> [[[f64; 8]; #p]; #n] {
+                let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
+                #reg_x8
+            }
+            fn forward_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], tau: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
+                let (q, qd, tau) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(tau));
+                #fd_x8
+            }
             fn all_terms(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> #rt::AllTerms<#n> {
                 let (mass, coriolis, gravity, tau) = { #all };
                 #rt::AllTerms { mass, coriolis, gravity, tau }

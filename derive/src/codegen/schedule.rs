@@ -4,7 +4,7 @@
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
-use super::emit::{render_var, strip_neg, Emitter, Out, MAX_INLINE_DEPTH};
+use super::emit::{render_var, strip_neg, Emitter, Lanes, Out, MAX_INLINE_DEPTH};
 use crate::expr::{Graph, Id, Node, Var};
 
 struct Schedule<'g> {
@@ -91,6 +91,7 @@ impl Schedule<'_> {
             graph: self.graph,
             rt: self.rt,
             names: std::mem::take(&mut self.names),
+            lanes: Lanes::One,
         };
         let value = expr.render(id).0;
         self.names = expr.names;
@@ -122,6 +123,11 @@ impl Schedule<'_> {
 
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
+    lanes_body(graph, out, rt, Lanes::One)
+}
+
+/// [`function_body`] with outputs of the given lane type.
+pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
     let mut roots = Vec::new();
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
@@ -145,6 +151,7 @@ pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream 
         graph,
         rt,
         names: s.names,
+        lanes,
     }
     .out(out);
     quote! {

@@ -4,8 +4,9 @@
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
+use super::emit::Lanes;
 use super::emit::Out;
-use super::schedule::function_body;
+use super::schedule::lanes_body;
 use crate::derivation::Derivation;
 
 fn m(i: usize, j: usize) -> Ident {
@@ -54,8 +55,9 @@ fn factorise(n: usize) -> TokenStream {
     out
 }
 
-/// Forward and back substitution of L D Lᵀ x = r, r_i = τ_i − h_i; returns `[x_0, ...]`.
-fn substitute(n: usize) -> TokenStream {
+/// Forward and back substitution of L D Lᵀ x = r, r_i = τ_i − h_i; returns `[x_0, ...]`, as
+/// lane arrays when `x8`.
+fn substitute(n: usize, x8: bool) -> TokenStream {
     let mut out = TokenStream::new();
     for i in 0..n {
         let (yi, bi) = (format_ident!("y_{}", i), format_ident!("h_{}", i));
@@ -63,7 +65,7 @@ fn substitute(n: usize) -> TokenStream {
             let (lik, yk) = (l(i, k), format_ident!("y_{}", k));
             quote!(#lik * #yk)
         });
-        let r = minus_sum(quote!((tau[#i] - #bi)), terms.collect());
+        let r = minus_sum(quote!(tau[#i] - #bi), terms.collect());
         out.extend(quote!(let #yi = #r;));
     }
     for i in (0..n).rev() {
@@ -76,12 +78,17 @@ fn substitute(n: usize) -> TokenStream {
         out.extend(quote!(let #xi = #x;));
     }
     let xs = (0..n).map(|i| format_ident!("x_{}", i));
-    out.extend(quote!([#(#xs),*]));
+    out.extend(if x8 {
+        quote!([#(#xs.to_array()),*])
+    } else {
+        quote!([#(#xs),*])
+    });
     out
 }
 
-/// The body of `forward_dynamics`: M's lower triangle and h from one graph pass, then LDLᵀ.
-pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
+/// The body of `forward_dynamics` (or, with `x8`, of `forward_dynamics_x8` on lanes): M's lower
+/// triangle and h from one graph pass, then LDLᵀ.
+pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
     let mut names = Vec::new();
@@ -93,8 +100,9 @@ pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
     }
     ids.extend(&d.bias);
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
-    let values = function_body(&d.graph, &Out::vector(&ids), rt);
-    let (fact, solve) = (factorise(n), substitute(n));
+    let lanes = if x8 { Lanes::X8 } else { Lanes::One };
+    let values = lanes_body(&d.graph, &Out::vector(&ids), rt, lanes);
+    let (fact, solve) = (factorise(n), substitute(n, x8));
     quote! {
         let [#(#names),*] = { #values };
         #fact
