@@ -1,111 +1,103 @@
-//! Generated dynamics against the numeric Newton–Euler / composite-rigid-body reference and
-//! against the same derivation interpreted at run time (what the CLI does for a description
-//! file), on the same seeded states: `cargo bench`. Quote ratios measured in one run.
+//! Every generated function of every shipped robot, beside the numeric Newton–Euler /
+//! composite-rigid-body reference and the interpreted derivation, on the same 64 seeded states
+//! per iteration: `cargo bench --bench dynamics [-- FILTER]`. Throughput is in states, so
+//! criterion's elements/s read back as calls per second; quote ratios measured in one run.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::{reference, Dynamics, Interpreted};
-use symdyn::robots::{Panda, Planar2r, Puma560};
 use symdyn::Robot;
 
-fn states<const N: usize>(count: usize) -> Vec<([f64; N], [f64; N], [f64; N])> {
+const STATES: usize = 64;
+
+type State<const N: usize> = ([f64; N], [f64; N], [f64; N]);
+
+fn states<const N: usize>() -> Vec<State<N>> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(42);
     let mut v = || std::array::from_fn(|_| rng.gen_range(-2.0..2.0));
-    (0..count).map(|_| (v(), v(), v())).collect()
+    (0..STATES).map(|_| (v(), v(), v())).collect()
+}
+
+/// The states in batches of eight, structure of arrays.
+fn batches<const N: usize>(xs: &[State<N>]) -> Vec<[[[f64; 8]; N]; 3]> {
+    xs.chunks_exact(8)
+        .map(|c| {
+            let soa = |k: usize| std::array::from_fn(|i| std::array::from_fn(|l| [c[l].0, c[l].1, c[l].2][k][i]));
+            [soa(0), soa(1), soa(2)]
+        })
+        .collect()
+}
+
+type Group<'a> = BenchmarkGroup<'a, criterion::measurement::WallTime>;
+
+/// Times `f` over every state; `f` returns one number of its result, which is summed so that
+/// nothing is optimised away.
+fn per_state<const N: usize>(g: &mut Group, name: &str, xs: &[State<N>], f: impl Fn(&State<N>) -> f64) {
+    g.bench_function(name, |b| b.iter(|| xs.iter().map(|x| f(black_box(x))).sum::<f64>()));
+}
+
+fn per_batch<const N: usize>(g: &mut Group, name: &str, xs: &[[[[f64; 8]; N]; 3]], f: impl Fn(&[[[f64; 8]; N]; 3]) -> f64) {
+    g.bench_function(name, |b| b.iter(|| xs.iter().map(|x| f(black_box(x))).sum::<f64>()));
+}
+
+fn generated<R: Robot<N, P>, const N: usize, const P: usize>(g: &mut Group, xs: &[State<N>], t: &[f64; P]) {
+    per_state(g, "inverse_dynamics/generated", xs, |(q, qd, qdd)| R::inverse_dynamics(q, qd, qdd, t)[0]);
+    per_state(g, "mass_matrix/generated", xs, |(q, _, _)| R::mass_matrix(q, t)[0][0]);
+    per_state(g, "coriolis_matrix/generated", xs, |(q, qd, _)| R::coriolis_matrix(q, qd, t)[0][0]);
+    per_state(g, "gravity/generated", xs, |(q, _, _)| R::gravity(q, t)[0]);
+    per_state(g, "regressor/generated", xs, |(q, qd, qdd)| R::regressor(q, qd, qdd)[0][0]);
+    per_state(g, "regressor_sl/generated", xs, |(q, qd, a)| R::regressor_sl(q, qd, qd, a)[0][0]);
+    per_state(g, "forward_dynamics/generated", xs, |(q, qd, tau)| R::forward_dynamics(q, qd, tau, t)[0]);
+    per_state(g, "all_terms/generated", xs, |(q, qd, qdd)| R::all_terms(q, qd, qdd, t).tau[0]);
+    per_state(g, "inverse_dynamics_derivatives/generated", xs, |(q, qd, qdd)| {
+        R::inverse_dynamics_derivatives(q, qd, qdd, t).0[0][0]
+    });
+    per_state(g, "forward_dynamics_derivatives/generated", xs, |(q, qd, tau)| {
+        R::forward_dynamics_derivatives(q, qd, tau, t).0[0][0]
+    });
+}
+
+fn batched<R: Robot<N, P>, const N: usize, const P: usize>(g: &mut Group, xs: &[State<N>], t: &[f64; P]) {
+    let bs = batches(xs);
+    per_batch(g, "inverse_dynamics/x8", &bs, |[q, qd, qdd]| R::inverse_dynamics_x8(q, qd, qdd, t)[0][0]);
+    per_batch(g, "mass_matrix/x8", &bs, |[q, _, _]| R::mass_matrix_x8(q, t)[0][0][0]);
+    per_batch(g, "gravity/x8", &bs, |[q, _, _]| R::gravity_x8(q, t)[0][0]);
+    per_batch(g, "regressor/x8", &bs, |[q, qd, qdd]| R::regressor_x8(q, qd, qdd)[0][0][0]);
+    per_batch(g, "forward_dynamics/x8", &bs, |[q, qd, tau]| R::forward_dynamics_x8(q, qd, tau, t)[0][0]);
+}
+
+fn baselines<R: Robot<N, P>, const N: usize, const P: usize>(g: &mut Group, xs: &[State<N>], t: &[f64; P]) {
+    per_state(g, "inverse_dynamics/reference_rnea", xs, |(q, qd, qdd)| {
+        reference::rnea(R::BODIES, R::GRAVITY, q, qd, qdd, t)[0]
+    });
+    per_state(g, "mass_matrix/reference_crba", xs, |(q, _, _)| reference::crba(R::BODIES, q, t)[0][0]);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots").join(R::SOURCE);
+    if let Ok(interp) = Interpreted::<N, P>::load(&path) {
+        per_state(g, "inverse_dynamics/interpreted", xs, |(q, qd, qdd)| {
+            Dynamics::inverse_dynamics(&interp, q, qd, qdd, t)[0]
+        });
+        per_state(g, "mass_matrix/interpreted", xs, |(q, _, _)| Dynamics::mass_matrix(&interp, q, t)[0][0]);
+    }
 }
 
 fn bench_robot<R: Robot<N, P>, const N: usize, const P: usize>(c: &mut Criterion) {
-    let xs = states::<N>(64);
+    let xs = states::<N>();
     let theta = R::NOMINAL_PARAMS;
     let mut g = c.benchmark_group(R::NAME);
-    g.bench_function("inverse_dynamics/generated", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, qd, qdd)| {
-                    black_box(R::inverse_dynamics(black_box(q), qd, qdd, &theta))[0]
-                })
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("inverse_dynamics/reference_rnea", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, qd, qdd)| {
-                    black_box(reference::rnea(
-                        R::BODIES,
-                        R::GRAVITY,
-                        black_box(q),
-                        qd,
-                        qdd,
-                        &theta,
-                    ))[0]
-                })
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("mass_matrix/generated", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, _, _)| black_box(R::mass_matrix(black_box(q), &theta))[0][0])
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("mass_matrix/reference_crba", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, _, _)| black_box(reference::crba(R::BODIES, black_box(q), &theta))[0][0])
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("coriolis_matrix/generated", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, qd, _)| black_box(R::coriolis_matrix(black_box(q), qd, &theta))[0][0])
-                .sum::<f64>()
-        })
-    });
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("generated/robots")
-        .join(R::SOURCE);
-    let interp = Interpreted::<N, P>::load(&path).expect("the shipped description loads");
-    g.bench_function("inverse_dynamics/interpreted", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, qd, qdd)| {
-                    black_box(Dynamics::inverse_dynamics(
-                        &interp,
-                        black_box(q),
-                        qd,
-                        qdd,
-                        &theta,
-                    ))[0]
-                })
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("mass_matrix/interpreted", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, _, _)| {
-                    black_box(Dynamics::mass_matrix(&interp, black_box(q), &theta))[0][0]
-                })
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("regressor/generated", |b| {
-        b.iter(|| {
-            xs.iter()
-                .map(|(q, qd, qdd)| black_box(R::regressor(black_box(q), qd, qdd))[0][0])
-                .sum::<f64>()
-        })
-    });
+    g.throughput(Throughput::Elements(STATES as u64));
+    generated::<R, N, P>(&mut g, &xs, &theta);
+    batched::<R, N, P>(&mut g, &xs, &theta);
+    baselines::<R, N, P>(&mut g, &xs, &theta);
     g.finish();
 }
 
 fn all(c: &mut Criterion) {
-    bench_robot::<Planar2r, 2, 20>(c);
-    bench_robot::<Puma560, 6, 60>(c);
-    bench_robot::<Panda, 7, 70>(c);
+    macro_rules! each {
+        ($module:ident, $ty:ty, $n:literal, $p:literal) => {
+            bench_robot::<$ty, $n, $p>(c);
+        };
+    }
+    symdyn::for_each_robot!(each);
 }
 
 criterion_group!(benches, all);
