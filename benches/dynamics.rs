@@ -3,7 +3,9 @@
 //! per iteration: `cargo bench --bench dynamics [-- FILTER]`. Throughput is in states, so
 //! criterion's elements/s read back as calls per second; quote ratios measured in one run.
 
-use criterion::{black_box, criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
+use criterion::{
+    black_box, criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput,
+};
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::{reference, Dynamics, Interpreted};
 use symdyn::Robot;
@@ -22,7 +24,9 @@ fn states<const N: usize>() -> Vec<State<N>> {
 fn batches<const N: usize>(xs: &[State<N>]) -> Vec<[[[f64; 8]; N]; 3]> {
     xs.chunks_exact(8)
         .map(|c| {
-            let soa = |k: usize| std::array::from_fn(|i| std::array::from_fn(|l| [c[l].0, c[l].1, c[l].2][k][i]));
+            let soa = |k: usize| {
+                std::array::from_fn(|i| std::array::from_fn(|l| [c[l].0, c[l].1, c[l].2][k][i]))
+            };
             [soa(0), soa(1), soa(2)]
         })
         .collect()
@@ -30,53 +34,121 @@ fn batches<const N: usize>(xs: &[State<N>]) -> Vec<[[[f64; 8]; N]; 3]> {
 
 type Group<'a> = BenchmarkGroup<'a, criterion::measurement::WallTime>;
 
-/// Times `f` over every state; `f` returns one number of its result, which is summed so that
-/// nothing is optimised away.
-fn per_state<const N: usize>(g: &mut Group, name: &str, xs: &[State<N>], f: impl Fn(&State<N>) -> f64) {
-    g.bench_function(name, |b| b.iter(|| xs.iter().map(|x| f(black_box(x))).sum::<f64>()));
-}
-
-fn per_batch<const N: usize>(g: &mut Group, name: &str, xs: &[[[[f64; 8]; N]; 3]], f: impl Fn(&[[[f64; 8]; N]; 3]) -> f64) {
-    g.bench_function(name, |b| b.iter(|| xs.iter().map(|x| f(black_box(x))).sum::<f64>()));
-}
-
-fn generated<R: Robot<N, P>, const N: usize, const P: usize>(g: &mut Group, xs: &[State<N>], t: &[f64; P]) {
-    per_state(g, "inverse_dynamics/generated", xs, |(q, qd, qdd)| R::inverse_dynamics(q, qd, qdd, t)[0]);
-    per_state(g, "mass_matrix/generated", xs, |(q, _, _)| R::mass_matrix(q, t)[0][0]);
-    per_state(g, "coriolis_matrix/generated", xs, |(q, qd, _)| R::coriolis_matrix(q, qd, t)[0][0]);
-    per_state(g, "gravity/generated", xs, |(q, _, _)| R::gravity(q, t)[0]);
-    per_state(g, "regressor/generated", xs, |(q, qd, qdd)| R::regressor(q, qd, qdd)[0][0]);
-    per_state(g, "regressor_sl/generated", xs, |(q, qd, a)| R::regressor_sl(q, qd, qd, a)[0][0]);
-    per_state(g, "forward_dynamics/generated", xs, |(q, qd, tau)| R::forward_dynamics(q, qd, tau, t)[0]);
-    per_state(g, "all_terms/generated", xs, |(q, qd, qdd)| R::all_terms(q, qd, qdd, t).tau[0]);
-    per_state(g, "inverse_dynamics_derivatives/generated", xs, |(q, qd, qdd)| {
-        R::inverse_dynamics_derivatives(q, qd, qdd, t).0[0][0]
-    });
-    per_state(g, "forward_dynamics_derivatives/generated", xs, |(q, qd, tau)| {
-        R::forward_dynamics_derivatives(q, qd, tau, t).0[0][0]
+/// Times `f` over every state. The whole result goes through `black_box`: were one entry
+/// taken, the compiler would drop the code of the others.
+fn per_state<const N: usize, T>(
+    g: &mut Group,
+    name: &str,
+    xs: &[State<N>],
+    f: impl Fn(&State<N>) -> T,
+) {
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            for x in xs {
+                black_box(f(black_box(x)));
+            }
+        })
     });
 }
 
-fn batched<R: Robot<N, P>, const N: usize, const P: usize>(g: &mut Group, xs: &[State<N>], t: &[f64; P]) {
+fn per_batch<const N: usize, T>(
+    g: &mut Group,
+    name: &str,
+    xs: &[[[[f64; 8]; N]; 3]],
+    f: impl Fn(&[[[f64; 8]; N]; 3]) -> T,
+) {
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            for x in xs {
+                black_box(f(black_box(x)));
+            }
+        })
+    });
+}
+
+fn generated<R: Robot<N, P>, const N: usize, const P: usize>(
+    g: &mut Group,
+    xs: &[State<N>],
+    t: &[f64; P],
+) {
+    per_state(g, "inverse_dynamics/generated", xs, |(q, qd, qdd)| {
+        R::inverse_dynamics(q, qd, qdd, t)
+    });
+    per_state(g, "mass_matrix/generated", xs, |(q, _, _)| {
+        R::mass_matrix(q, t)
+    });
+    per_state(g, "coriolis_matrix/generated", xs, |(q, qd, _)| {
+        R::coriolis_matrix(q, qd, t)
+    });
+    per_state(g, "gravity/generated", xs, |(q, _, _)| R::gravity(q, t));
+    per_state(g, "regressor/generated", xs, |(q, qd, qdd)| {
+        R::regressor(q, qd, qdd)
+    });
+    per_state(g, "regressor_sl/generated", xs, |(q, qd, a)| {
+        R::regressor_sl(q, qd, qd, a)
+    });
+    per_state(g, "forward_dynamics/generated", xs, |(q, qd, tau)| {
+        R::forward_dynamics(q, qd, tau, t)
+    });
+    per_state(g, "all_terms/generated", xs, |(q, qd, qdd)| {
+        R::all_terms(q, qd, qdd, t)
+    });
+    per_state(
+        g,
+        "inverse_dynamics_derivatives/generated",
+        xs,
+        |(q, qd, qdd)| R::inverse_dynamics_derivatives(q, qd, qdd, t),
+    );
+    per_state(
+        g,
+        "forward_dynamics_derivatives/generated",
+        xs,
+        |(q, qd, tau)| R::forward_dynamics_derivatives(q, qd, tau, t),
+    );
+}
+
+fn batched<R: Robot<N, P>, const N: usize, const P: usize>(
+    g: &mut Group,
+    xs: &[State<N>],
+    t: &[f64; P],
+) {
     let bs = batches(xs);
-    per_batch(g, "inverse_dynamics/x8", &bs, |[q, qd, qdd]| R::inverse_dynamics_x8(q, qd, qdd, t)[0][0]);
-    per_batch(g, "mass_matrix/x8", &bs, |[q, _, _]| R::mass_matrix_x8(q, t)[0][0][0]);
-    per_batch(g, "gravity/x8", &bs, |[q, _, _]| R::gravity_x8(q, t)[0][0]);
-    per_batch(g, "regressor/x8", &bs, |[q, qd, qdd]| R::regressor_x8(q, qd, qdd)[0][0][0]);
-    per_batch(g, "forward_dynamics/x8", &bs, |[q, qd, tau]| R::forward_dynamics_x8(q, qd, tau, t)[0][0]);
+    per_batch(g, "inverse_dynamics/x8", &bs, |[q, qd, qdd]| {
+        R::inverse_dynamics_x8(q, qd, qdd, t)
+    });
+    per_batch(g, "mass_matrix/x8", &bs, |[q, _, _]| {
+        R::mass_matrix_x8(q, t)
+    });
+    per_batch(g, "gravity/x8", &bs, |[q, _, _]| R::gravity_x8(q, t));
+    per_batch(g, "regressor/x8", &bs, |[q, qd, qdd]| {
+        R::regressor_x8(q, qd, qdd)
+    });
+    per_batch(g, "forward_dynamics/x8", &bs, |[q, qd, tau]| {
+        R::forward_dynamics_x8(q, qd, tau, t)
+    });
 }
 
-fn baselines<R: Robot<N, P>, const N: usize, const P: usize>(g: &mut Group, xs: &[State<N>], t: &[f64; P]) {
+fn baselines<R: Robot<N, P>, const N: usize, const P: usize>(
+    g: &mut Group,
+    xs: &[State<N>],
+    t: &[f64; P],
+) {
     per_state(g, "inverse_dynamics/reference_rnea", xs, |(q, qd, qdd)| {
-        reference::rnea(R::BODIES, R::GRAVITY, q, qd, qdd, t)[0]
+        reference::rnea(R::BODIES, R::GRAVITY, q, qd, qdd, t)
     });
-    per_state(g, "mass_matrix/reference_crba", xs, |(q, _, _)| reference::crba(R::BODIES, q, t)[0][0]);
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots").join(R::SOURCE);
+    per_state(g, "mass_matrix/reference_crba", xs, |(q, _, _)| {
+        reference::crba(R::BODIES, q, t)
+    });
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("generated/robots")
+        .join(R::SOURCE);
     if let Ok(interp) = Interpreted::<N, P>::load(&path) {
         per_state(g, "inverse_dynamics/interpreted", xs, |(q, qd, qdd)| {
-            Dynamics::inverse_dynamics(&interp, q, qd, qdd, t)[0]
+            Dynamics::inverse_dynamics(&interp, q, qd, qdd, t)
         });
-        per_state(g, "mass_matrix/interpreted", xs, |(q, _, _)| Dynamics::mass_matrix(&interp, q, t)[0][0]);
+        per_state(g, "mass_matrix/interpreted", xs, |(q, _, _)| {
+            Dynamics::mass_matrix(&interp, q, t)
+        });
     }
 }
 

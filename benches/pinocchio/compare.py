@@ -1,0 +1,38 @@
+"""Prints the ratio table of run.sh: Pinocchio ns per call over symdyn's, per robot and function."""
+import json, sys
+
+def load(path):
+    return [json.loads(l) for l in open(path) if l.strip()]
+
+ours = {(r["robot"], r["fn"]): r["ns"] for r in load(sys.argv[1])}
+pin = {}
+for path in sys.argv[2:]:
+    for r in load(path):
+        k = (r["robot"], r["fn"])
+        pin[k] = min(pin.get(k, float("inf")), r["ns"])
+
+pairs = [
+    ("τ", "inverse_dynamics", "rnea"),
+    ("M", "mass_matrix", "crba"),
+    ("C", "coriolis_matrix", "computeCoriolisMatrix"),
+    ("g", "gravity", "computeGeneralizedGravity"),
+    ("Y", "regressor", "computeJointTorqueRegressor"),
+    ("forward dynamics", "forward_dynamics", "aba"),
+    ("all terms", "all_terms", "computeAllTerms"),
+    ("∂τ (RNEA derivatives)", "inverse_dynamics_derivatives", "computeRNEADerivatives"),
+    ("∂q̈ (ABA derivatives)", "forward_dynamics_derivatives", "computeABADerivatives"),
+    ("τ, x8 per state", "inverse_dynamics_x8", "rnea"),
+    ("M, x8 per state", "mass_matrix_x8", "crba"),
+    ("g, x8 per state", "gravity_x8", "computeGeneralizedGravity"),
+    ("Y, x8 per state", "regressor_x8", "computeJointTorqueRegressor"),
+    ("forward dynamics, x8 per state", "forward_dynamics_x8", "aba"),
+]
+robots = ["planar_2r", "ur5", "panda"]
+print("| function | " + " | ".join(f"{r}: symdyn ns / Pinocchio ns (ratio)" for r in robots) + " |")
+print("|---" * (len(robots) + 1) + "|")
+for label, ours_fn, pin_fn in pairs:
+    cells = []
+    for r in robots:
+        a, b = ours.get((r, ours_fn)), pin.get((r, pin_fn))
+        cells.append(f"{a:.0f} / {b:.0f} ({b / a:.1f}×)" if a and b else "–")
+    print(f"| {label} | " + " | ".join(cells) + " |")

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# symdyn against Pinocchio 4.1 C++ on the same URDFs, in one session: `benches/pinocchio/run.sh`.
+# Not run by CI; Pinocchio is a comparison, never a dependency. Needs pip (PyPI), g++ and cargo.
+#
+# Pinocchio is built header-only from the `pin` wheel twice, with -O3 -march=native and with
+# AVX-512 off as well (often faster on this kind of machine); the faster build counts per function.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+work="${TMPDIR:-/tmp}/symdyn-pinocchio"
+mkdir -p "$work" "$here/robots"
+
+python3 -m pip install -q pin==4.1.0 cmeel-eigen cmeel-urdfdom-headers
+python3 -m pip download -q --no-deps example-robot-data==6.0.0 -d "$work"
+unzip -qo "$work"/example_robot_data-*.whl -d "$work/erd"
+r="$work/erd/cmeel.prefix/share/example-robot-data/robots"
+cp "$r/double_pendulum_description/urdf/double_pendulum.urdf" "$here/robots/planar_2r.urdf"
+cp "$r/ur_description/urdf/ur5_robot.urdf" "$here/robots/ur5.urdf"
+# The Panda arm without its fingers, for both libraries: 7 joints.
+sed -e 's/type="prismatic"/type="fixed"/' "$r/panda_description/urdf/panda.urdf" > "$here/robots/panda.urdf"
+
+prefix="$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix"
+build() {
+    g++ -std=c++17 -O3 -march=native -DNDEBUG -DPINOCCHIO_WITH_URDFDOM \
+        -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+        "$@" "$here/bench.cpp" \
+        -I"$prefix/include" -I"$prefix/include/eigen3" -I"$prefix/include/urdfdom_headers" -I"$prefix/include/urdfdom" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" \
+        -lpinocchio_parsers -lpinocchio_default -lurdfdom_model -lboost_filesystem -lboost_serialization
+}
+build -o "$work/pin_native"
+build -mno-avx512f -o "$work/pin_noavx512"
+
+args=(planar_2r "$here/robots/planar_2r.urdf" ur5 "$here/robots/ur5.urdf" panda "$here/robots/panda.urdf")
+"$work/pin_native" "${args[@]}" > "$work/pin_native.json"
+"$work/pin_noavx512" "${args[@]}" > "$work/pin_noavx512.json"
+cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" > "$work/symdyn.json"
+python3 "$here/compare.py" "$work/symdyn.json" "$work/pin_native.json" "$work/pin_noavx512.json"

@@ -1,0 +1,76 @@
+//! Times symdyn's generated functions as bench.cpp times Pinocchio's: the minimum over 30
+//! repetitions of the mean ns per call over 1000 seeded states. One JSON object per line.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use symdyn::Robot;
+
+mod robots {
+    include!(concat!(env!("OUT_DIR"), "/robots.rs"));
+}
+
+const S: usize = 1000;
+
+/// The whole result goes through `black_box`: were one entry taken, the compiler would drop
+/// the code of the others.
+fn time_ns<T>(mut f: impl FnMut(usize) -> T) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..30 {
+        let t0 = Instant::now();
+        for k in 0..S {
+            black_box(f(black_box(k)));
+        }
+        best = best.min(t0.elapsed().as_nanos() as f64 / S as f64);
+    }
+    best
+}
+
+fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
+    // A small LCG: reproducible, and no dependency for a benchmark helper.
+    let mut s = seed;
+    (0..S)
+        .map(|_| {
+            std::array::from_fn(|_| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((s >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
+            })
+        })
+        .collect()
+}
+
+fn bench<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
+    let t = R::NOMINAL_PARAMS;
+    let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] { std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i])) };
+    let batches: Vec<_> = (0..S / 8).map(|b| (soa(&q, b), soa(&v, b), soa(&a, b))).collect();
+    let report = |f: &str, ns: f64| println!("{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}", R::NAME);
+    report("inverse_dynamics", time_ns(|k| R::inverse_dynamics(&q[k], &v[k], &a[k], &t)));
+    report("mass_matrix", time_ns(|k| R::mass_matrix(&q[k], &t)));
+    report("forward_dynamics", time_ns(|k| R::forward_dynamics(&q[k], &v[k], &a[k], &t)));
+    report("coriolis_matrix", time_ns(|k| R::coriolis_matrix(&q[k], &v[k], &t)));
+    report("gravity", time_ns(|k| R::gravity(&q[k], &t)));
+    report("regressor", time_ns(|k| R::regressor(&q[k], &v[k], &a[k])));
+    report("all_terms", time_ns(|k| R::all_terms(&q[k], &v[k], &a[k], &t)));
+    report("inverse_dynamics_derivatives", time_ns(|k| R::inverse_dynamics_derivatives(&q[k], &v[k], &a[k], &t)));
+    report("forward_dynamics_derivatives", time_ns(|k| R::forward_dynamics_derivatives(&q[k], &v[k], &a[k], &t)));
+    // Per state: the time of one batch over 8.
+    let per_batch = |f: &dyn Fn(&([[f64; 8]; N], [[f64; 8]; N], [[f64; 8]; N]))| {
+        time_ns(|k| {
+            if k % 8 == 0 {
+                f(&batches[k / 8])
+            }
+        })
+    };
+    report("inverse_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::inverse_dynamics_x8(q, v, a, &t)); }));
+    report("mass_matrix_x8", per_batch(&|(q, _, _)| { black_box(R::mass_matrix_x8(q, &t)); }));
+    report("gravity_x8", per_batch(&|(q, _, _)| { black_box(R::gravity_x8(q, &t)); }));
+    report("regressor_x8", per_batch(&|(q, v, a)| { black_box(R::regressor_x8(q, v, a)); }));
+    report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::forward_dynamics_x8(q, v, a, &t)); }));
+}
+
+fn main() {
+    bench::<robots::Planar2r, 2, 20>();
+    bench::<robots::Ur5, 6, 60>();
+    bench::<robots::Panda, 7, 70>();
+}
