@@ -9,7 +9,7 @@
 #include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
-#include <pinocchio/parsers/urdf.hpp>
+#include <pinocchio/serialization.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -34,8 +34,11 @@ int main(int argc, char** argv) {
   const int S = 1000;
   for (int r = 1; r + 1 < argc; r += 2) {
     std::string name = argv[r];
+    // The model as Pinocchio's Python URDF parser built it, saved as text by run.sh: the
+    // compiled parser library is built without -march=native, and mixing it with this
+    // translation unit's Eigen alignment crashes.
     Model model;
-    pinocchio::urdf::buildModel(argv[r + 1], model);
+    model.loadFromText(argv[r + 1]);
     Data data(model);
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> u(-2.0, 2.0);

@@ -9,7 +9,7 @@ here="$(cd "$(dirname "$0")" && pwd)"
 work="${TMPDIR:-/tmp}/symdyn-pinocchio"
 mkdir -p "$work" "$here/robots"
 
-python3 -m pip install -q pin==4.1.0 cmeel-eigen cmeel-urdfdom-headers
+python3 -m pip install -q pin==4.1.0 cmeel-eigen
 python3 -m pip download -q --no-deps example-robot-data==6.0.0 -d "$work"
 unzip -qo "$work"/example_robot_data-*.whl -d "$work/erd"
 r="$work/erd/cmeel.prefix/share/example-robot-data/robots"
@@ -20,16 +20,22 @@ sed -e 's/type="prismatic"/type="fixed"/' "$r/panda_description/urdf/panda.urdf"
 
 prefix="$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix"
 build() {
-    g++ -std=c++17 -O3 -march=native -DNDEBUG -DPINOCCHIO_WITH_URDFDOM \
+    g++ -std=c++17 -O3 -march=native -DNDEBUG \
         -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
         "$@" "$here/bench.cpp" \
-        -I"$prefix/include" -I"$prefix/include/eigen3" -I"$prefix/include/urdfdom_headers" -I"$prefix/include/urdfdom" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" \
-        -lpinocchio_parsers -lpinocchio_default -lurdfdom_model -lboost_filesystem -lboost_serialization
+        -I"$prefix/include" -I"$prefix/include/eigen3" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" \
+        -lboost_serialization
 }
-build -o "$work/pin_native"
-build -mno-avx512f -o "$work/pin_noavx512"
+build -o "$work/pin_native" &
+build -mno-avx512f -o "$work/pin_noavx512" &
+wait
 
-args=(planar_2r "$here/robots/planar_2r.urdf" ur5 "$here/robots/ur5.urdf" panda "$here/robots/panda.urdf")
+args=()
+for robot in planar_2r ur5 panda; do
+    python3 -c 'import sys, pinocchio as pin; pin.buildModelFromUrdf(sys.argv[1]).saveToText(sys.argv[2])' \
+        "$here/robots/$robot.urdf" "$work/$robot.txt"
+    args+=("$robot" "$work/$robot.txt")
+done
 "$work/pin_native" "${args[@]}" > "$work/pin_native.json"
 "$work/pin_noavx512" "${args[@]}" > "$work/pin_noavx512.json"
 cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" > "$work/symdyn.json"
