@@ -57,61 +57,33 @@ pub fn robot_items(
     ty: &proc_macro2::Ident,
     rt: &TokenStream,
 ) -> TokenStream {
-    let n = Literal::usize_unsuffixed(d.dof);
-    let p = Literal::usize_unsuffixed(d.params);
-    let name = &model.name;
+    let (n, p) = (
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
     let source = model
         .source
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let doc = format!(" `{name}`: {n} joints, {p} inertial parameters, generated from `{source}`.");
-    let joint_names = model.joint_names();
-    let param_names = model.param_names();
-    let nominal = model.nominal_params().into_iter().map(f64_lit);
-    let gravity = vec3(model.gravity);
-    let warnings = &model.warnings;
-    let bodies = model.bodies.iter().map(|b| body_info(b, rt));
-    let frames = model.frames.iter().map(|f| {
-        let fname = &f.name;
-        let body = option_index(f.body);
-        let rot = mat3(f.transform.rotation);
-        let tr = vec3(f.transform.translation);
-        quote!(#rt::FrameInfo { name: #fname, body: #body, offset: #rt::Pose { rotation: #rot, translation: #tr } })
-    });
-    let nb = Literal::usize_unsuffixed(model.bodies.len());
-    let nf = Literal::usize_unsuffixed(model.frames.len());
-    let g = &d.graph;
-    let body = |out: &Out| function_body(g, out, rt);
-    let tau = body(&Out::vector(&d.tau));
-    let mass = body(&Out::matrix(&d.mass));
-    let cor = body(&Out::matrix(&d.coriolis));
-    let grav = body(&Out::vector(&d.gravity));
-    let reg = body(&Out::matrix(&d.regressor));
-    let reg_sl = body(&Out::matrix(&d.regressor_sl));
-    let fd = solve::forward_dynamics_body(d, rt, false);
-    // The batched forms: the same bodies on lanes, the state arguments rebound to X8 rows.
-    let x8 = |out: &Out| lanes_body(g, out, rt, Lanes::Arrays);
-    let tau_x8 = x8(&Out::vector(&d.tau));
-    let mass_x8 = x8(&Out::matrix(&d.mass));
-    let grav_x8 = x8(&Out::vector(&d.gravity));
-    let reg_x8 = x8(&Out::matrix(&d.regressor));
-    let fd_x8 = solve::forward_dynamics_body(d, rt, true);
-    let id_derivs = body(&Out::Tuple(vec![
-        Out::matrix(&d.tau_dq),
-        Out::matrix(&d.tau_dqd),
-    ]));
-    let all = body(&Out::Tuple(vec![
-        Out::matrix(&d.mass),
-        Out::matrix(&d.coriolis),
-        Out::vector(&d.gravity),
-        Out::vector(&d.tau),
-    ]));
+    let doc = format!(
+        " `{}`: {n} joints, {p} inertial parameters, generated from `{source}`.",
+        model.name
+    );
+    let (nb, nf) = (
+        Literal::usize_unsuffixed(model.bodies.len()),
+        Literal::usize_unsuffixed(model.frames.len()),
+    );
     let poses = |ps: &[([[Id; 3]; 3], [Id; 3])]| {
-        Out::Array(ps.iter().map(|(r, t)| Out::Pose(*r, *t)).collect())
+        function_body(
+            &d.graph,
+            &Out::Array(ps.iter().map(|(r, t)| Out::Pose(*r, *t)).collect()),
+            rt,
+        )
     };
-    let bposes = body(&poses(&d.body_poses));
-    let fposes = body(&poses(&d.frame_poses));
+    let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
+    let consts = constants(model, &source, rt);
+    let (scalar, batched) = (scalar_functions(d, rt), batched_functions(d, rt));
     quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -127,54 +99,123 @@ pub fn robot_items(
 
         #[allow(unused_variables, unused_parens, clippy::all)]
         impl #rt::Robot<#n, #p> for #ty {
-            const NAME: &'static str = #name;
-            const SOURCE: &'static str = #source;
-            const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
-            const PARAM_NAMES: [&'static str; #p] = [#(#param_names),*];
-            const NOMINAL_PARAMS: [f64; #p] = [#(#nominal),*];
-            const GRAVITY: [f64; 3] = #gravity;
-            const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
-            const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
-            const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
-
-            fn inverse_dynamics(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #tau }
-            fn mass_matrix(q: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #mass }
-            fn coriolis_matrix(q: &[f64; #n], qd: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #cor }
-            fn gravity(q: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #grav }
-            fn regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #p]; #n] { #reg }
-            fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
-            fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
-            fn inverse_dynamics_derivatives(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> ([[f64; #n]; #n], [[f64; #n]; #n]) { #id_derivs }
-            fn inverse_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
-                let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
-                #tau_x8
-            }
-            fn mass_matrix_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[[f64; 8]; #n]; #n] {
-                let q = #rt::X8::rows(q);
-                #mass_x8
-            }
-            fn gravity_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
-                let q = #rt::X8::rows(q);
-                #grav_x8
-            }
-            fn regressor_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n]) -> [[[f64; 8]; #p]; #n] {
-                let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
-                #reg_x8
-            }
-            fn forward_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], tau: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
-                let (q, qd, tau) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(tau));
-                #fd_x8
-            }
-            fn all_terms(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> #rt::AllTerms<#n> {
-                let (mass, coriolis, gravity, tau) = { #all };
-                #rt::AllTerms { mass, coriolis, gravity, tau }
-            }
+            #consts
+            #scalar
+            #batched
             fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
                 Self::body_pose_array(q).get(body).copied()
             }
             fn frame_pose(q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
                 Self::frame_poses(q).get(frame).copied()
             }
+        }
+    }
+}
+
+/// The robot's data: names, nominal θ, gravity, tree, frames and warnings.
+fn constants(model: &Model, source: &str, rt: &TokenStream) -> TokenStream {
+    let (n, p) = (
+        Literal::usize_unsuffixed(model.dof()),
+        Literal::usize_unsuffixed(model.param_count()),
+    );
+    let name = &model.name;
+    let joint_names = model.joint_names();
+    let param_names = model.param_names();
+    let nominal = model.nominal_params().into_iter().map(f64_lit);
+    let gravity = vec3(model.gravity);
+    let warnings = &model.warnings;
+    let bodies = model.bodies.iter().map(|b| body_info(b, rt));
+    let frames = model.frames.iter().map(|f| {
+        let fname = &f.name;
+        let body = option_index(f.body);
+        let (rot, tr) = (mat3(f.transform.rotation), vec3(f.transform.translation));
+        quote!(#rt::FrameInfo { name: #fname, body: #body, offset: #rt::Pose { rotation: #rot, translation: #tr } })
+    });
+    quote! {
+        const NAME: &'static str = #name;
+        const SOURCE: &'static str = #source;
+        const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
+        const PARAM_NAMES: [&'static str; #p] = [#(#param_names),*];
+        const NOMINAL_PARAMS: [f64; #p] = [#(#nominal),*];
+        const GRAVITY: [f64; 3] = #gravity;
+        const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
+        const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
+        const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
+    }
+}
+
+/// The dynamics of one state.
+fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let (n, p) = (
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
+    let body = |out: &Out| function_body(&d.graph, out, rt);
+    let tau = body(&Out::vector(&d.tau));
+    let mass = body(&Out::matrix(&d.mass));
+    let cor = body(&Out::matrix(&d.coriolis));
+    let grav = body(&Out::vector(&d.gravity));
+    let reg = body(&Out::matrix(&d.regressor));
+    let reg_sl = body(&Out::matrix(&d.regressor_sl));
+    let fd = solve::forward_dynamics_body(d, rt, false);
+    let id_derivs = body(&Out::Tuple(vec![
+        Out::matrix(&d.tau_dq),
+        Out::matrix(&d.tau_dqd),
+    ]));
+    let all = body(&Out::Tuple(vec![
+        Out::matrix(&d.mass),
+        Out::matrix(&d.coriolis),
+        Out::vector(&d.gravity),
+        Out::vector(&d.tau),
+    ]));
+    quote! {
+        fn inverse_dynamics(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #tau }
+        fn mass_matrix(q: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #mass }
+        fn coriolis_matrix(q: &[f64; #n], qd: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #cor }
+        fn gravity(q: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #grav }
+        fn regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #p]; #n] { #reg }
+        fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
+        fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
+        fn inverse_dynamics_derivatives(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> ([[f64; #n]; #n], [[f64; #n]; #n]) { #id_derivs }
+        fn all_terms(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> #rt::AllTerms<#n> {
+            let (mass, coriolis, gravity, tau) = { #all };
+            #rt::AllTerms { mass, coriolis, gravity, tau }
+        }
+    }
+}
+
+/// The batched forms: the same bodies on lanes, the state arguments rebound to X8 rows.
+fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let (n, p) = (
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
+    let x8 = |out: &Out| lanes_body(&d.graph, out, rt, Lanes::Arrays);
+    let tau = x8(&Out::vector(&d.tau));
+    let mass = x8(&Out::matrix(&d.mass));
+    let grav = x8(&Out::vector(&d.gravity));
+    let reg = x8(&Out::matrix(&d.regressor));
+    let fd = solve::forward_dynamics_body(d, rt, true);
+    quote! {
+        fn inverse_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
+            let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
+            #tau
+        }
+        fn mass_matrix_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[[f64; 8]; #n]; #n] {
+            let q = #rt::X8::rows(q);
+            #mass
+        }
+        fn gravity_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
+            let q = #rt::X8::rows(q);
+            #grav
+        }
+        fn regressor_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n]) -> [[[f64; 8]; #p]; #n] {
+            let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
+            #reg
+        }
+        fn forward_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], tau: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
+            let (q, qd, tau) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(tau));
+            #fd
         }
     }
 }
