@@ -599,6 +599,46 @@ macro_rules! robot_tests {
             fn forward_dynamics_derivatives_match_differences() {
                 super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
             }
+            /// The θ-baked variants equal the θ-argument forms at the nominal θ, to rounding:
+            /// folding θ into the constants reassociates a product or two per term.
+            #[test]
+            fn nominal_variants_equal_the_theta_argument_forms() {
+                use crate::common::*;
+                use symdyn::Robot;
+                let t = <R as Robot<$n, $p>>::NOMINAL_PARAMS;
+                let mut rng = rng(36);
+                for _ in 0..super::SAMPLES {
+                    let (q, qd, qdd) = (
+                        vector::<$n>(&mut rng, 3.0),
+                        vector::<$n>(&mut rng, 2.0),
+                        vector::<$n>(&mut rng, 2.0),
+                    );
+                    let tau = <R as Robot<$n, $p>>::inverse_dynamics(&q, &qd, &qdd, &t);
+                    assert_close(
+                        "τ nominal",
+                        &R::inverse_dynamics_nominal(&q, &qd, &qdd),
+                        &tau,
+                        1e-12,
+                        None,
+                    );
+                    let m = flat(&<R as Robot<$n, $p>>::mass_matrix(&q, &t));
+                    assert_close(
+                        "M nominal",
+                        &flat(&R::mass_matrix_nominal(&q)),
+                        &m,
+                        1e-12,
+                        None,
+                    );
+                    let g = <R as Robot<$n, $p>>::gravity(&q, &t);
+                    assert_close(
+                        "g nominal",
+                        &R::gravity_nominal(&q),
+                        &g,
+                        1e-12,
+                        Some(max_abs(&tau).max(1.0)),
+                    );
+                }
+            }
             #[test]
             fn batched_forms_equal_the_scalar_ones() {
                 super::batched_equal_scalar::<R, $n, $p>();

@@ -28,6 +28,7 @@ pairs = [
     ("forward dynamics, x8 per state", "forward_dynamics_x8", "aba"),
 ]
 robots = ["planar_2r", "ur5", "panda"]
+baked = [("τ", "inverse_dynamics"), ("M", "mass_matrix"), ("g", "gravity")]
 print("| function | " + " | ".join(f"{r}: symdyn ns / Pinocchio ns (ratio)" for r in robots) + " |")
 print("|---" * (len(robots) + 1) + "|")
 for label, ours_fn, pin_fn in pairs:
@@ -35,4 +36,15 @@ for label, ours_fn, pin_fn in pairs:
     for r in robots:
         a, b = ours.get((r, ours_fn)), pin.get((r, pin_fn))
         cells.append(f"{a:.0f} / {b:.0f} ({b / a:.1f}×)" if a and b else "–")
+    print(f"| {label} | " + " | ".join(cells) + " |")
+
+print()
+print("θ baked in as constants (`*_nominal`), against θ as an argument, symdyn ns:")
+print("| function | " + " | ".join(robots) + " |")
+print("|---" * (len(robots) + 1) + "|")
+for label, fn in baked:
+    cells = []
+    for r in robots:
+        a, b = ours.get((r, fn + "_nominal")), ours.get((r, fn))
+        cells.append(f"{a:.0f} vs {b:.0f} ({b / a:.2f}×)" if a and b else "–")
     print(f"| {label} | " + " | ".join(cells) + " |")

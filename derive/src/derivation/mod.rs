@@ -41,6 +41,10 @@ pub struct Derivation {
     pub tau_dq: Vec<Vec<Id>>,
     /// ∂τ_i/∂q̇_j = 2 C_ij, rows.
     pub tau_dqd: Vec<Vec<Id>>,
+    /// τ, M and g with θ the nominal parameters, folded in as constants.
+    pub nominal_tau: Vec<Id>,
+    pub nominal_mass: Vec<Vec<Id>>,
+    pub nominal_gravity: Vec<Id>,
     /// World pose of every body frame (rotation, translation).
     pub body_poses: Vec<(M3, V3)>,
     /// World pose of every named frame.
@@ -78,6 +82,8 @@ pub fn derive(model: &Model) -> Derivation {
     let bias = graph.substitute(&tau, |v| matches!(v, Var::Qdd(_)).then_some(zero));
     let tau_dq = jacobian(&mut graph, &tau, dof, Var::Q);
     let tau_dqd = jacobian(&mut graph, &tau, dof, Var::Qd);
+    let (nominal_tau, nominal_mass, nominal_gravity) =
+        nominal(&mut graph, model, &tau, &mass, &gravity);
     Derivation {
         graph,
         dof,
@@ -91,6 +97,9 @@ pub fn derive(model: &Model) -> Derivation {
         bias,
         tau_dq,
         tau_dqd,
+        nominal_tau,
+        nominal_mass,
+        nominal_gravity,
         body_poses,
         frame_poses,
     }
@@ -123,4 +132,31 @@ fn jacobian(graph: &mut Graph, rows: &[Id], n: usize, f: fn(u16) -> Var) -> Vec<
         }
     }
     out
+}
+
+/// τ, M and g with every θ_k replaced by the description's value: constant folding then drops
+/// the products with zero parameters and merges the others into the coefficients.
+#[allow(clippy::type_complexity)]
+fn nominal(
+    graph: &mut Graph,
+    model: &Model,
+    tau: &[Id],
+    mass: &[Vec<Id>],
+    gravity: &[Id],
+) -> (Vec<Id>, Vec<Vec<Id>>, Vec<Id>) {
+    let theta: Vec<Id> = model
+        .nominal_params()
+        .into_iter()
+        .map(|x| graph.constant(x))
+        .collect();
+    let mut fold = |rows: &[Id]| {
+        graph.substitute(rows, |v| match v {
+            Var::Theta(k) => Some(theta[k as usize]),
+            _ => None,
+        })
+    };
+    let t = fold(tau);
+    let m = mass.iter().map(|row| fold(row)).collect();
+    let g = fold(gravity);
+    (t, m, g)
 }

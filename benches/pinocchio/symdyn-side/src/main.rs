@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use symdyn::Robot;
 
+#[allow(dead_code)] // ROBOT_NAMES
 mod robots {
     include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 }
@@ -69,8 +70,23 @@ fn bench<R: Robot<N, P>, const N: usize, const P: usize>() {
     report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::forward_dynamics_x8(q, v, a, &t)); }));
 }
 
+/// The θ-baked variants (inherent functions of each type, so one macro arm per robot).
+macro_rules! nominal {
+    ($ty:ty, $n:literal) => {{
+        let (q, v, a) = (states::<$n>(1), states::<$n>(2), states::<$n>(3));
+        let name = <$ty as Robot<$n, { 10 * $n }>>::NAME;
+        let report = |f: &str, ns: f64| println!("{{\"robot\": \"{name}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}");
+        report("inverse_dynamics_nominal", time_ns(|k| <$ty>::inverse_dynamics_nominal(&q[k], &v[k], &a[k])));
+        report("mass_matrix_nominal", time_ns(|k| <$ty>::mass_matrix_nominal(&q[k])));
+        report("gravity_nominal", time_ns(|k| <$ty>::gravity_nominal(&q[k])));
+    }};
+}
+
 fn main() {
     bench::<robots::Planar2r, 2, 20>();
     bench::<robots::Ur5, 6, 60>();
     bench::<robots::Panda, 7, 70>();
+    nominal!(robots::Planar2r, 2);
+    nominal!(robots::Ur5, 6);
+    nominal!(robots::Panda, 7);
 }
