@@ -16,6 +16,10 @@ use symdyn_derive::sig4;
     about = "Symbolic robot dynamics and model-based control"
 )]
 struct Cli {
+    /// For description files: inertias that break the triangle inequality are errors, not
+    /// warnings.
+    #[arg(long, global = true)]
+    strict: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -151,7 +155,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             controller,
             json,
         } => {
-            let s = Scenario::load(&scenario)?;
+            let mut s = Scenario::load(&scenario)?;
+            s.strict |= cli.strict;
             let outcomes =
                 run_scenario(&s, controller, &mut |_, _, _| {}).context("running the scenario")?;
             let metrics: Vec<_> = outcomes.iter().map(|o| &o.metrics).collect();
@@ -180,15 +185,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out,
             controller,
             quiet,
-        } => report(&scenario, &out, controller, quiet)?,
+        } => report(&scenario, &out, controller, quiet, cli.strict)?,
         Command::Paper {
             out,
             scenario,
             quiet,
-        } => report(&scenario, &out, None, quiet)?,
+        } => report(&scenario, &out, None, quiet, cli.strict)?,
         Command::BaseParams { robot, samples } => {
             let lines = if is_description(&robot) {
-                let model = symdyn::simulation::run::load_description(Path::new(&robot))?;
+                let model =
+                    symdyn::simulation::run::load_description(Path::new(&robot), cli.strict)?;
                 symdyn::with_interpreted!(&model, d, N, P => base_params(&d, samples))
                     .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
             } else {
@@ -218,9 +224,11 @@ fn report(
     out: &std::path::Path,
     only: Option<ControllerKind>,
     quiet: bool,
+    strict: bool,
 ) -> anyhow::Result<()> {
     use std::io::IsTerminal;
-    let scenario = Scenario::load(path)?;
+    let mut scenario = Scenario::load(path)?;
+    scenario.strict |= strict;
     let show = !quiet && std::io::stderr().is_terminal();
     let bar = if show {
         indicatif::ProgressBar::new(100)

@@ -180,3 +180,28 @@ fn file_robots_the_interpreter_cannot_size_get_a_clear_error() {
         "{e}"
     );
 }
+
+/// `strict = true` in a scenario (or `--strict`) refuses a description whose inertias break the
+/// triangle inequality; without it the same file loads and the scenario fails later, on its own
+/// trajectory (the PUMA has 6 joints, the paper's trajectory 2).
+#[test]
+fn strict_scenarios_refuse_triangle_violations() {
+    let dir = scratch("strict");
+    let puma = root().join("generated/robots/puma560.toml");
+    let text = std::fs::read_to_string(root().join("scenarios/paper.toml")).unwrap();
+    let text = text.replace(
+        "robot = \"planar_2r\"",
+        &format!("robot = {:?}", puma.display().to_string()),
+    );
+    let file = dir.join("s.toml");
+    std::fs::write(&file, format!("strict = true\n{text}")).unwrap();
+    let Err(e) = run_scenario(&Scenario::load(&file).unwrap(), None, &mut |_, _, _| {}) else {
+        panic!("strict mode accepted the PUMA 560's inertias");
+    };
+    assert!(e.to_string().contains("triangle"), "{e}");
+    std::fs::write(&file, text).unwrap();
+    let Err(e) = run_scenario(&Scenario::load(&file).unwrap(), None, &mut |_, _, _| {}) else {
+        panic!("a 2-joint trajectory ran on a 6-joint arm");
+    };
+    assert!(e.to_string().contains("trajectory"), "{e}");
+}

@@ -31,9 +31,11 @@ fn run_for<D: Dynamics<N, P>, const N: usize, const P: usize>(
     Ok(out)
 }
 
-/// Loads a description file as a model, with the generator's error as the message.
-pub fn load_description(path: &std::path::Path) -> Result<symdyn_derive::Model> {
-    let model = symdyn_derive::load(path).map_err(|e| Error::Description(e.to_string()))?;
+/// Loads a description file as a model, with the generator's error as the message; its
+/// warnings go to stderr, and `strict` makes them errors.
+pub fn load_description(path: &std::path::Path, strict: bool) -> Result<symdyn_derive::Model> {
+    let model =
+        symdyn_derive::load_with(path, strict).map_err(|e| Error::Description(e.to_string()))?;
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }
@@ -59,7 +61,7 @@ pub fn run_scenario(
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Vec<Outcome>> {
     if let Some(file) = scenario.robot_file() {
-        let model = load_description(&file)?;
+        let model = load_description(&file, scenario.strict)?;
         return crate::with_interpreted!(&model, d, N, P => run_for(&d, scenario, only, progress)?)
             .unwrap_or_else(|| Err(unsupported_size(&model)));
     }

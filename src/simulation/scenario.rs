@@ -141,7 +141,12 @@ fn default_tool() -> String {
 pub struct Scenario {
     #[serde(skip)]
     pub path: PathBuf,
+    /// A generated robot's name, or a description file (relative to this file).
     pub robot: String,
+    /// For a description file: refuse inertias that break the triangle inequality instead of
+    /// warning (the CLIs' `--strict` sets it too).
+    #[serde(default)]
+    pub strict: bool,
     pub duration: f64,
     pub dt: f64,
     #[serde(default = "default_integrator")]
