@@ -15,8 +15,8 @@
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
 pub use symdyn_core::{
-    spd_inverse, AllTerms, BodyInfo, FrameInfo, JointKind, Pose, Robot, PARAMS_PER_BODY,
-    PARAM_SUFFIXES, X8,
+    coulomb_sign, spd_inverse, AllTerms, BodyInfo, FrameInfo, JointKind, JointLimits, Pose, Robot,
+    FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};

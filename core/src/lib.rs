@@ -83,6 +83,34 @@ pub struct FrameInfo {
     pub offset: Pose,
 }
 
+/// Friction parameters per joint, `[fv, fc, fo, ia]` (see [`Robot::friction_regressor`]).
+pub const FRICTION_PARAMS_PER_JOINT: usize = 4;
+
+/// Names of a joint's friction parameters, in φ order; a parameter is named `<joint>.<suffix>`.
+pub const FRICTION_SUFFIXES: [&str; FRICTION_PARAMS_PER_JOINT] = ["fv", "fc", "fo", "ia"];
+
+/// sign(x) with sign(0) = 0: the Coulomb column of the friction regressor, so that a joint at
+/// rest contributes no Coulomb torque to an identification.
+pub fn coulomb_sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// A joint's limits from the description; infinite where it gives none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    pub lower: f64,
+    pub upper: f64,
+    pub velocity: f64,
+    pub acceleration: f64,
+    pub effort: f64,
+}
+
 /// M, C, g and τ at one state, computed by one pass that shares trigonometry and kinematics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AllTerms<const N: usize> {
@@ -182,6 +210,45 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
             })
         };
         (neg_product(&dq), neg_product(&dqd), minv)
+    }
+
+    /// A row of [`base_regressor`](Self::base_regressor): `[f64; B]`, B base parameters.
+    type BaseRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    /// A row of [`friction_regressor`](Self::friction_regressor): `[f64; 4 N]`.
+    type FrictionRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    /// `<joint>.fv`, `<joint>.fc`, `<joint>.fo`, `<joint>.ia` for each joint: the names of φ.
+    const FRICTION_PARAM_NAMES: &'static [&'static str];
+    /// φ of the description (URDF `<dynamics damping friction>`, TOML `dynamics`), 4 N values.
+    const NOMINAL_FRICTION: &'static [f64];
+    /// Joint limits of the description, in q order.
+    const LIMITS: [JointLimits; N];
+    /// Names of the base parameters β: the parameter of each kept column, with `R` appended
+    /// when others are grouped into it.
+    const BASE_PARAM_NAMES: &'static [&'static str];
+    /// Each β as a combination of standard parameters, with the description's numbers, e.g.
+    /// `link2.izz + 0.4318^2·link3.m`; terms found by the rank test rather than by a grouping
+    /// rule carry `≈`.
+    const BASE_PARAM_FORMULAS: &'static [&'static str];
+
+    /// Y_f(q̇, q̈), N rows of 4 N, with τ = Y θ + Y_f φ: row i has q̇_i, sign q̇_i (0 at rest),
+    /// 1 and q̈_i in the columns of joint i's `fv`, `fc`, `fo` and `ia`, and zeros elsewhere.
+    fn friction_regressor(qd: &[f64; N], qdd: &[f64; N]) -> [Self::FrictionRow; N];
+    /// Y_base(q, q̇, q̈) with τ = Y_base β: the columns of Y that the base parameters keep.
+    fn base_regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Self::BaseRow; N];
+    /// The Slotine–Li form: Y_base(q, q̇, v, a) β = M a + C v + g.
+    fn base_regressor_sl(
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> [Self::BaseRow; N];
+    /// β = K θ, the base parameters of standard parameters θ.
+    fn base_params(theta: &[f64; P]) -> Self::BaseRow;
+
+    /// τ_f = Y_f φ: the friction and armature torque for friction parameters `phi` (4 N).
+    fn friction_torque(qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
+        let y = Self::friction_regressor(qd, qdd);
+        core::array::from_fn(|i| y[i].as_ref().iter().zip(phi).map(|(a, b)| a * b).sum())
     }
 
     /// World pose of body `body` (index into `BODIES`).

@@ -32,6 +32,17 @@ pub struct Evaluation {
     pub y: Vec<Vec<f64>>,
     #[serde(rename = "Y_sl", skip_serializing_if = "Option::is_none")]
     pub y_sl: Option<Vec<Vec<f64>>>,
+    /// Y's columns of the base parameters: τ = Y_base β.
+    #[serde(rename = "Y_base")]
+    pub y_base: Vec<Vec<f64>>,
+    /// β of `params`.
+    pub params_base: Vec<f64>,
+    pub param_base_names: Vec<String>,
+    /// Each β as a combination of standard parameters.
+    pub param_base_formulas: Vec<String>,
+    /// φ of the description and its names (`<joint>.fv`, `.fc`, `.fo`, `.ia`).
+    pub friction_params: Vec<f64>,
+    pub friction_param_names: Vec<String>,
 }
 
 /// Evaluates everything at `state`; `tau` is M q̈ + C q̇ + g computed by the graph's own τ.
@@ -67,7 +78,18 @@ pub fn evaluate(model: &Model, d: &Derivation, state: &State) -> Evaluation {
     let tau = take(1, n).remove(0);
     let y = take(n, d.params);
     let y_sl = state.va.map(|_| take(n, d.params));
+    let base = crate::base::base_parameters(model, d);
+    let y_base = y
+        .iter()
+        .map(|row| base.columns.iter().map(|&c| row[c]).collect())
+        .collect();
     Evaluation {
+        y_base,
+        params_base: base.project(state.theta),
+        param_base_names: base.names.clone(),
+        param_base_formulas: base.formulas.clone(),
+        friction_params: model.nominal_friction(),
+        friction_param_names: model.friction_param_names(),
         dof: n,
         joint_names: model.joint_names(),
         param_names: model.param_names(),

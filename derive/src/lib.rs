@@ -11,6 +11,7 @@
 //! `symdyn::Robot<N, P>`. [`Builder::generate`] is the pure step: it returns the files' text.
 //! `symdyn::robot!(Arm, "robots/arm.urdf")` does the same from a macro.
 
+mod base;
 mod builder;
 mod codegen;
 mod derivation;
@@ -24,11 +25,15 @@ mod tape;
 
 use std::path::Path;
 
+pub use base::{base_parameters, BaseParameters, RANK_TOLERANCE, ZERO_TOLERANCE};
 pub use builder::{Builder, GeneratedFile};
 pub use derivation::{derive, Derivation};
 pub use error::{Error, Location, Result};
 pub use expr::{Graph, Id, Node, Var};
-pub use model::{Body, Frame, JointKind, Model, PARAMS_PER_BODY, PARAM_SUFFIXES};
+pub use model::{
+    Body, Frame, JointDynamics, JointKind, JointLimits, Model, FRICTION_PARAMS_PER_JOINT,
+    FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES,
+};
 pub use parse::EXTENSIONS;
 pub use tape::Tape;
 

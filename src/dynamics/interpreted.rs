@@ -11,7 +11,7 @@ use symdyn_derive::{Model, Tape, Var};
 
 use super::Dynamics;
 use crate::error::{Error, Result};
-use crate::{BodyInfo, FrameInfo, JointKind, Pose};
+use crate::{coulomb_sign, BodyInfo, FrameInfo, JointKind, JointLimits, Pose};
 
 struct Inner {
     name: &'static str,
@@ -29,6 +29,14 @@ struct Inner {
     regressor_sl: Tape,
     body_poses: Tape,
     frame_poses: Tape,
+    friction_names: &'static [&'static str],
+    friction: Vec<f64>,
+    limits: Vec<JointLimits>,
+    base_names: &'static [&'static str],
+    base_formulas: &'static [&'static str],
+    base_map: Vec<Vec<(usize, f64)>>,
+    base_regressor: Tape,
+    base_regressor_sl: Tape,
 }
 
 /// A robot with `N` joints and `P` parameters interpreted from its description.
@@ -117,7 +125,21 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
         let g = &d.graph;
         let flat = |rows: &[Vec<symdyn_derive::Id>]| Tape::new(g, &rows.concat());
         let (bodies, frames) = tree(model);
+        let base = symdyn_derive::base_parameters(model, &d);
+        let select = |rows: &[Vec<symdyn_derive::Id>]| -> Vec<Vec<symdyn_derive::Id>> {
+            rows.iter()
+                .map(|r| base.columns.iter().map(|&c| r[c]).collect())
+                .collect()
+        };
         let inner = Inner {
+            friction_names: leak_names(model.friction_param_names()),
+            friction: model.nominal_friction(),
+            limits: model.limits.iter().map(limits).collect(),
+            base_names: leak_names(base.names.clone()),
+            base_formulas: leak_names(base.formulas.clone()),
+            base_map: base.map.clone(),
+            base_regressor: flat(&select(&d.regressor)),
+            base_regressor_sl: flat(&select(&d.regressor_sl)),
             name: leak(&model.name),
             joint_names: leak_names(model.joint_names()),
             param_names: leak_names(model.param_names()),
@@ -143,6 +165,16 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
     pub fn load(path: &Path) -> Result<Self> {
         let model = symdyn_derive::load(path).map_err(|e| Error::Description(e.to_string()))?;
         Self::new(&model)
+    }
+}
+
+fn limits(l: &symdyn_derive::JointLimits) -> JointLimits {
+    JointLimits {
+        lower: l.lower,
+        upper: l.upper,
+        velocity: l.velocity,
+        acceleration: l.acceleration,
+        effort: l.effort,
     }
 }
 
@@ -250,6 +282,61 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
             .regressor_sl
             .eval(inputs(q, qd, &[], v, a, &[]), &mut out);
         rows(&out)
+    }
+    fn friction_param_names(&self) -> &'static [&'static str] {
+        self.inner.friction_names
+    }
+    fn nominal_friction(&self) -> Vec<f64> {
+        self.inner.friction.clone()
+    }
+    fn limits(&self) -> [JointLimits; N] {
+        std::array::from_fn(|i| self.inner.limits[i])
+    }
+    fn base_param_names(&self) -> &'static [&'static str] {
+        self.inner.base_names
+    }
+    fn base_param_formulas(&self) -> &'static [&'static str] {
+        self.inner.base_formulas
+    }
+    fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
+        // The model of symdyn_derive::JointDynamics, as the generated code writes it.
+        let mut y = vec![0.0; N * 4 * N];
+        for i in 0..N {
+            let row = &mut y[i * 4 * N + 4 * i..][..4];
+            row.copy_from_slice(&[qd[i], coulomb_sign(qd[i]), 1.0, qdd[i]]);
+        }
+        y
+    }
+    fn friction_torque(&self, qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
+        let y = self.friction_regressor(qd, qdd);
+        std::array::from_fn(|i| (0..4 * N).map(|k| y[i * 4 * N + k] * phi[k]).sum())
+    }
+    fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
+        let mut out = vec![0.0; self.inner.base_regressor.len()];
+        self.inner
+            .base_regressor
+            .eval(inputs(q, qd, qdd, &[], &[], &[]), &mut out);
+        out
+    }
+    fn base_regressor_sl(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> Vec<f64> {
+        let mut out = vec![0.0; self.inner.base_regressor_sl.len()];
+        self.inner
+            .base_regressor_sl
+            .eval(inputs(q, qd, &[], v, a, &[]), &mut out);
+        out
+    }
+    fn base_params(&self, theta: &[f64; P]) -> Vec<f64> {
+        self.inner
+            .base_map
+            .iter()
+            .map(|row| row.iter().map(|&(j, c)| c * theta[j]).sum())
+            .collect()
     }
     fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
         let mut out = vec![0.0; self.inner.body_poses.len()];

@@ -2,7 +2,7 @@
 //! alike on generated robots (every [`Robot`] type is one) and on descriptions interpreted at
 //! run time ([`Interpreted`](super::Interpreted)).
 
-use crate::{BodyInfo, FrameInfo, Pose, Robot};
+use crate::{BodyInfo, FrameInfo, JointLimits, Pose, Robot};
 
 /// Everything the runtime asks of a robot, through `&self`. Joint and parameter order are the
 /// generator's (see [`Robot`]); matrices are arrays of rows.
@@ -38,6 +38,29 @@ pub trait Dynamics<const N: usize, const P: usize>: Clone + Send + Sync + 'stati
         v: &[f64; N],
         a: &[f64; N],
     ) -> [[f64; P]; N];
+    /// `<joint>.fv`, `.fc`, `.fo`, `.ia` per joint (see [`Robot::friction_regressor`]).
+    fn friction_param_names(&self) -> &'static [&'static str];
+    /// φ of the description, 4 N values.
+    fn nominal_friction(&self) -> Vec<f64>;
+    fn limits(&self) -> [JointLimits; N];
+    fn base_param_names(&self) -> &'static [&'static str];
+    fn base_param_formulas(&self) -> &'static [&'static str];
+    /// Y_f(q̇, q̈) row-major, N × 4 N.
+    fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64>;
+    /// τ_f = Y_f φ.
+    fn friction_torque(&self, qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N];
+    /// Y_base(q, q̇, q̈) row-major, N × B.
+    fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64>;
+    /// The Slotine–Li Y_base(q, q̇, v, a) row-major, N × B.
+    fn base_regressor_sl(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> Vec<f64>;
+    /// β of θ.
+    fn base_params(&self, theta: &[f64; P]) -> Vec<f64>;
     /// World pose of every body, in `bodies()` order.
     fn body_poses(&self, q: &[f64; N]) -> Vec<Pose>;
     /// World pose of named frame `frame` (index into `frames()`).
@@ -101,10 +124,53 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Dynamics<N, P> for R {
     ) -> [[f64; P]; N] {
         <R as Robot<N, P>>::regressor_sl(q, qd, v, a)
     }
+    fn friction_param_names(&self) -> &'static [&'static str] {
+        R::FRICTION_PARAM_NAMES
+    }
+    fn nominal_friction(&self) -> Vec<f64> {
+        R::NOMINAL_FRICTION.to_vec()
+    }
+    fn limits(&self) -> [JointLimits; N] {
+        R::LIMITS
+    }
+    fn base_param_names(&self) -> &'static [&'static str] {
+        R::BASE_PARAM_NAMES
+    }
+    fn base_param_formulas(&self) -> &'static [&'static str] {
+        R::BASE_PARAM_FORMULAS
+    }
+    fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
+        flatten(&<R as Robot<N, P>>::friction_regressor(qd, qdd))
+    }
+    fn friction_torque(&self, qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
+        <R as Robot<N, P>>::friction_torque(qd, qdd, phi)
+    }
+    fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
+        flatten(&<R as Robot<N, P>>::base_regressor(q, qd, qdd))
+    }
+    fn base_regressor_sl(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> Vec<f64> {
+        flatten(&<R as Robot<N, P>>::base_regressor_sl(q, qd, v, a))
+    }
+    fn base_params(&self, theta: &[f64; P]) -> Vec<f64> {
+        <R as Robot<N, P>>::base_params(theta).as_ref().to_vec()
+    }
     fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
         <R as Robot<N, P>>::body_poses(q).collect()
     }
     fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
         <R as Robot<N, P>>::frame_pose(q, frame)
     }
+}
+
+/// Rows as one row-major vector.
+fn flatten<T: AsRef<[f64]>>(rows: &[T]) -> Vec<f64> {
+    rows.iter()
+        .flat_map(|r| r.as_ref().iter().copied())
+        .collect()
 }

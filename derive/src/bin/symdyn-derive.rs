@@ -38,6 +38,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the base parameters: count, names and grouping formulas.
+    Base {
+        file: PathBuf,
+        /// One JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Evaluate M, C, g, τ and the regressors at one state with the nominal parameters.
     Eval {
         file: PathBuf,
@@ -151,6 +158,32 @@ fn stats_cmd(model: &Model, json: bool) -> Result<(), String> {
     Ok(())
 }
 
+fn base_cmd(model: &Model, json: bool) -> Result<(), String> {
+    let d = derive(model);
+    let base = symdyn_derive::base_parameters(model, &d);
+    if json {
+        let out = serde_json::json!({
+            "robot": model.name, "params": model.param_count(), "base_params": base.len(),
+            "grouped_numerically": base.numeric,
+            "param_base_names": base.names, "formulas": base.formulas,
+            "params_base": base.project(&model.nominal_params()),
+        });
+        println!("{out}");
+        return Ok(());
+    }
+    println!(
+        "robot {}: {} base parameters of {} standard ({} grouped by the rank test)",
+        model.name,
+        base.len(),
+        model.param_count(),
+        base.numeric
+    );
+    for (name, f) in base.names.iter().zip(&base.formulas) {
+        println!("  {name} = {f}");
+    }
+    Ok(())
+}
+
 /// Rows of numbers as an aligned block under `title`.
 fn print_rows(title: &str, rows: &[Vec<f64>]) {
     let cells: Vec<Vec<String>> = rows
@@ -238,6 +271,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Dump { file } => print!("{}", dump(&load(&file, strict)?)),
         Command::Stats { file, json } => stats_cmd(&load(&file, strict)?, json)?,
+        Command::Base { file, json } => base_cmd(&load(&file, strict)?, json)?,
         Command::Eval {
             file,
             q,

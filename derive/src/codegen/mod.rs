@@ -90,6 +90,8 @@ pub fn robot_items(
     );
     let consts = constants(model, &source, rt);
     let (scalar, batched) = (scalar_functions(d, rt), batched_functions(d, rt));
+    let base = crate::base::base_parameters(model, d);
+    let identification = identification_items(model, d, &base, rt);
     quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -114,6 +116,7 @@ pub fn robot_items(
             #consts
             #scalar
             #batched
+            #identification
             fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
                 Self::body_pose_array(q).get(body).copied()
             }
@@ -153,6 +156,92 @@ fn constants(model: &Model, source: &str, rt: &TokenStream) -> TokenStream {
         const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
         const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
         const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
+    }
+}
+
+/// Bounds of a joint as literals (`f64::INFINITY` where the description gives none).
+fn limits_lit(l: &crate::model::JointLimits, rt: &TokenStream) -> TokenStream {
+    let lit = |x: f64| {
+        if x == f64::INFINITY {
+            quote!(f64::INFINITY)
+        } else if x == f64::NEG_INFINITY {
+            quote!(f64::NEG_INFINITY)
+        } else {
+            f64_lit(x)
+        }
+    };
+    let (lo, hi, v, a, e) = (
+        lit(l.lower),
+        lit(l.upper),
+        lit(l.velocity),
+        lit(l.acceleration),
+        lit(l.effort),
+    );
+    quote!(#rt::JointLimits { lower: #lo, upper: #hi, velocity: #v, acceleration: #a, effort: #e })
+}
+
+/// The friction regressor, the base parameters and their regressors: what identification needs.
+fn identification_items(
+    model: &Model,
+    d: &Derivation,
+    base: &crate::base::BaseParameters,
+    rt: &TokenStream,
+) -> TokenStream {
+    let (n, p) = (
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
+    let (b, nf) = (
+        Literal::usize_unsuffixed(base.len()),
+        Literal::usize_unsuffixed(4 * d.dof),
+    );
+    let columns = |rows: &[Vec<Id>]| -> Vec<Vec<Id>> {
+        rows.iter()
+            .map(|r| base.columns.iter().map(|&c| r[c]).collect())
+            .collect()
+    };
+    let body = |out: &Out| function_body(&d.graph, out, rt);
+    let yb = body(&Out::matrix(&columns(&d.regressor)));
+    let yb_sl = body(&Out::matrix(&columns(&d.regressor_sl)));
+    let beta = base.map.iter().map(|row| {
+        let terms = row.iter().map(|&(j, c)| {
+            let j = Literal::usize_unsuffixed(j);
+            if c == 1.0 {
+                quote!(theta[#j])
+            } else {
+                let c = f64_lit(c);
+                quote!(#c * theta[#j])
+            }
+        });
+        quote!(#(#terms)+*)
+    });
+    let friction_rows = (0..d.dof).map(|i| {
+        let il = Literal::usize_unsuffixed(i);
+        let cells = (0..4 * d.dof).map(|k| match (k / 4 == i).then_some(k % 4) {
+            Some(0) => quote!(qd[#il]),
+            Some(1) => quote!(#rt::coulomb_sign(qd[#il])),
+            Some(2) => quote!(1.0),
+            Some(3) => quote!(qdd[#il]),
+            _ => quote!(0.0),
+        });
+        quote!([#(#cells),*])
+    });
+    let (base_names, formulas) = (&base.names, &base.formulas);
+    let friction_names = model.friction_param_names();
+    let friction = model.nominal_friction().into_iter().map(f64_lit);
+    let limits = model.limits.iter().map(|l| limits_lit(l, rt));
+    quote! {
+        type BaseRow = [f64; #b];
+        type FrictionRow = [f64; #nf];
+        const FRICTION_PARAM_NAMES: &'static [&'static str] = &[#(#friction_names),*];
+        const NOMINAL_FRICTION: &'static [f64] = &[#(#friction),*];
+        const LIMITS: [#rt::JointLimits; #n] = [#(#limits),*];
+        const BASE_PARAM_NAMES: &'static [&'static str] = &[#(#base_names),*];
+        const BASE_PARAM_FORMULAS: &'static [&'static str] = &[#(#formulas),*];
+        fn friction_regressor(qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #nf]; #n] { [#(#friction_rows),*] }
+        fn base_regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #b]; #n] { #yb }
+        fn base_regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #b]; #n] { #yb_sl }
+        fn base_params(theta: &[f64; #p]) -> [f64; #b] { [#(#beta),*] }
     }
 }
 

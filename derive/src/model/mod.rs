@@ -71,6 +71,60 @@ pub struct JointSpec {
     pub axis: Option<At<Vec3>>,
     /// URDF's `<mimic>`: this joint's value is `multiplier · q_joint + offset`.
     pub mimic: Option<MimicSpec>,
+    /// Friction and rotor inertia (URDF `<dynamics>`, TOML `dynamics`), where they were written.
+    pub dynamics: At<JointDynamics>,
+    /// Limits (URDF `<limit>`, TOML `limit`), where they were written.
+    pub limits: At<JointLimits>,
+}
+
+/// A joint's friction and reflected rotor inertia, the model of the friction regressor:
+/// τ_f = fv q̇ + fc sign(q̇) + fo + ia q̈ (per joint, with sign 0 = 0).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointDynamics {
+    /// Viscous coefficient fv (URDF `damping`), N·m·s/rad or N·s/m.
+    pub viscous: f64,
+    /// Coulomb level fc (URDF `friction`), N·m or N.
+    pub coulomb: f64,
+    /// Constant offset fo (a torque-sensor bias or an unbalanced cable), N·m or N.
+    pub offset: f64,
+    /// Armature ia: the rotor inertia seen at the joint, kg·m² or kg.
+    pub armature: f64,
+}
+
+impl JointDynamics {
+    /// `[fv, fc, fo, ia]`, the order of the friction parameters φ.
+    pub fn params(&self) -> [f64; FRICTION_PARAMS_PER_JOINT] {
+        [self.viscous, self.coulomb, self.offset, self.armature]
+    }
+}
+
+/// Friction parameters per joint, `[fv, fc, fo, ia]`.
+pub const FRICTION_PARAMS_PER_JOINT: usize = 4;
+
+/// Names of the friction parameters of a joint: `<joint>.fv`, ...
+pub const FRICTION_SUFFIXES: [&str; FRICTION_PARAMS_PER_JOINT] = ["fv", "fc", "fo", "ia"];
+
+/// Joint limits; infinite where the description gives none (URDF's `effort` and `velocity` of
+/// 0 mean "not given").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    pub lower: f64,
+    pub upper: f64,
+    pub velocity: f64,
+    pub acceleration: f64,
+    pub effort: f64,
+}
+
+impl Default for JointLimits {
+    fn default() -> Self {
+        JointLimits {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            acceleration: f64::INFINITY,
+            effort: f64::INFINITY,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -169,6 +223,10 @@ pub struct Model {
     pub frames: Vec<Frame>,
     /// Joint names of the independent coordinates, in q order.
     pub coordinates: Vec<String>,
+    /// Friction and armature of each coordinate's joint, in q order.
+    pub joint_dynamics: Vec<JointDynamics>,
+    /// Limits of each coordinate's joint, in q order.
+    pub limits: Vec<JointLimits>,
     /// Warnings for the user: skipped elements, inertias that break the triangle inequality.
     pub warnings: Vec<String>,
     /// Every file read, the description first.
@@ -191,6 +249,22 @@ impl Model {
 
     pub fn joint_names(&self) -> Vec<String> {
         self.coordinates.clone()
+    }
+
+    /// φ: `[fv, fc, fo, ia]` per coordinate, in q order.
+    pub fn nominal_friction(&self) -> Vec<f64> {
+        self.joint_dynamics
+            .iter()
+            .flat_map(|d| d.params())
+            .collect()
+    }
+
+    /// `<joint>.fv`, `<joint>.fc`, `<joint>.fo`, `<joint>.ia` per coordinate.
+    pub fn friction_param_names(&self) -> Vec<String> {
+        self.coordinates
+            .iter()
+            .flat_map(|j| FRICTION_SUFFIXES.iter().map(move |s| format!("{j}.{s}")))
+            .collect()
     }
 
     pub fn param_names(&self) -> Vec<String> {

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use super::math::{mat_mul, norm, snap, transpose};
 use super::validate::{self, Merged};
 use super::{
-    Body, Frame, InertialSpec, JointKind, JointSpec, JointType, LinkSpec, Model, RobotSpec,
-    Transform, PARAMS_PER_BODY,
+    Body, Frame, InertialSpec, JointDynamics, JointKind, JointSpec, JointType, LinkSpec, Model,
+    RobotSpec, Transform, PARAMS_PER_BODY,
 };
 use crate::error::{Error, Location, Result};
 
@@ -143,6 +143,7 @@ impl RobotSpec {
         if joint.kind == JointType::Fixed {
             return Ok(());
         }
+        self.check_dynamics(joint, &item)?;
         match &joint.axis {
             None => Err(self.err(
                 joint.name.location,
@@ -162,6 +163,51 @@ impl RobotSpec {
             }
             _ => Ok(()),
         }
+    }
+
+    /// Friction and armature must be finite, and all but the offset non-negative; limits must
+    /// be ordered and positive.
+    fn check_dynamics(&self, joint: &JointSpec, item: &str) -> Result<()> {
+        let d = &joint.dynamics.value;
+        let signed = [
+            ("viscous", d.viscous, false),
+            ("coulomb", d.coulomb, false),
+            ("offset", d.offset, true),
+            ("armature", d.armature, false),
+        ];
+        for (field, x, may_be_negative) in signed {
+            if !x.is_finite() || (!may_be_negative && x < 0.0) {
+                let want = if may_be_negative {
+                    "finite"
+                } else {
+                    "finite and ≥ 0"
+                };
+                let msg = format!("{field} must be {want}, got {x}");
+                return Err(self.err(joint.dynamics.location, item.into(), field, msg));
+            }
+        }
+        let l = &joint.limits.value;
+        let err =
+            |field: &str, msg: String| self.err(joint.limits.location, item.into(), field, msg);
+        if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper {
+            return Err(err(
+                "lower",
+                format!(
+                    "lower limit {} is above the upper limit {}",
+                    l.lower, l.upper
+                ),
+            ));
+        }
+        for (field, x) in [
+            ("velocity", l.velocity),
+            ("acceleration", l.acceleration),
+            ("effort", l.effort),
+        ] {
+            if !(x > 0.0) {
+                return Err(err(field, format!("{field} limit must be > 0, got {x}")));
+            }
+        }
+        Ok(())
     }
 
     /// Link indices by name and the parent joint of each link, with the tree's local checks.
@@ -339,6 +385,19 @@ impl RobotSpec {
             b.params = m.params;
         }
         let coordinates = self.resolve_mimics(&mut bodies, &joint_of_body)?;
+        let coordinate_joints: Vec<&JointSpec> = joint_of_body
+            .iter()
+            .map(|&j| &self.joints[j])
+            .filter(|j| j.mimic.is_none())
+            .collect();
+        for j in joint_of_body.iter().map(|&j| &self.joints[j]) {
+            if j.mimic.is_some() && j.dynamics.value != JointDynamics::default() {
+                warnings.push(format!(
+                    "joint `{}`: friction and armature of a mimic joint are not modelled",
+                    j.name.value
+                ));
+            }
+        }
         let frames = self.frames(&placement)?;
         Ok(Model {
             name: self.name.value.clone(),
@@ -347,6 +406,8 @@ impl RobotSpec {
             bodies,
             frames,
             coordinates,
+            joint_dynamics: coordinate_joints.iter().map(|j| j.dynamics.value).collect(),
+            limits: coordinate_joints.iter().map(|j| j.limits.value).collect(),
             warnings,
             sources: self.sources.clone(),
         })

@@ -5,7 +5,10 @@
 
 use serde::Deserialize;
 
-use crate::model::{At, InertialSpec, JointSpec, JointType, LinkSpec, Mat3, Transform, Vec3};
+use crate::model::{
+    At, InertialSpec, JointDynamics, JointLimits, JointSpec, JointType, LinkSpec, Mat3, Transform,
+    Vec3,
+};
 
 #[derive(Deserialize, Clone, Copy, PartialEq, Eq, Debug)]
 #[serde(rename_all = "lowercase")]
@@ -57,6 +60,10 @@ pub struct DhRow {
     pub com: Vec3,
     /// About the centre of mass, in the DH link frame.
     pub inertia: toml::Spanned<DhInertia>,
+    /// The joint's friction and armature, as for a TOML joint.
+    pub dynamics: Option<toml::Spanned<super::toml::Dynamics>>,
+    /// The joint's limits, as for a TOML joint.
+    pub limit: Option<toml::Spanned<super::toml::Limit>>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -113,6 +120,8 @@ fn joint(
     origin: Transform,
 ) -> JointSpec {
     JointSpec {
+        dynamics: At::new(JointDynamics::default(), name.location),
+        limits: At::new(JointLimits::default(), name.location),
         name,
         kind,
         parent: At::new(parent.to_owned(), None),
@@ -120,6 +129,17 @@ fn joint(
         origin,
         axis: (kind != JointType::Fixed).then(|| At::new([0.0, 0.0, 1.0], None)),
         mimic: None,
+    }
+}
+
+/// A row's friction, armature and limits onto its joint.
+fn extras(joint: &mut JointSpec, row: &DhRow, loc: &dyn Fn(usize) -> crate::error::Location) {
+    let at = |span: std::ops::Range<usize>| loc(span.start);
+    if let Some(d) = &row.dynamics {
+        joint.dynamics = super::toml::dynamics_at(d, Some(at(d.span())));
+    }
+    if let Some(l) = &row.limit {
+        joint.limits = super::toml::limits_at(l, Some(at(l.span())));
     }
 }
 
@@ -153,6 +173,7 @@ pub(crate) fn links_and_joints(
                     .compose(&rot_z(row.theta))
                     .compose(&trans(0.0, 0.0, row.d));
                 joints.push(joint(joint_name, kind, &parent, name.clone(), origin));
+                extras(joints.last_mut().expect("just pushed"), row, loc);
             }
             Convention::Standard => {
                 // The joint turns about z_{i−1}: a massless joint-frame link carries the motion and
@@ -165,6 +186,7 @@ pub(crate) fn links_and_joints(
                     rotor.clone(),
                     Transform::IDENTITY,
                 ));
+                extras(joints.last_mut().expect("just pushed"), row, loc);
                 let fixed = rot_z(row.theta)
                     .compose(&trans(0.0, 0.0, row.d))
                     .compose(&trans(row.a, 0.0, 0.0))

@@ -8,7 +8,8 @@ use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
 use crate::model::{
-    At, FrameSpec, InertialSpec, JointSpec, JointType, LinkSpec, RobotSpec, Transform, Vec3,
+    At, FrameSpec, InertialSpec, JointDynamics, JointLimits, JointSpec, JointType, LinkSpec,
+    RobotSpec, Transform, Vec3,
 };
 
 #[derive(Deserialize)]
@@ -91,6 +92,78 @@ struct Joint {
     #[serde(default)]
     origin: Origin,
     axis: Option<Spanned<Vec3>>,
+    dynamics: Option<Spanned<Dynamics>>,
+    limit: Option<Spanned<Limit>>,
+}
+
+/// Joint friction and armature (all default to 0): τ_f = viscous q̇ + coulomb sign q̇ + offset +
+/// armature q̈.
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct Dynamics {
+    #[serde(default)]
+    viscous: f64,
+    #[serde(default)]
+    coulomb: f64,
+    #[serde(default)]
+    offset: f64,
+    #[serde(default)]
+    armature: f64,
+}
+
+/// Joint limits; a missing one is unlimited.
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct Limit {
+    lower: Option<f64>,
+    upper: Option<f64>,
+    velocity: Option<f64>,
+    acceleration: Option<f64>,
+    effort: Option<f64>,
+}
+
+/// A `dynamics` table as the spec's value, located at `location`.
+pub(super) fn dynamics_at(d: &Spanned<Dynamics>, location: Option<Location>) -> At<JointDynamics> {
+    let v = d.get_ref();
+    let value = JointDynamics {
+        viscous: v.viscous,
+        coulomb: v.coulomb,
+        offset: v.offset,
+        armature: v.armature,
+    };
+    At::new(value, location)
+}
+
+/// A `limit` table as the spec's value, located at `location`.
+pub(super) fn limits_at(l: &Spanned<Limit>, location: Option<Location>) -> At<JointLimits> {
+    let v = l.get_ref();
+    let none = JointLimits::default();
+    let value = JointLimits {
+        lower: v.lower.unwrap_or(none.lower),
+        upper: v.upper.unwrap_or(none.upper),
+        velocity: v.velocity.unwrap_or(none.velocity),
+        acceleration: v.acceleration.unwrap_or(none.acceleration),
+        effort: v.effort.unwrap_or(none.effort),
+    };
+    At::new(value, location)
+}
+
+/// The spec's dynamics and limits of a joint from the optional tables, located at the table
+/// (or at the joint when there is none).
+fn extras(
+    source: &str,
+    joint_at: Option<Location>,
+    dynamics: Option<&Spanned<Dynamics>>,
+    limit: Option<&Spanned<Limit>>,
+) -> (At<JointDynamics>, At<JointLimits>) {
+    let loc = |offset: usize| Some(Location::from_offset(source, offset));
+    let d = dynamics.map_or(At::new(JointDynamics::default(), joint_at), |d| {
+        dynamics_at(d, loc(d.span().start))
+    });
+    let l = limit.map_or(At::new(JointLimits::default(), joint_at), |l| {
+        limits_at(l, loc(l.span().start))
+    });
+    (d, l)
 }
 
 #[derive(Deserialize)]
@@ -132,8 +205,12 @@ fn link(source: &str, l: &Link) -> LinkSpec {
 }
 
 fn joint(source: &str, j: &Joint) -> JointSpec {
+    let name = at(source, &j.name);
+    let (dynamics, limits) = extras(source, name.location, j.dynamics.as_ref(), j.limit.as_ref());
     JointSpec {
-        name: at(source, &j.name),
+        name,
+        dynamics,
+        limits,
         kind: match j.kind {
             Kind::Revolute | Kind::Continuous => JointType::Revolute,
             Kind::Prismatic => JointType::Prismatic,

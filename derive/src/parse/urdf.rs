@@ -13,8 +13,8 @@ use urdf_rs::JointType as UrdfJoint;
 use super::xml::{self, Element};
 use crate::error::{Error, Location, Result};
 use crate::model::{
-    At, FrameSpec, InertialSpec, JointSpec, JointType, LinkSpec, MimicSpec, RobotSpec, Transform,
-    Vec3,
+    At, FrameSpec, InertialSpec, JointDynamics, JointLimits, JointSpec, JointType, LinkSpec,
+    MimicSpec, RobotSpec, Transform, Vec3,
 };
 
 /// Gravity when nothing says otherwise: URDF has no gravity; ROS's convention is z up.
@@ -230,6 +230,8 @@ impl Reader<'_> {
         // URDF's default axis is x.
         let mut axis = At::new([1.0, 0.0, 0.0], self.loc(e));
         let mut mimic = None;
+        let mut dynamics = At::new(JointDynamics::default(), self.loc(e));
+        let mut limits = At::new(JointLimits::default(), self.loc(e));
         for c in &e.children {
             match c.name.as_str() {
                 "origin" | "parent" | "child" => {}
@@ -242,15 +244,22 @@ impl Reader<'_> {
                 }
                 "limit" => {
                     self.check_attrs(c, &["lower", "upper", "effort", "velocity"]);
-                    for k in ["lower", "upper", "effort", "velocity"] {
-                        self.number(c, k, &item)?;
-                    }
+                    limits = At::new(
+                        self.limits(c, &item, e.attr("type").unwrap_or(""))?,
+                        self.loc(c),
+                    );
                 }
                 "dynamics" => {
-                    self.check_attrs(c, &["damping", "friction"]);
-                    for k in ["damping", "friction"] {
-                        self.number(c, k, &item)?;
-                    }
+                    // `armature` is symdyn's addition: URDF has no rotor inertia.
+                    self.check_attrs(c, &["damping", "friction", "armature"]);
+                    let value = |k| self.number(c, k, &item).map(|x| x.unwrap_or(0.0));
+                    let d = JointDynamics {
+                        viscous: value("damping")?,
+                        coulomb: value("friction")?,
+                        offset: 0.0,
+                        armature: value("armature")?,
+                    };
+                    dynamics = At::new(d, self.loc(c));
                 }
                 "mimic" => {
                     self.check_attrs(c, &["joint", "multiplier", "offset"]);
@@ -272,7 +281,29 @@ impl Reader<'_> {
             origin,
             axis: Some(axis),
             mimic,
+            dynamics,
+            limits,
         })
+    }
+
+    /// `<limit>`: a continuous joint has no position limits, and an effort or velocity of 0 (the
+    /// URDF default) means none was given.
+    fn limits(&self, c: &Element, item: &str, kind: &str) -> Result<JointLimits> {
+        let given = |x: Option<f64>| x.filter(|&x| x != 0.0).unwrap_or(f64::INFINITY);
+        let mut l = JointLimits {
+            velocity: given(self.number(c, "velocity", item)?),
+            effort: given(self.number(c, "effort", item)?),
+            ..JointLimits::default()
+        };
+        let (lower, upper) = (
+            self.number(c, "lower", item)?,
+            self.number(c, "upper", item)?,
+        );
+        if kind != "continuous" && (lower.is_some() || upper.is_some()) {
+            l.lower = lower.unwrap_or(0.0);
+            l.upper = upper.unwrap_or(0.0);
+        }
+        Ok(l)
     }
 
     fn warnings(&self) -> Vec<String> {
