@@ -25,6 +25,7 @@ pub use symdyn_macros::robot;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+#[cfg(feature = "identification")]
 pub mod identification;
 #[cfg(feature = "report")]
 pub mod report;

@@ -57,16 +57,108 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Print the base parameters of a generated robot or a description file (from its regressor
-    /// at random states).
+    /// Print the base parameters of a generated robot or a description file, with their
+    /// grouping formulas, and check their number by the rank of the stacked base regressor.
     BaseParams {
         robot: String,
+        /// Random states of the rank check.
         #[arg(long, default_value_t = 400)]
         samples: usize,
+    },
+    /// Identify base and friction parameters from measured data (CSV with `t`, `q_<joint>`,
+    /// `tau_<joint>`, optionally `qd_<joint>`, `qdd_<joint>`).
+    Identify {
+        robot: String,
+        data: PathBuf,
+        /// Friction columns per joint: none, viscous (fv), coulomb (fv, fc) or full (fv, fc,
+        /// offset fo, armature ia).
+        #[arg(long, default_value = "full")]
+        friction: symdyn::identification::FrictionModel,
+        /// Estimate standard parameters with every body physically consistent.
+        #[arg(long)]
+        physical: bool,
+        /// Cut-off (Hz) of the zero-phase Butterworth filter used when q̇ and q̈ are estimated.
+        #[arg(long, default_value_t = 10.0)]
+        cutoff: f64,
+        /// Other data to report the torque prediction error on.
+        #[arg(long)]
+        validate: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Design an exciting trajectory (a Fourier series per joint that minimises the condition
+    /// number of the stacked regressor within the joint limits) and simulate its measurements.
+    Excite {
+        robot: String,
+        /// Folder for trajectory.csv and measurements.csv.
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, default_value_t = 5)]
+        harmonics: usize,
+        /// Base frequency (Hz): the trajectory repeats every 1 / f seconds.
+        #[arg(long, default_value_t = 0.1)]
+        base_frequency: f64,
+        /// Sampling rate (Hz) of the written files.
+        #[arg(long, default_value_t = 100.0)]
+        rate: f64,
+        /// Periods to write.
+        #[arg(long, default_value_t = 1.0)]
+        periods: f64,
+        /// Steps of the search.
+        #[arg(long, default_value_t = 500)]
+        iterations: usize,
+        /// States per period at which the condition number is evaluated.
+        #[arg(long, default_value_t = 100)]
+        points: usize,
+        /// Friction columns included in the condition number (as for identify).
+        #[arg(long, default_value = "full")]
+        friction: symdyn::identification::FrictionModel,
+        /// Standard deviation of the noise on the measured q (rad or m).
+        #[arg(long, default_value_t = 0.0)]
+        noise_q: f64,
+        /// Standard deviation of the noise on the measured τ (N·m or N).
+        #[arg(long, default_value_t = 0.0)]
+        noise_tau: f64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Also write the exact qd_ and qdd_ columns into measurements.csv.
+        #[arg(long)]
+        derivatives: bool,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
     },
     /// List the generated robots.
     Robots,
 }
+
+/// Runs `$body` with `$d` the robot named by `$robot` (a generated robot or a description file,
+/// interpreted) and `$n`, `$p` its sizes; `?`s the loading errors.
+macro_rules! with_any_robot {
+    ($robot:expr, $strict:expr, $d:ident, $n:ident, $p:ident => $body:expr) => {{
+        let robot: &str = $robot;
+        if is_description(robot) {
+            let model = symdyn::simulation::run::load_description(Path::new(robot), $strict)?;
+            symdyn::with_interpreted!(&model, $d, $n, $p => $body)
+                .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
+        } else {
+            symdyn::with_robot!(robot, R, $n, $p => {
+                let $d = R::default();
+                $body
+            })
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "no generated robot `{robot}`; the robots are {} (or give a .toml or .urdf description file)",
+                    symdyn::ROBOT_NAMES.join(", ")
+                )
+            })?
+        }
+    }};
+}
+
+#[path = "cli/commands.rs"]
+mod commands;
 
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
@@ -192,23 +284,60 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             quiet,
         } => report(&scenario, &out, None, quiet, cli.strict)?,
         Command::BaseParams { robot, samples } => {
-            let lines = if is_description(&robot) {
-                let model =
-                    symdyn::simulation::run::load_description(Path::new(&robot), cli.strict)?;
-                symdyn::with_interpreted!(&model, d, N, P => base_params(&d, samples))
-                    .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
-            } else {
-                symdyn::with_robot!(robot.as_str(), R, N, P => base_params(&R::default(), samples))
-                    .ok_or_else(|| {
-                        anyhow::anyhow!(
-                            "no generated robot `{robot}`; the robots are {} (or give a .toml or .urdf description file)",
-                            symdyn::ROBOT_NAMES.join(", ")
-                        )
-                    })?
-            };
-            for l in lines {
+            for l in with_any_robot!(&robot, cli.strict, d, N, P => base_params(&d, samples)) {
                 println!("{l}");
             }
+        }
+        Command::Identify {
+            robot,
+            data,
+            friction,
+            physical,
+            cutoff,
+            validate,
+            json,
+        } => {
+            let opts = commands::IdentifyOptions {
+                data: &data,
+                friction,
+                physical,
+                cutoff,
+                validate: validate.as_deref(),
+                json,
+            };
+            with_any_robot!(&robot, cli.strict, d, N, P => commands::identify(&d, &opts))?
+        }
+        Command::Excite {
+            robot,
+            out,
+            harmonics,
+            base_frequency,
+            rate,
+            periods,
+            iterations,
+            points,
+            friction,
+            noise_q,
+            noise_tau,
+            seed,
+            derivatives,
+            json,
+        } => {
+            let opts = commands::ExciteOptions {
+                out: &out,
+                harmonics,
+                base_frequency,
+                rate,
+                periods,
+                iterations,
+                points,
+                friction,
+                noise: (noise_q, noise_tau),
+                seed,
+                derivatives,
+                json,
+            };
+            with_any_robot!(&robot, cli.strict, d, N, P => commands::excite(&d, &opts))?
         }
         Command::Robots => {
             for name in symdyn::ROBOT_NAMES {
@@ -287,40 +416,34 @@ fn is_description(robot: &str) -> bool {
         .is_some_and(|e| symdyn_derive::EXTENSIONS.contains(&e))
 }
 
-/// Base parameters of `robot` from its regressor stacked over seeded pseudo-random states.
+/// The generated base parameters of `robot` with their formulas, and the rank of its base
+/// regressor stacked over `samples` seeded random states as a check of their number.
 fn base_params<D: Dynamics<N, P>, const N: usize, const P: usize>(
     robot: &D,
     samples: usize,
 ) -> Vec<String> {
-    // A small linear congruential sequence keeps the states reproducible without a rand dependency.
-    let mut seed = 0x9e3779b97f4a7c15u64;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
-    };
-    let states: Vec<symdyn::identification::Sample<N>> = (0..samples.max(1))
-        .map(|_| {
-            (
-                std::array::from_fn(|_| 1.5 * next()),
-                std::array::from_fn(|_| next()),
-                std::array::from_fn(|_| 2.0 * next()),
-            )
-        })
-        .collect();
-    let y = symdyn::identification::stacked_regressor(robot, &states);
-    let base = symdyn::identification::base_parameters(&y, 1e-8);
+    use symdyn::identification::{estimate, excite, FrictionModel, Layout};
+    let layout = Layout::new(robot, FrictionModel::None);
+    let a = layout.stack(robot, &excite::random_states::<N>(samples.max(1), 0x9e37));
+    let b = layout.len();
+    let cond = estimate::condition_number(&a);
     let mut out = vec![format!(
-        "{}: {} of {P} standard parameters are identifiable (base parameters):",
-        robot.name(),
-        base.rank()
+        "{}: {b} of {P} standard parameters are identifiable (base parameters):",
+        robot.name()
     )];
     out.extend(
-        base.describe(robot.param_names())
-            .into_iter()
-            .enumerate()
-            .map(|(i, d)| format!("  β{} = {d}", i + 1)),
+        robot
+            .base_param_names()
+            .iter()
+            .zip(robot.base_param_formulas())
+            .map(|(n, f)| format!("  {n} = {f}")),
     );
+    out.push(format!(
+        "check: the base regressor stacked over {} random states ({} × {b}) has condition number {} (full rank {})",
+        samples.max(1),
+        a.nrows(),
+        sig4(cond),
+        if cond < 1e9 { "confirmed" } else { "NOT confirmed" }
+    ));
     out
 }

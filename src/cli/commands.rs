@@ -1,0 +1,195 @@
+//! The `identify` and `excite` commands: generic over the robot, printing tables or JSON.
+
+use std::path::Path;
+
+use anyhow::Context;
+use symdyn::dynamics::Dynamics;
+use symdyn::identification::{self, data, excite, filter, FrictionModel, Layout, Measurements};
+use symdyn_derive::sig4;
+
+pub struct IdentifyOptions<'a> {
+    pub data: &'a Path,
+    pub friction: FrictionModel,
+    pub physical: bool,
+    pub cutoff: f64,
+    pub validate: Option<&'a Path>,
+    pub json: bool,
+}
+
+/// Reads a data file and fills in q̇ and q̈ if it has none.
+fn measurements<const N: usize>(
+    path: &Path,
+    joints: &[&str],
+    cutoff: f64,
+) -> anyhow::Result<Measurements<N>> {
+    let m = Measurements::<N>::read(path, joints)?;
+    Ok(filter::estimate_derivatives(&m, cutoff)?)
+}
+
+pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    opts: &IdentifyOptions,
+) -> anyhow::Result<()> {
+    let m = measurements::<N>(opts.data, robot.joint_names(), opts.cutoff)?;
+    let layout = Layout::new(robot, opts.friction);
+    let start = std::time::Instant::now();
+    let mut id = if opts.physical {
+        identification::physical::identify(robot, &layout, &m)?
+    } else {
+        identification::identify(robot, &layout, &m)?
+    };
+    let elapsed = start.elapsed();
+    if let Some(v) = opts.validate {
+        let v = measurements::<N>(v, robot.joint_names(), opts.cutoff)?;
+        id.validation_rms = Some(identification::prediction_rms(
+            robot,
+            &layout,
+            &id.base_params,
+            &v,
+        ));
+    }
+    if opts.json {
+        println!("{}", serde_json::to_string(&id)?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} parameters from {} samples of {} in {:.2} s; condition number {}",
+        robot.name(),
+        id.base_params.len(),
+        id.samples,
+        opts.data.display(),
+        elapsed.as_secs_f64(),
+        sig4(id.condition_number)
+    );
+    let width = id
+        .base_param_names
+        .iter()
+        .map(|n| n.len())
+        .max()
+        .unwrap_or(0);
+    for ((n, x), s) in id
+        .base_param_names
+        .iter()
+        .zip(&id.base_params)
+        .zip(&id.std_errors)
+    {
+        println!("  {n:<width$}  {:>11} ± {}", sig4(*x), sig4(*s));
+    }
+    for g in &id.grouped {
+        println!("  grouped: {g}");
+    }
+    let joints = |v: &[f64]| -> String {
+        robot
+            .joint_names()
+            .iter()
+            .zip(v)
+            .map(|(j, x)| format!("{j} {}", sig4(*x)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("rms residual per joint: {}", joints(&id.rms_residual));
+    if let Some(v) = &id.validation_rms {
+        println!("validation rms per joint: {}", joints(v));
+    }
+    Ok(())
+}
+
+pub struct ExciteOptions<'a> {
+    pub out: &'a Path,
+    pub harmonics: usize,
+    pub base_frequency: f64,
+    pub rate: f64,
+    pub periods: f64,
+    pub iterations: usize,
+    pub points: usize,
+    pub friction: FrictionModel,
+    pub noise: (f64, f64),
+    pub seed: u64,
+    pub derivatives: bool,
+    pub json: bool,
+}
+
+fn check_options(o: &ExciteOptions) -> anyhow::Result<()> {
+    let positive = [
+        ("--base-frequency", o.base_frequency),
+        ("--rate", o.rate),
+        ("--periods", o.periods),
+    ];
+    for (flag, x) in positive {
+        anyhow::ensure!(x.is_finite() && x > 0.0, "{flag} must be > 0, got {x}");
+    }
+    for (flag, x) in [("--noise-q", o.noise.0), ("--noise-tau", o.noise.1)] {
+        anyhow::ensure!(x.is_finite() && x >= 0.0, "{flag} must be ≥ 0, got {x}");
+    }
+    anyhow::ensure!(o.harmonics >= 1, "--harmonics must be at least 1");
+    anyhow::ensure!(o.points >= 2, "--points must be at least 2");
+    anyhow::ensure!(
+        o.periods * o.rate / o.base_frequency <= 1e8,
+        "--periods × --rate / --base-frequency asks for more than 1e8 samples"
+    );
+    Ok(())
+}
+
+pub fn excite<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    o: &ExciteOptions,
+) -> anyhow::Result<()> {
+    check_options(o)?;
+    let layout = Layout::new(robot, o.friction);
+    let (f, e) = excite::optimise(
+        robot,
+        &layout,
+        o.harmonics,
+        o.base_frequency,
+        o.points,
+        o.iterations,
+        o.seed,
+    );
+    let (t, states, q_meas, tau_meas) = excite::measure(
+        robot,
+        &f,
+        &robot.nominal_params(),
+        &robot.nominal_friction(),
+        o.rate,
+        o.periods,
+        o.noise,
+        o.seed.wrapping_add(1),
+    );
+    std::fs::create_dir_all(o.out).with_context(|| format!("creating {}", o.out.display()))?;
+    let q: Vec<[f64; N]> = states.iter().map(|s| s.0).collect();
+    let qd: Vec<[f64; N]> = states.iter().map(|s| s.1).collect();
+    let qdd: Vec<[f64; N]> = states.iter().map(|s| s.2).collect();
+    let joints = robot.joint_names();
+    let traj = o.out.join("trajectory.csv");
+    data::write_csv(&traj, joints, &t, &[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+    let meas = o.out.join("measurements.csv");
+    let mut cols: Vec<(&str, &[[f64; N]])> = vec![("q", &q_meas)];
+    if o.derivatives {
+        cols.extend([("qd", qd.as_slice()), ("qdd", qdd.as_slice())]);
+    }
+    cols.push(("tau", &tau_meas));
+    data::write_csv(&meas, joints, &t, &cols)?;
+    if o.json {
+        let out = serde_json::json!({
+            "robot": robot.name(), "condition_number": e.condition_number,
+            "harmonics": e.harmonics, "base_frequency": e.base_frequency,
+            "evaluations": e.evaluations, "samples": t.len(), "parameters": layout.len(),
+            "trajectory": traj, "measurements": meas,
+        });
+        println!("{out}");
+    } else {
+        println!(
+            "{}: condition number {} for {} parameters ({} harmonics at {} Hz, {} evaluations); wrote {} and {} ({} samples)",
+            robot.name(),
+            sig4(e.condition_number),
+            layout.len(),
+            e.harmonics,
+            e.base_frequency,
+            e.evaluations,
+            traj.display(),
+            meas.display(),
+            t.len()
+        );
+    }
+    Ok(())
+}
