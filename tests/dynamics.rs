@@ -640,6 +640,10 @@ macro_rules! robot_tests {
                 }
             }
             #[test]
+            fn base_parameters_are_exact() {
+                crate::identification::base_parameters_are_exact::<R, $n, $p>();
+            }
+            #[test]
             fn batched_forms_equal_the_scalar_ones() {
                 super::batched_equal_scalar::<R, $n, $p>();
             }

@@ -110,3 +110,11 @@ pub fn condition_number(a: &Mat<f64>) -> f64 {
         _ => f64::INFINITY,
     }
 }
+
+/// The number of singular values of `a` above `tol` times the largest.
+pub fn numerical_rank(a: &Mat<f64>, tol: f64) -> usize {
+    match a.singular_values() {
+        Ok(s) if !s.is_empty() => s.iter().filter(|&&x| x > tol * s[0]).count(),
+        _ => 0,
+    }
+}

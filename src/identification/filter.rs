@@ -94,9 +94,10 @@ fn per_joint<const N: usize>(x: &[[f64; N]], f: impl Fn(&[f64]) -> Vec<f64>) -> 
 }
 
 /// Fills in q̇ and q̈ where the data has none: q is filtered at `cutoff` Hz and differentiated,
-/// τ is filtered the same way (so that both sides of τ = Y β see the same filter), and
-/// `edge` = ⌈rate / cutoff⌉ samples are dropped at each end, where the differences and the
-/// filter are least accurate. Data with both columns is returned as it is.
+/// and `edge` = ⌈rate / cutoff⌉ samples are dropped at each end, where the differences and the
+/// filter are least accurate. τ is left as measured: least squares averages its white noise
+/// anyway, and filtering it would smear the Coulomb steps that the regressor's sign q̇ keeps
+/// sharp. Data with both columns is returned as it is.
 pub fn estimate_derivatives<const N: usize>(
     m: &Measurements<N>,
     cutoff: f64,
@@ -122,7 +123,6 @@ pub fn estimate_derivatives<const N: usize>(
         )));
     }
     let q = per_joint(&m.q, |x| filtfilt(cutoff, rate, x));
-    let tau = per_joint(&m.tau, |x| filtfilt(cutoff, rate, x));
     let qd = match &m.qd {
         Some(qd) => qd.clone(),
         None => per_joint(&q, |x| derivative(&m.t, x)),
@@ -142,6 +142,6 @@ pub fn estimate_derivatives<const N: usize>(
         q: keep(q),
         qd: Some(keep(qd)),
         qdd: Some(keep(qdd)),
-        tau: keep(tau),
+        tau: m.tau[edge..m.len() - edge].to_vec(),
     })
 }

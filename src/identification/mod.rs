@@ -14,6 +14,8 @@ pub mod physical;
 
 use std::path::PathBuf;
 
+/// The faer symdyn is built with, for the matrices of [`Layout::stack`].
+pub use faer;
 use faer::Mat;
 use serde::Serialize;
 
@@ -91,8 +93,11 @@ pub struct Layout {
     pub base: usize,
     /// Indices into φ (4 per joint) of the friction columns kept.
     pub friction: Vec<usize>,
-    /// Friction parameters dropped because a base parameter absorbs them, with the reason.
+    /// Friction parameters dropped because the kept columns span theirs, as text.
     pub grouped: Vec<String>,
+    /// Each dropped friction parameter (index into φ) with the coefficients by which it
+    /// enters the kept parameters: x_k += c_k φ_f.
+    pub grouping: Vec<(usize, Vec<(usize, f64)>)>,
 }
 
 impl Layout {
@@ -117,6 +122,7 @@ impl Layout {
             base,
             friction: Vec::new(),
             grouped: Vec::new(),
+            grouping: Vec::new(),
         };
         for &f in &asked {
             let mut trial = layout.clone();
@@ -126,10 +132,21 @@ impl Layout {
             let kept = Mat::from_fn(a.nrows(), cols - 1, |i, j| a[(i, j)]);
             let col: Vec<f64> = (0..a.nrows()).map(|i| a[(i, cols - 1)]).collect();
             let name = robot.friction_param_names()[f];
-            if spans(&kept, &col) {
+            if let Some(c) = spans(&kept, &col) {
+                let into: Vec<(usize, f64)> = c
+                    .into_iter()
+                    .enumerate()
+                    .filter(|(_, x)| x.abs() > 1e-9)
+                    .collect();
+                let text: Vec<String> = into
+                    .iter()
+                    .map(|&(k, x)| format!("{}·{}", symdyn_derive::sig4(x), layout.names[k]))
+                    .collect();
                 layout.grouped.push(format!(
-                    "{name}: its column is a combination of the base parameters' (it is grouped into them)"
+                    "{name} is grouped into {}: its column is theirs",
+                    text.join(" + ")
                 ));
+                layout.grouping.push((f, into));
             } else {
                 layout.friction.push(f);
                 layout.names.push(name.to_string());
@@ -206,12 +223,18 @@ impl Layout {
     ) -> Vec<f64> {
         let mut x = robot.base_params(theta);
         x.extend(self.friction.iter().map(|&f| phi[f]));
+        for (f, into) in &self.grouping {
+            for &(k, c) in into {
+                x[k] += c * phi[*f];
+            }
+        }
         x
     }
 }
 
-/// Whether `col` lies in the span of `a`'s columns (relative residual below 1e-8).
-fn spans(a: &Mat<f64>, col: &[f64]) -> bool {
+/// `col` as a combination of `a`'s columns, if it lies in their span (relative residual below
+/// 1e-8).
+fn spans(a: &Mat<f64>, col: &[f64]) -> Option<Vec<f64>> {
     use faer::linalg::solvers::SolveLstsq;
     let b = Mat::from_fn(col.len(), 1, |i, _| col[i]);
     let x = a.qr().solve_lstsq(&b);
@@ -223,7 +246,7 @@ fn spans(a: &Mat<f64>, col: &[f64]) -> bool {
         .sum::<f64>()
         .sqrt();
     let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
-    res <= 1e-8 * norm
+    (res <= 1e-8 * norm).then(|| (0..a.ncols()).map(|j| x[(j, 0)]).collect())
 }
 
 /// What `symdyn identify` prints (`--json` keys).
