@@ -1,5 +1,7 @@
-//! Weighted least squares in faer: the observation matrix stacked over the samples, solved by
-//! QR, weighted per joint by the noise the first solve leaves, with standard errors from R.
+//! Weighted least squares in faer. Each joint's equations are reduced by a QR factorisation
+//! of `[A_i | b_i]` to a (p + 1) × (p + 1) triangle; the ordinary and the weighted problem
+//! are then solved on the stacked triangles alone, with the same minimiser as on the full
+//! rows: Σ_i w_i² ‖A_i x − b_i‖² = Σ_i w_i² (‖R_i x − c_i‖² + ρ_i²).
 
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
@@ -9,13 +11,41 @@ use faer::Mat;
 /// the worst combination of a well-scaled problem before rounding (~1e-16 · 1/σ) dominates.
 pub const RANK_TOLERANCE: f64 = 1e-9;
 
+/// One joint's equations A_i x ≈ b_i, reduced.
+pub struct Reduced {
+    /// R_i (p × p), upper triangular.
+    r: Mat<f64>,
+    /// c_i = Q_iᵀ b_i (p).
+    c: Vec<f64>,
+    /// ρ_i², the part of ‖b_i‖² no x can fit.
+    rho2: f64,
+    rows: usize,
+}
+
+/// Reduces the equations `a x ≈ b` of one joint.
+pub fn reduce(a: Mat<f64>, b: &[f64]) -> Reduced {
+    let (rows, p) = (a.nrows(), a.ncols());
+    let aug = Mat::from_fn(rows, p + 1, |i, j| if j < p { a[(i, j)] } else { b[i] });
+    drop(a);
+    let qr = aug.qr();
+    let t = qr.thin_R();
+    let k = t.nrows();
+    let get = |i: usize, j: usize| if i < k { t[(i, j)] } else { 0.0 };
+    Reduced {
+        r: Mat::from_fn(p, p, get),
+        c: (0..p).map(|i| get(i, p)).collect(),
+        rho2: get(p, p).powi(2),
+        rows,
+    }
+}
+
 /// A solved least-squares problem, in the columns' units.
 pub struct Solution {
     pub x: Vec<f64>,
     pub std_errors: Vec<f64>,
     /// σ_max / σ_min of the unweighted, unscaled observation matrix.
     pub condition_number: f64,
-    /// Per output (joint): RMS of the unweighted residual.
+    /// Per joint: RMS of the residual of the weighted estimate.
     pub rms_residual: Vec<f64>,
     /// Per joint: the noise level the weights were taken from.
     pub noise: Vec<f64>,
@@ -24,81 +54,99 @@ pub struct Solution {
 /// Combinations the data cannot separate: each as `(coefficients, relative singular value)`.
 pub struct Deficient(pub Vec<(Vec<f64>, f64)>);
 
-/// Solves `a x ≈ b` where row k belongs to joint `k % n`: ordinary least squares, then each
-/// joint's rows weighted by 1 / (its residual RMS), the estimator of Gautier & Poignet.
-pub fn weighted_least_squares(a: &Mat<f64>, b: &[f64], n: usize) -> Result<Solution, Deficient> {
-    let (rows, p) = (a.nrows(), a.ncols());
+/// The joints' triangles stacked with weights `w`: (Σ w_i R_i, Σ w_i c_i).
+fn stack(parts: &[Reduced], w: &[f64]) -> (Mat<f64>, Mat<f64>) {
+    let p = parts[0].c.len();
+    let g = Mat::from_fn(p * parts.len(), p, |i, j| {
+        w[i / p] * parts[i / p].r[(i % p, j)]
+    });
+    let h = Mat::from_fn(p * parts.len(), 1, |i, _| w[i / p] * parts[i / p].c[i % p]);
+    (g, h)
+}
+
+/// ‖A_i x − b_i‖² per joint from the triangles.
+fn residuals(parts: &[Reduced], x: &[f64]) -> Vec<f64> {
+    parts
+        .iter()
+        .map(|r| {
+            let p = x.len();
+            let fit: f64 = (0..p)
+                .map(|i| ((i..p).map(|j| r.r[(i, j)] * x[j]).sum::<f64>() - r.c[i]).powi(2))
+                .sum();
+            fit + r.rho2
+        })
+        .collect()
+}
+
+fn singular(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>), Deficient> {
+    let svd = m.svd().map_err(|_| Deficient(Vec::new()))?;
+    let p = m.ncols();
+    let s = (0..p).map(|k| svd.S().column_vector()[k]).collect();
+    Ok((s, svd.V().to_owned()))
+}
+
+/// Ordinary least squares, then each joint's equations weighted by 1 / (its residual RMS):
+/// the estimator of Gautier & Poignet. Standard errors are σ̂ √diag((GᵀG)⁻¹) of the weighted
+/// problem G x ≈ h, σ̂² its residual over the degrees of freedom.
+pub fn weighted_least_squares(parts: &[Reduced]) -> Result<Solution, Deficient> {
+    let (n, p) = (parts.len(), parts[0].c.len());
+    let (g, h) = stack(parts, &vec![1.0; n]);
+    // Column norms of G are those of A (Q is orthogonal): the rank test on unit columns.
     let norms: Vec<f64> = (0..p)
         .map(|j| {
-            (0..rows)
-                .map(|i| a[(i, j)] * a[(i, j)])
+            (0..g.nrows())
+                .map(|i| g[(i, j)].powi(2))
                 .sum::<f64>()
                 .sqrt()
                 .max(1e-300)
         })
         .collect();
-    let scaled = Mat::from_fn(rows, p, |i, j| a[(i, j)] / norms[j]);
-    let rhs = Mat::from_fn(rows, 1, |i, _| b[i]);
-    let qr = scaled.qr();
-    let r = qr.thin_R().to_owned();
-    let svd = r.svd().map_err(|_| Deficient(Vec::new()))?;
-    let s: Vec<f64> = (0..p).map(|k| svd.S().column_vector()[k]).collect();
+    let (s, v) = singular(&Mat::from_fn(g.nrows(), p, |i, j| g[(i, j)] / norms[j]))?;
     let small: Vec<(Vec<f64>, f64)> = (0..p)
-        .filter(|&k| s[k] < RANK_TOLERANCE * s[0])
-        .map(|k| ((0..p).map(|j| svd.V()[(j, k)]).collect(), s[k] / s[0]))
+        .filter(|&k| !(s[k] >= RANK_TOLERANCE * s[0]))
+        .map(|k| ((0..p).map(|j| v[(j, k)]).collect(), s[k] / s[0]))
         .collect();
-    if !small.is_empty() || s.iter().any(|x| !x.is_finite()) {
+    if !small.is_empty() {
         return Err(Deficient(small));
     }
-    let y = qr.solve_lstsq(&rhs);
-    let residual = |y: &Mat<f64>| -> Vec<f64> {
-        (0..rows)
-            .map(|i| b[i] - (0..p).map(|j| scaled[(i, j)] * y[(j, 0)]).sum::<f64>())
-            .collect()
+    let solve = |g: &Mat<f64>, h: &Mat<f64>| -> Vec<f64> {
+        let x = g.qr().solve_lstsq(h);
+        (0..p).map(|j| x[(j, 0)]).collect()
     };
-    let rms = |res: &[f64]| -> Vec<f64> {
-        (0..n)
-            .map(|i| {
-                let v: Vec<f64> = res.iter().skip(i).step_by(n).copied().collect();
-                (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
-            })
-            .collect()
-    };
-    let noise = rms(&residual(&y));
-    // A joint with no residual at all (noise-free data) keeps a weight that the others' noise
+    let x0 = solve(&g, &h);
+    let rows: Vec<usize> = parts.iter().map(|r| r.rows).collect();
+    let noise: Vec<f64> = residuals(parts, &x0)
+        .iter()
+        .zip(&rows)
+        .map(|(r2, &m)| (r2 / m.max(1) as f64).sqrt())
+        .collect();
+    // A joint with no residual at all (noise-free data) gets a weight that the others' noise
     // bounds, so that the weights stay finite.
     let floor = noise.iter().fold(0.0, |m: f64, &x| m.max(x)) * 1e-6 + 1e-300;
     let w: Vec<f64> = noise.iter().map(|&x| 1.0 / x.max(floor)).collect();
-    let aw = Mat::from_fn(rows, p, |i, j| scaled[(i, j)] * w[i % n]);
-    let bw = Mat::from_fn(rows, 1, |i, _| b[i] * w[i % n]);
-    let qrw = aw.qr();
-    let yw = qrw.solve_lstsq(&bw);
-    let res = residual(&yw);
-    let dof = (rows.saturating_sub(p)).max(1) as f64;
-    let sigma2 = res
-        .iter()
-        .enumerate()
-        .map(|(i, x)| (x * w[i % n]).powi(2))
-        .sum::<f64>()
-        / dof;
-    let rw = qrw.thin_R().to_owned();
-    let svdw = rw.svd().map_err(|_| Deficient(Vec::new()))?;
-    let sw: Vec<f64> = (0..p).map(|k| svdw.S().column_vector()[k]).collect();
+    let (gw, hw) = stack(parts, &w);
+    let x = solve(&gw, &hw);
+    let r2 = residuals(parts, &x);
+    let total: usize = rows.iter().sum();
+    let dof = total.saturating_sub(p).max(1) as f64;
+    let sigma2 = r2.iter().zip(&w).map(|(r, w)| r * w * w).sum::<f64>() / dof;
+    let (sw, vw) = singular(&gw)?;
     let std_errors = (0..p)
         .map(|j| {
-            let var: f64 = (0..p).map(|k| (svdw.V()[(j, k)] / sw[k]).powi(2)).sum();
-            (sigma2 * var).sqrt() / norms[j]
+            let var: f64 = (0..p).map(|k| (vw[(j, k)] / sw[k]).powi(2)).sum();
+            (sigma2 * var).sqrt()
         })
         .collect();
-    let unscaled = Mat::from_fn(p, p, |i, j| r[(i, j)] * norms[j]);
-    let su = unscaled
-        .singular_values()
-        .map_err(|_| Deficient(Vec::new()))?;
+    let su = g.singular_values().map_err(|_| Deficient(Vec::new()))?;
     Ok(Solution {
-        x: (0..p).map(|j| yw[(j, 0)] / norms[j]).collect(),
+        x,
         std_errors,
         condition_number: su[0] / su[p - 1],
-        rms_residual: rms(&res),
+        rms_residual: r2
+            .iter()
+            .zip(&rows)
+            .map(|(r, &m)| (r / m.max(1) as f64).sqrt())
+            .collect(),
         noise,
     })
 }

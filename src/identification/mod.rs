@@ -200,6 +200,26 @@ impl Layout {
         a
     }
 
+    /// The observation matrix of `states` split by joint: N matrices of states × len, so that
+    /// each joint's equations can be reduced (and weighted) on their own.
+    pub fn joint_blocks<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        states: &[Sample<N>],
+    ) -> Vec<Mat<f64>> {
+        let p = self.len();
+        let mut blocks: Vec<Mat<f64>> = (0..N).map(|_| Mat::zeros(states.len(), p)).collect();
+        for (s, (q, qd, qdd)) in states.iter().enumerate() {
+            let rows = self.rows(robot, q, qd, qdd);
+            for (i, block) in blocks.iter_mut().enumerate() {
+                for j in 0..p {
+                    block[(s, j)] = rows[i * p + j];
+                }
+            }
+        }
+        blocks
+    }
+
     /// τ predicted with parameters `x` (in `names` order).
     pub fn predict<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
@@ -295,10 +315,17 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
             needed,
         });
     }
-    let a = layout.stack(robot, &samples(m));
-    let b: Vec<f64> = m.tau.iter().flatten().copied().collect();
+    let parts: Vec<estimate::Reduced> = layout
+        .joint_blocks(robot, &samples(m))
+        .into_iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let b: Vec<f64> = m.tau.iter().map(|t| t[i]).collect();
+            estimate::reduce(a, &b)
+        })
+        .collect();
     let sol =
-        estimate::weighted_least_squares(&a, &b, N).map_err(|d| IdentifyError::RankDeficient {
+        estimate::weighted_least_squares(&parts).map_err(|d| IdentifyError::RankDeficient {
             path: m.path.clone(),
             combinations: d
                 .0
