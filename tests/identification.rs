@@ -93,6 +93,16 @@ fn simulated<D: Dynamics<N, P>, const N: usize, const P: usize>(
     derivatives: bool,
     rate: f64,
 ) -> (Layout, Measurements<N>, Vec<f64>) {
+    simulated_with(robot, &robot.nominal_params(), noise_tau, derivatives, rate)
+}
+
+fn simulated_with<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    theta: &[f64; P],
+    noise_tau: f64,
+    derivatives: bool,
+    rate: f64,
+) -> (Layout, Measurements<N>, Vec<f64>) {
     let layout = Layout::new(robot, FrictionModel::Full);
     let (f, _) = excite::optimise(robot, &layout, 4, 0.1, 60, 150, 3);
     // Friction of a real arm's order: viscous 0.5–1.2, Coulomb 1–2.2, offset ±0.2, armature 0.1.
@@ -104,9 +114,8 @@ fn simulated<D: Dynamics<N, P>, const N: usize, const P: usize>(
             _ => 0.1,
         })
         .collect();
-    let theta = robot.nominal_params();
     let (t, states, q, tau) =
-        excite::measure(robot, &f, &theta, &phi, rate, 1.0, (0.0, noise_tau), 9);
+        excite::measure(robot, &f, theta, &phi, rate, 1.0, (0.0, noise_tau), 9);
     let m = Measurements {
         path: "simulated.csv".into(),
         t,
@@ -115,7 +124,7 @@ fn simulated<D: Dynamics<N, P>, const N: usize, const P: usize>(
         qdd: derivatives.then(|| states.iter().map(|s| s.2).collect()),
         tau,
     };
-    let truth = layout.params(robot, &theta, &phi);
+    let truth = layout.params(robot, theta, &phi);
     (layout, m, truth)
 }
 
@@ -302,4 +311,36 @@ fn excite_then_identify_from_the_command_line() {
     ]);
     assert!(text.contains("link1.izzR"), "{text}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--physical` on data from random real bodies (not the description's): every body of the
+/// estimate is physically consistent, and β, φ come within 1e-6 of the truth without noise
+/// (the pull towards the description is 1e-8 of the data's weight) and fit noisy data as well
+/// as the unconstrained estimate (RMS within 1 %).
+#[test]
+fn physical_estimates_are_consistent_and_fit() {
+    use symdyn::identification::physical;
+    let theta = physical_params::<60>(&mut rng(77));
+    let (layout, m, truth) = simulated_with(&Puma560, &theta, 0.0, true, 100.0);
+    let id = physical::identify(&Puma560, &layout, &m).unwrap();
+    let est = id.standard_params.as_ref().unwrap();
+    assert!(physical::is_physical(est, 1e-12), "{est:?}");
+    let diff: Vec<f64> = id
+        .base_params
+        .iter()
+        .zip(&truth)
+        .map(|(a, b)| a - b)
+        .collect();
+    eprintln!("DIFF {diff:?}");
+    assert_close("physical β, φ", &id.base_params, &truth, 1e-6, None);
+    let (layout, m, _) = simulated_with(&Puma560, &theta, 0.05, true, 100.0);
+    let free = identify(&Puma560, &layout, &m).unwrap();
+    let id = physical::identify(&Puma560, &layout, &m).unwrap();
+    assert!(physical::is_physical(
+        id.standard_params.as_ref().unwrap(),
+        1e-12
+    ));
+    for (p, f) in id.rms_residual.iter().zip(&free.rms_residual) {
+        assert!(p <= &(1.01 * f), "physical rms {p} vs free {f}");
+    }
 }

@@ -22,6 +22,13 @@ pub struct Reduced {
     rows: usize,
 }
 
+impl Reduced {
+    /// (R_i, c_i).
+    pub fn triangle(&self) -> (&Mat<f64>, &[f64]) {
+        (&self.r, &self.c)
+    }
+}
+
 /// Reduces the equations `a x ≈ b` of one joint.
 pub fn reduce(a: Mat<f64>, b: &[f64]) -> Reduced {
     let (rows, p) = (a.nrows(), a.ncols());
@@ -47,7 +54,7 @@ pub struct Solution {
     pub condition_number: f64,
     /// Per joint: RMS of the residual of the weighted estimate.
     pub rms_residual: Vec<f64>,
-    /// Per joint: the noise level the weights were taken from.
+    /// Per joint: the noise level the weights are the inverse of.
     pub noise: Vec<f64>,
 }
 
@@ -115,15 +122,18 @@ pub fn weighted_least_squares(parts: &[Reduced]) -> Result<Solution, Deficient> 
     };
     let x0 = solve(&g, &h);
     let rows: Vec<usize> = parts.iter().map(|r| r.rows).collect();
+    // A residual at the rounding level (noise-free data) says nothing about noise: the floor,
+    // 1e-9 of the joint's RMS torque, then weights the joints by their torque scale instead.
     let noise: Vec<f64> = residuals(parts, &x0)
         .iter()
-        .zip(&rows)
-        .map(|(r2, &m)| (r2 / m.max(1) as f64).sqrt())
+        .zip(parts)
+        .map(|(r2, part)| {
+            let m = part.rows.max(1) as f64;
+            let tau_rms = ((part.c.iter().map(|c| c * c).sum::<f64>() + part.rho2) / m).sqrt();
+            (r2 / m).sqrt().max(1e-9 * tau_rms).max(1e-300)
+        })
         .collect();
-    // A joint with no residual at all (noise-free data) gets a weight that the others' noise
-    // bounds, so that the weights stay finite.
-    let floor = noise.iter().fold(0.0, |m: f64, &x| m.max(x)) * 1e-6 + 1e-300;
-    let w: Vec<f64> = noise.iter().map(|&x| 1.0 / x.max(floor)).collect();
+    let w: Vec<f64> = noise.iter().map(|&x| 1.0 / x).collect();
     let (gw, hw) = stack(parts, &w);
     let x = solve(&gw, &hw);
     let r2 = residuals(parts, &x);

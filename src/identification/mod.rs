@@ -77,6 +77,8 @@ pub enum IdentifyError {
         params: usize,
         needed: usize,
     },
+    #[error("{path}: the physically consistent fit did not converge ({reason})")]
+    NotConverged { path: PathBuf, reason: String },
     #[error("{path}: the data does not excite {} combination(s) of the parameters, so they cannot be identified:\n{}", .combinations.len(), .combinations.join("\n"))]
     RankDeficient {
         path: PathBuf,
@@ -283,9 +285,29 @@ pub struct Identification {
     pub samples: usize,
     /// Friction parameters asked for that a base parameter absorbs.
     pub grouped: Vec<String>,
+    /// Per joint: the noise level (RMS residual of the ordinary fit) the weights came from.
+    #[serde(skip)]
+    pub noise: Vec<f64>,
+    /// With `--physical`: the standard parameters θ found, every body physically consistent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub standard_params: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub standard_param_names: Option<Vec<String>>,
+    /// With `--physical`: how the nonlinear fit ended.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physical_fit: Option<PhysicalFit>,
     /// Per joint: RMS of τ − τ̂ on the validation data (`--validate`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub validation_rms: Option<Vec<f64>>,
+}
+
+/// How a physically consistent fit ended.
+#[derive(Clone, Debug, Serialize)]
+pub struct PhysicalFit {
+    pub evaluations: usize,
+    /// False when a round ran out of evaluations: the estimate is physical but may not be the
+    /// best one (the optimum is on the boundary of the physical set).
+    pub converged: bool,
 }
 
 /// The samples of `m` (which must have q̇ and q̈) as states.
@@ -341,6 +363,10 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
         rms_residual: sol.rms_residual,
         samples: m.len(),
         grouped: layout.grouped.clone(),
+        noise: sol.noise,
+        standard_params: None,
+        standard_param_names: None,
+        physical_fit: None,
         validation_rms: None,
     })
 }
