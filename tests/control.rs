@@ -303,3 +303,62 @@ fn six_and_seven_dof_scenarios_run_and_adapt() {
         }
     }
 }
+
+/// With τ = 0 and joint friction in the plant, the energy T + U + ½ Σ ia q̇² (armature
+/// included) falls by exactly the friction's work: dE/dt = −Σ (fv q̇² + fc q̇ tanh(q̇/ε)).
+/// The work is integrated by the trapezoid rule over the 1 ms samples, whose error is
+/// ~dt²/12 · |d²P/dt²| · T ≈ 1e-6 J here; we allow 1e-4 of the 10 J energy scale.
+#[test]
+fn plant_friction_dissipates_exactly_its_work() {
+    let mut s = scenario("paper_friction.toml");
+    s.payload.clear();
+    let mut setup: Setup<2> = s.setup(&Planar2r).unwrap();
+    setup.initial = Some(([0.3, 1.2], [2.5, -1.7]));
+    setup.duration = 3.0;
+    let f = setup.friction.clone().expect("the scenario has friction");
+    let r = simulate(&Planar2r, &setup, &mut Zero, |_, _| {});
+    assert!(r.diverged.is_none());
+    let theta = true_params(&Planar2r, &[], 0.0, setup.dt);
+    let energy = |k: usize| {
+        let (q, qd) = (&r.series.q[k], &r.series.qd[k]);
+        let armature: f64 = (0..2).map(|i| 0.5 * f.phi[4 * i + 3] * qd[i] * qd[i]).sum();
+        reference::kinetic_energy(Planar2r::BODIES, q, qd, &theta)
+            + reference::potential_energy(Planar2r::BODIES, Planar2r::GRAVITY, q, &theta)
+            + armature
+    };
+    let power = |k: usize| -> f64 {
+        let qd = &r.series.qd[k];
+        (0..2)
+            .map(|i| {
+                let p = &f.phi[4 * i..4 * i + 4];
+                (p[0] * qd[i] + p[1] * (qd[i] / f.smoothing).tanh() + p[2]) * qd[i]
+            })
+            .sum()
+    };
+    let mut work = 0.0;
+    for k in 1..r.series.t.len() {
+        work += 0.5 * setup.dt * (power(k - 1) + power(k));
+        let balance = energy(k) - energy(0) + work;
+        assert!(
+            balance.abs() < 1e-4 * 10.0,
+            "t = {}: E − E₀ + W = {balance}",
+            r.series.t[k]
+        );
+    }
+    assert!(work > 1.0, "friction did work {work} J");
+}
+
+/// Friction the controllers model is compensated: CTC's error before the load falls at least
+/// 50-fold against friction they do not model. What remains is the plant's Coulomb model
+/// (fc·tanh(q̇/ε), ε = 0.05 rad/s) against the model's exact sign, a torque error of up to fc
+/// while |q̇| < ε at each reversal.
+#[test]
+fn modelled_friction_is_compensated_and_unmodelled_is_not() {
+    let mut s = scenario("paper_friction.toml");
+    s.payload.clear();
+    let unknown = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_before);
+    s.friction.as_mut().unwrap().model = true;
+    let known = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_before);
+    assert!(unknown > 50.0 * known, "unknown {unknown} vs known {known}");
+    assert!(known < 0.01, "known friction: rms error {known} rad");
+}

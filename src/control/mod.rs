@@ -25,6 +25,24 @@ fn errors<const N: usize>(q: &[f64; N], qd: &[f64; N], des: &Desired<N>) -> ([f6
     )
 }
 
+/// τ plus the model's friction Y_f(q̇_d, q̈_r) φ: the desired velocity rather than the
+/// measured one decides the Coulomb sign, so that noise near a reversal does not chatter it.
+fn with_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    phi: &Option<Vec<f64>>,
+    tau: [f64; N],
+    des: &Desired<N>,
+    qdd_r: &[f64; N],
+) -> [f64; N] {
+    match phi {
+        None => tau,
+        Some(phi) => {
+            let tf = robot.friction_torque(&des.qd, qdd_r, phi);
+            std::array::from_fn(|i| tau[i] + tf[i])
+        }
+    }
+}
+
 fn y_theta<const N: usize, const P: usize>(y: &[[f64; P]; N], theta: &[f64; P]) -> [f64; N] {
     std::array::from_fn(|i| (0..P).map(|j| y[i][j] * theta[j]).sum())
 }
@@ -36,6 +54,8 @@ pub struct Ctc<D, const N: usize, const P: usize> {
     pub kp: [f64; N],
     pub kd: [f64; N],
     pub model: [f64; P],
+    /// The model's friction φ (4 per joint), compensated by feed-forward.
+    pub friction: Option<Vec<f64>>,
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> Ctc<D, N, P> {
@@ -45,6 +65,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Ctc<D, N, P> {
             kp,
             kd,
             model,
+            friction: None,
         }
     }
 }
@@ -59,7 +80,8 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Ctc
         let qdd_r: [f64; N] =
             std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
         // M q̈_r + C q̇ + g is the inverse dynamics at (q, q̇, q̈_r).
-        self.robot.inverse_dynamics(q, qd, &qdd_r, &self.model)
+        let tau = self.robot.inverse_dynamics(q, qd, &qdd_r, &self.model);
+        with_friction(&self.robot, &self.friction, tau, des, &qdd_r)
     }
 }
 
@@ -111,6 +133,8 @@ pub struct Actc<D, const N: usize, const P: usize> {
     pub sign: AdaptationSign,
     pub projection: Projection<P>,
     pub theta: [f64; P],
+    /// The model's friction φ, compensated by feed-forward (not adapted).
+    pub friction: Option<Vec<f64>>,
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
@@ -131,6 +155,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
             sign: AdaptationSign::Corrected,
             projection: Projection::default(),
             theta: initial,
+            friction: None,
         }
     }
 }
@@ -160,7 +185,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Act
             self.theta[j] += dt * sign * self.gamma[j] * yts;
         }
         self.projection.apply(&mut self.theta);
-        tau
+        with_friction(&self.robot, &self.friction, tau, des, &qdd_r)
     }
 
     fn estimate(&self) -> Option<[f64; P]> {
@@ -177,6 +202,8 @@ pub struct SlotineLi<D, const N: usize, const P: usize> {
     pub gamma: [f64; P],
     pub projection: Projection<P>,
     pub theta: [f64; P],
+    /// The model's friction φ, compensated by feed-forward (not adapted).
+    pub friction: Option<Vec<f64>>,
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
@@ -194,6 +221,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
             gamma,
             projection: Projection::default(),
             theta: initial,
+            friction: None,
         }
     }
 }
@@ -216,7 +244,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Slo
             self.theta[j] += dt * self.gamma[j] * yts;
         }
         self.projection.apply(&mut self.theta);
-        tau
+        with_friction(&self.robot, &self.friction, tau, des, &a)
     }
 
     fn estimate(&self) -> Option<[f64; P]> {

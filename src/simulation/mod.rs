@@ -31,6 +31,26 @@ pub struct Payload {
     pub frame: usize,
 }
 
+/// Joint friction and armature acting in the plant: τ_f = fv q̇ + fc tanh(q̇ / ε) + fo, and
+/// the armature ia added to M's diagonal. The Coulomb step is smoothed over ε (rad/s or m/s)
+/// so that the fixed-step integrators stay accurate through velocity reversals; the
+/// identification's regressor keeps the exact sign.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantFriction {
+    /// `[fv, fc, fo, ia]` per joint.
+    pub phi: Vec<f64>,
+    pub smoothing: f64,
+}
+
+impl PlantFriction {
+    fn torque<const N: usize>(&self, qd: &[f64; N]) -> [f64; N] {
+        std::array::from_fn(|i| {
+            let p = &self.phi[4 * i..4 * i + 4];
+            p[0] * qd[i] + p[1] * (qd[i] / self.smoothing).tanh() + p[2]
+        })
+    }
+}
+
 /// Everything about a run except the controller.
 #[derive(Clone, Debug)]
 pub struct Setup<const N: usize> {
@@ -46,6 +66,8 @@ pub struct Setup<const N: usize> {
     pub max_velocity: f64,
     /// The frame whose path is recorded (end effector).
     pub tool_frame: Option<usize>,
+    /// Friction in the plant (`None`: the rigid bodies alone).
+    pub friction: Option<PlantFriction>,
 }
 
 /// The recorded time series, one row per step (steps + 1 rows).
@@ -119,10 +141,29 @@ pub fn forward_dynamics<D: Dynamics<N, P>, const N: usize, const P: usize>(
     tau: &[f64; N],
     theta: &[f64; P],
 ) -> Option<[f64; N]> {
+    forward_dynamics_with_friction(robot, q, qd, tau, theta, None)
+}
+
+/// q̈ = (M + diag ia)⁻¹(τ − C q̇ − g − τ_f) with the plant's friction, if any.
+pub fn forward_dynamics_with_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    q: &[f64; N],
+    qd: &[f64; N],
+    tau: &[f64; N],
+    theta: &[f64; P],
+    friction: Option<&PlantFriction>,
+) -> Option<[f64; N]> {
     let bias = robot.inverse_dynamics(q, qd, &[0.0; N], theta);
-    let m = robot.mass_matrix(q, theta);
+    let mut m = robot.mass_matrix(q, theta);
+    let mut tf = [0.0; N];
+    if let Some(f) = friction {
+        tf = f.torque(qd);
+        for (i, row) in m.iter_mut().enumerate() {
+            row[i] += f.phi[4 * i + 3];
+        }
+    }
     let m = SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]);
-    let rhs = SMatrix::<f64, N, 1>::from_fn(|i, _| tau[i] - bias[i]);
+    let rhs = SMatrix::<f64, N, 1>::from_fn(|i, _| tau[i] - bias[i] - tf[i]);
     let sol = m.cholesky()?.solve(&rhs);
     Some(std::array::from_fn(|i| sol[i]))
 }
@@ -141,9 +182,11 @@ pub fn step<D: Dynamics<N, P>, const N: usize, const P: usize>(
     tau: &[f64; N],
     theta: &[f64; P],
     dt: f64,
+    friction: Option<&PlantFriction>,
 ) -> Option<State<N>> {
-    let f =
-        |q: &[f64; N], qd: &[f64; N]| forward_dynamics(robot, q, qd, tau, theta).map(|a| (*qd, a));
+    let f = |q: &[f64; N], qd: &[f64; N]| {
+        forward_dynamics_with_friction(robot, q, qd, tau, theta, friction).map(|a| (*qd, a))
+    };
     match integrator {
         Integrator::Euler => {
             let (v, a) = f(&q, &qd)?;
@@ -270,7 +313,15 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         if k == steps {
             break;
         }
-        let Some(next) = step(robot, setup.integrator, state, &tau, &theta, dt) else {
+        let Some(next) = step(
+            robot,
+            setup.integrator,
+            state,
+            &tau,
+            &theta,
+            dt,
+            setup.friction.as_ref(),
+        ) else {
             diverged = Some(Divergence {
                 time: t,
                 what: "the mass matrix is not positive definite".into(),

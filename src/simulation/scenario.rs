@@ -9,7 +9,7 @@ use crate::control::{Actc, AdaptationSign, Controller, Ctc, Projection, SlotineL
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::JointTrajectory;
-use crate::simulation::{Integrator, Payload, Setup};
+use crate::simulation::{Integrator, Payload, PlantFriction, Setup};
 
 /// A diagonal gain: one number for every joint (or parameter), or one per joint.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -78,6 +78,35 @@ pub struct ControllersSpec {
     pub ctc: Option<CtcSpec>,
     pub actc: Option<ActcSpec>,
     pub slotine_li: Option<SlotineLiSpec>,
+}
+
+fn default_smoothing() -> f64 {
+    0.05
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// Joint friction and armature in the plant. Without a `[friction]` table the plant has none,
+/// whatever the description says; with one, each value is the description's unless given
+/// here (one number for every joint, or one per joint).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    pub viscous: Option<Gain>,
+    pub coulomb: Option<Gain>,
+    pub offset: Option<Gain>,
+    pub armature: Option<Gain>,
+    /// Whether the controllers' models know it (feed-forward compensation); false makes it
+    /// a disturbance they must reject.
+    #[serde(default = "default_true")]
+    pub model: bool,
+    /// ε of the plant's Coulomb model fc·tanh(q̇/ε), in rad/s or m/s. The step's slope fc/ε
+    /// must be resolved by the integrator: with dt = 1 ms and fc of a few N·m, ε = 1e-3 makes
+    /// RK4 lose 1e-3 J per reversal; the default 0.05 keeps the energy balance to 1e-6 J.
+    #[serde(default = "default_smoothing")]
+    pub smoothing: f64,
 }
 
 fn default_max_position() -> f64 {
@@ -163,6 +192,8 @@ pub struct Scenario {
     pub controllers: ControllersSpec,
     #[serde(default)]
     pub bounds: BoundsSpec,
+    #[serde(default)]
+    pub friction: Option<FrictionSpec>,
     #[serde(default)]
     pub report: ReportSpec,
 }
@@ -345,6 +376,46 @@ impl Scenario {
         })
     }
 
+    /// The plant's friction φ (4 per joint), if the scenario has a `[friction]` table.
+    pub fn plant_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+    ) -> Result<Option<Vec<f64>>> {
+        let Some(f) = &self.friction else {
+            return Ok(None);
+        };
+        let mut phi = robot.nominal_friction();
+        let fields = [
+            ("viscous", &f.viscous, false),
+            ("coulomb", &f.coulomb, false),
+            ("offset", &f.offset, true),
+            ("armature", &f.armature, false),
+        ];
+        for (k, (name, g, signed)) in fields.into_iter().enumerate() {
+            let Some(g) = g else { continue };
+            let field = format!("friction.{name}");
+            let v = self.gain::<N>(&field, g, "joints")?;
+            if !signed && v.iter().any(|x| *x < 0.0) {
+                return Err(self.err(&field, format!("must be ≥ 0, got {v:?}")));
+            }
+            for i in 0..N {
+                phi[4 * i + k] = v[i];
+            }
+        }
+        Ok(Some(phi))
+    }
+
+    /// The controllers' model of friction: the plant's when `[friction] model = true`.
+    fn model_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+    ) -> Result<Option<Vec<f64>>> {
+        match &self.friction {
+            Some(f) if f.model => self.plant_friction(robot),
+            _ => Ok(None),
+        }
+    }
+
     /// The simulation setup for `robot`.
     pub fn setup<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
@@ -413,6 +484,22 @@ impl Scenario {
             max_position: self.bounds.max_position,
             max_velocity: self.bounds.max_velocity,
             tool_frame,
+            friction: match self.plant_friction(robot)? {
+                None => None,
+                Some(phi) => {
+                    let smoothing = self
+                        .friction
+                        .as_ref()
+                        .map_or(default_smoothing(), |f| f.smoothing);
+                    if !(smoothing > 0.0 && smoothing.is_finite()) {
+                        return Err(self.err(
+                            "friction.smoothing",
+                            format!("must be > 0, got {smoothing}"),
+                        ));
+                    }
+                    Some(PlantFriction { phi, smoothing })
+                }
+            },
         })
     }
 
@@ -439,6 +526,7 @@ impl Scenario {
             return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc] or [controllers.slotine_li]"));
         }
         let nominal = robot.nominal_params();
+        let friction = self.model_friction(robot)?;
         let mut out: Vec<Box<dyn Controller<N, P>>> = Vec::new();
         for kind in wanted {
             match kind {
@@ -447,12 +535,14 @@ impl Scenario {
                         .ctc
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.ctc", "not configured"))?;
-                    out.push(Box::new(Ctc::new(
+                    let mut ctc = Ctc::new(
                         robot.clone(),
                         self.positive("controllers.ctc.kp", &s.kp, "joints")?,
                         self.positive("controllers.ctc.kd", &s.kd, "joints")?,
                         nominal,
-                    )));
+                    );
+                    ctc.friction = friction.clone();
+                    out.push(Box::new(ctc));
                 }
                 ControllerKind::Actc | ControllerKind::ActcPaperSign => {
                     let s = c
@@ -471,6 +561,7 @@ impl Scenario {
                     if kind == ControllerKind::ActcPaperSign {
                         a.sign = AdaptationSign::Paper;
                     }
+                    a.friction = friction.clone();
                     out.push(Box::new(a));
                 }
                 ControllerKind::SlotineLi => {
@@ -487,6 +578,7 @@ impl Scenario {
                     );
                     sl.projection =
                         self.projection("controllers.slotine_li.projection", &s.projection)?;
+                    sl.friction = friction.clone();
                     out.push(Box::new(sl));
                 }
             }
