@@ -362,3 +362,70 @@ fn modelled_friction_is_compensated_and_unmodelled_is_not() {
     assert!(unknown > 50.0 * known, "unknown {unknown} vs known {known}");
     assert!(known < 0.01, "known friction: rms error {known} rad");
 }
+
+/// Adapting β (`adapt = "base"`) against adapting θ in the paper scenario: both track after
+/// the load at least 10× better than nominal CTC, and the base law's estimate is β itself,
+/// so it is compared with β(θ_true) directly; the standard law's through β(θ̂). The stacked
+/// regressor along the run has rank 6 in both, which is all of Y_base's columns and 6 of Y's
+/// 20: only the base law's adaptation has no unexcited directions to drift in.
+#[test]
+fn base_parameter_adaptation_tracks_and_converges() {
+    use symdyn::dynamics::Dynamics;
+    let standard = scenario("paper.toml");
+    let base = scenario("paper_base.toml");
+    let ctc = rms(&run(&standard, ControllerKind::Ctc).metrics.rms_error_after);
+    for kind in [ControllerKind::Actc, ControllerKind::SlotineLi] {
+        let (s, b) = (run(&standard, kind), run(&base, kind));
+        let beta_true = b.run.params_true.clone();
+        let theta_final: [f64; 20] =
+            std::array::from_fn(|j| s.run.series.theta_hat.last().unwrap()[j]);
+        let beta_std = Planar2r.base_params(&theta_final);
+        let beta_base = b.run.series.theta_hat.last().unwrap().clone();
+        let err = |x: &[f64]| {
+            let d: f64 = x.iter().zip(&beta_true).map(|(a, t)| (a - t).powi(2)).sum();
+            let n: f64 = beta_true.iter().map(|t| t * t).sum();
+            (d / n).sqrt()
+        };
+        let (es, eb) = (
+            rms(&s.metrics.rms_error_after),
+            rms(&b.metrics.rms_error_after),
+        );
+        eprintln!(
+            "{kind:?}: rms error after load standard {es:.3e} base {eb:.3e}; settling {:?} vs {:?}; final β error standard {:.3e} base {:.3e}",
+            s.metrics.settling_time, b.metrics.settling_time, err(&beta_std), err(&beta_base)
+        );
+        assert!(eb < ctc / 10.0, "{kind:?}: base {eb} vs ctc {ctc}");
+        assert_eq!(b.run.param_names.len(), 6);
+    }
+    // The regressors along the base run after the load (q̈ by central differences of q̇).
+    use symdyn::identification::{estimate, faer::Mat, FrictionModel, Layout};
+    let r = run(&base, ControllerKind::Actc).run;
+    let k0 = r.series.t.iter().position(|&t| t >= 5.0).unwrap();
+    let states: Vec<([f64; 2], [f64; 2], [f64; 2])> = (k0 + 1..r.series.t.len() - 1)
+        .step_by(10)
+        .map(|k| {
+            let v = |x: &Vec<f64>| [x[0], x[1]];
+            let a = std::array::from_fn(|i| {
+                (r.series.qd[k + 1][i] - r.series.qd[k - 1][i]) / (2.0 * base.dt)
+            });
+            (v(&r.series.q[k]), v(&r.series.qd[k]), a)
+        })
+        .collect();
+    let yb = Layout::new(&Planar2r, FrictionModel::None).stack(&Planar2r, &states);
+    let mut y = Mat::<f64>::zeros(2 * states.len(), 20);
+    for (s, (q, qd, qdd)) in states.iter().enumerate() {
+        let ys = <Planar2r as Robot<2, 20>>::regressor(q, qd, qdd);
+        for i in 0..2 {
+            for j in 0..20 {
+                y[(2 * s + i, j)] = ys[i][j];
+            }
+        }
+    }
+    let cond = estimate::condition_number(&yb);
+    eprintln!(
+        "stacked regressor after the load: Y rank {} of 20, Y_base condition number {cond:.1}",
+        estimate::numerical_rank(&y, 1e-9)
+    );
+    assert_eq!(estimate::numerical_rank(&y, 1e-9), 6);
+    assert!(cond < 1e4, "Y_base condition number {cond}");
+}

@@ -12,10 +12,70 @@ use crate::simulation::trajectory::Desired;
 pub trait Controller<const N: usize, const P: usize> {
     fn name(&self) -> String;
     fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, dt: f64) -> [f64; N];
-    /// The current parameter estimate, for adaptive controllers.
-    fn estimate(&self) -> Option<[f64; P]> {
+    /// The current parameter estimate, for adaptive controllers: θ̂ (P values), or β̂ (the
+    /// robot's base parameters) when [`adapts_base`](Self::adapts_base).
+    fn estimate(&self) -> Option<Vec<f64>> {
         None
     }
+    fn adapts_base(&self) -> bool {
+        false
+    }
+}
+
+/// Which parameters an adaptive law estimates: the 10 per body of θ, or the base parameters β
+/// (`Robot::BASE_PARAM_NAMES`), which are all the dynamics can see: fewer to adapt, and no
+/// direction in which the estimate can drift without changing the torque.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Adapt {
+    #[default]
+    Standard,
+    Base,
+}
+
+/// An adaptive law's regressor in the parameters it adapts, row-major N × (P or B).
+fn adaptive_rows<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    adapt: Adapt,
+    sl: Option<(&[f64; N], &[f64; N])>,
+    q: &[f64; N],
+    qd: &[f64; N],
+    qdd: &[f64; N],
+) -> Vec<f64> {
+    match (adapt, sl) {
+        (Adapt::Standard, None) => robot
+            .regressor(q, qd, qdd)
+            .iter()
+            .flatten()
+            .copied()
+            .collect(),
+        (Adapt::Standard, Some((v, a))) => robot
+            .regressor_sl(q, qd, v, a)
+            .iter()
+            .flatten()
+            .copied()
+            .collect(),
+        (Adapt::Base, None) => robot.base_regressor(q, qd, qdd),
+        (Adapt::Base, Some((v, a))) => robot.base_regressor_sl(q, qd, v, a),
+    }
+}
+
+/// One gradient step of an adaptive law on `rows` (N × len): estimate += dt·sign·Γ Yᵀ s, and
+/// returns Y · estimate (before the step).
+fn adapt_step<const N: usize>(
+    rows: &[f64],
+    estimate: &mut [f64],
+    gamma: &[f64],
+    s: &[f64; N],
+    dt_sign: f64,
+) -> [f64; N] {
+    let p = estimate.len();
+    let tau = std::array::from_fn(|i| (0..p).map(|j| rows[i * p + j] * estimate[j]).sum());
+    for j in 0..p {
+        let yts: f64 = (0..N).map(|i| rows[i * p + j] * s[i]).sum();
+        estimate[j] += dt_sign * gamma[j] * yts;
+    }
+    tau
 }
 
 fn errors<const N: usize>(q: &[f64; N], qd: &[f64; N], des: &Desired<N>) -> ([f64; N], [f64; N]) {
@@ -41,10 +101,6 @@ fn with_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
             std::array::from_fn(|i| tau[i] + tf[i])
         }
     }
-}
-
-fn y_theta<const N: usize, const P: usize>(y: &[[f64; P]; N], theta: &[f64; P]) -> [f64; N] {
-    std::array::from_fn(|i| (0..P).map(|j| y[i][j] * theta[j]).sum())
 }
 
 /// Computed-torque control on a fixed model (the paper's eq. 2):
@@ -129,10 +185,14 @@ pub struct Actc<D, const N: usize, const P: usize> {
     pub kp: [f64; N],
     pub kd: [f64; N],
     pub lambda: [f64; N],
-    pub gamma: [f64; P],
+    /// Γ, one per adapted parameter (P for θ, B for β).
+    pub gamma: Vec<f64>,
     pub sign: AdaptationSign,
+    /// Bounds and physical consistency of θ̂ (with `adapt = Standard` only).
     pub projection: Projection<P>,
-    pub theta: [f64; P],
+    /// θ̂, or β̂ with `adapt = Base`.
+    pub theta: Vec<f64>,
+    pub adapt: Adapt,
     /// The model's friction φ, compensated by feed-forward (not adapted).
     pub friction: Option<Vec<f64>>,
 }
@@ -151,12 +211,21 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
             kp,
             kd,
             lambda,
-            gamma,
+            gamma: gamma.to_vec(),
             sign: AdaptationSign::Corrected,
             projection: Projection::default(),
-            theta: initial,
+            theta: initial.to_vec(),
+            adapt: Adapt::Standard,
             friction: None,
         }
+    }
+
+    /// Adapting β instead: from β(`initial`), with Γ one per base parameter.
+    pub fn adapting_base(mut self, gamma: Vec<f64>, initial: &[f64; P]) -> Self {
+        self.theta = self.robot.base_params(initial);
+        self.gamma = gamma;
+        self.adapt = Adapt::Base;
+        self
     }
 }
 
@@ -173,23 +242,38 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Act
         let qdd_r: [f64; N] =
             std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
         let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
-        let y = self.robot.regressor(q, qd, &qdd_r);
-        let tau = y_theta(&y, &self.theta);
+        let rows = adaptive_rows(&self.robot, self.adapt, None, q, qd, &qdd_r);
         let sign = if self.sign == AdaptationSign::Corrected {
             1.0
         } else {
             -1.0
         };
-        for j in 0..P {
-            let yts: f64 = (0..N).map(|i| y[i][j] * s[i]).sum();
-            self.theta[j] += dt * sign * self.gamma[j] * yts;
-        }
-        self.projection.apply(&mut self.theta);
+        let tau = adapt_step(&rows, &mut self.theta, &self.gamma, &s, dt * sign);
+        self.project();
         with_friction(&self.robot, &self.friction, tau, des, &qdd_r)
     }
 
-    fn estimate(&self) -> Option<[f64; P]> {
-        Some(self.theta)
+    fn estimate(&self) -> Option<Vec<f64>> {
+        Some(self.theta.clone())
+    }
+
+    fn adapts_base(&self) -> bool {
+        self.adapt == Adapt::Base
+    }
+}
+
+/// Projects a standard-parameter estimate; a base-parameter one has no projection.
+fn project_estimate<const P: usize>(projection: &Projection<P>, adapt: Adapt, est: &mut [f64]) {
+    if adapt == Adapt::Standard {
+        if let Ok(theta) = <&mut [f64; P]>::try_from(est) {
+            projection.apply(theta);
+        }
+    }
+}
+
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
+    fn project(&mut self) {
+        project_estimate(&self.projection, self.adapt, &mut self.theta);
     }
 }
 
@@ -199,9 +283,13 @@ pub struct SlotineLi<D, const N: usize, const P: usize> {
     pub robot: D,
     pub lambda: [f64; N],
     pub k_d: [f64; N],
-    pub gamma: [f64; P],
+    /// Γ, one per adapted parameter (P for θ, B for β).
+    pub gamma: Vec<f64>,
+    /// Bounds and physical consistency of θ̂ (with `adapt = Standard` only).
     pub projection: Projection<P>,
-    pub theta: [f64; P],
+    /// θ̂, or β̂ with `adapt = Base`.
+    pub theta: Vec<f64>,
+    pub adapt: Adapt,
     /// The model's friction φ, compensated by feed-forward (not adapted).
     pub friction: Option<Vec<f64>>,
 }
@@ -218,11 +306,20 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
             robot,
             lambda,
             k_d,
-            gamma,
+            gamma: gamma.to_vec(),
             projection: Projection::default(),
-            theta: initial,
+            theta: initial.to_vec(),
+            adapt: Adapt::Standard,
             friction: None,
         }
+    }
+
+    /// Adapting β instead: from β(`initial`), with Γ one per base parameter.
+    pub fn adapting_base(mut self, gamma: Vec<f64>, initial: &[f64; P]) -> Self {
+        self.theta = self.robot.base_params(initial);
+        self.gamma = gamma;
+        self.adapt = Adapt::Base;
+        self
     }
 }
 
@@ -236,18 +333,25 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Slo
         let v: [f64; N] = std::array::from_fn(|i| des.qd[i] + self.lambda[i] * e[i]);
         let a: [f64; N] = std::array::from_fn(|i| des.qdd[i] + self.lambda[i] * ed[i]);
         let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
-        let y = self.robot.regressor_sl(q, qd, &v, &a);
-        let ff = y_theta(&y, &self.theta);
+        let rows = adaptive_rows(
+            &self.robot,
+            self.adapt,
+            Some((&v, &a)),
+            q,
+            qd,
+            &q.map(|_| 0.0),
+        );
+        let ff = adapt_step(&rows, &mut self.theta, &self.gamma, &s, dt);
         let tau = std::array::from_fn(|i| ff[i] + self.k_d[i] * s[i]);
-        for j in 0..P {
-            let yts: f64 = (0..N).map(|i| y[i][j] * s[i]).sum();
-            self.theta[j] += dt * self.gamma[j] * yts;
-        }
-        self.projection.apply(&mut self.theta);
+        project_estimate(&self.projection, self.adapt, &mut self.theta);
         with_friction(&self.robot, &self.friction, tau, des, &a)
     }
 
-    fn estimate(&self) -> Option<[f64; P]> {
-        Some(self.theta)
+    fn estimate(&self) -> Option<Vec<f64>> {
+        Some(self.theta.clone())
+    }
+
+    fn adapts_base(&self) -> bool {
+        self.adapt == Adapt::Base
     }
 }

@@ -286,7 +286,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         series.qd.push(state.1.to_vec());
         series.tau.push(tau.to_vec());
         if let Some(e) = estimate {
-            series.theta_hat.push(e.to_vec());
+            series.theta_hat.push(e);
         }
         series
             .tool_des
@@ -357,7 +357,14 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         robot: robot.name().into(),
         controller: controller.name(),
         joint_names: robot.joint_names().iter().map(|s| s.to_string()).collect(),
-        param_names: robot.param_names().iter().map(|s| s.to_string()).collect(),
+        param_names: if controller.adapts_base() {
+            robot.base_param_names()
+        } else {
+            robot.param_names()
+        }
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
         parents: robot.bodies().iter().map(|b| b.parent).collect(),
         prismatic: robot
             .bodies()
@@ -369,7 +376,11 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
             None => robot.bodies().len().checked_sub(1),
         },
         series,
-        params_true: theta.to_vec(),
+        params_true: if controller.adapts_base() {
+            robot.base_params(&theta)
+        } else {
+            theta.to_vec()
+        },
         diverged,
     }
 }

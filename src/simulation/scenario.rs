@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::control::{Actc, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
+use crate::control::{Actc, Adapt, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::JointTrajectory;
@@ -60,6 +60,9 @@ pub struct ActcSpec {
     pub gamma: Gain,
     #[serde(default)]
     pub projection: Option<ProjectionSpec>,
+    /// `standard` (θ, 10 per body) or `base` (the base parameters β).
+    #[serde(default)]
+    pub adapt: Adapt,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -70,6 +73,9 @@ pub struct SlotineLiSpec {
     pub gamma: Gain,
     #[serde(default)]
     pub projection: Option<ProjectionSpec>,
+    /// `standard` (θ, 10 per body) or `base` (the base parameters β).
+    #[serde(default)]
+    pub adapt: Adapt,
 }
 
 #[derive(Clone, Debug, Deserialize, Default)]
@@ -376,6 +382,39 @@ impl Scenario {
         })
     }
 
+    /// Γ of an adaptive law adapting β: one number, or one per base parameter.
+    fn base_gamma<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        field: &str,
+        g: &Gain,
+        projection: &Option<ProjectionSpec>,
+    ) -> Result<Vec<f64>> {
+        if projection.is_some() {
+            return Err(self.err(
+                &field.replace(".gamma", ".projection"),
+                "adapt = \"base\" has no projection: β has no bounds or physical-consistency constraint of its own",
+            ));
+        }
+        let b = robot.base_param_names().len();
+        let v =
+            match g {
+                Gain::Scalar(x) => vec![*x; b],
+                Gain::Diagonal(v) if v.len() == b => v.clone(),
+                Gain::Diagonal(v) => return Err(self.err(
+                    field,
+                    format!(
+                        "has {} entries; with adapt = \"base\" the robot has {b} base parameters",
+                        v.len()
+                    ),
+                )),
+            };
+        if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+            return Err(self.err(field, format!("gains must be positive, got {v:?}")));
+        }
+        Ok(v)
+    }
+
     /// The plant's friction φ (4 per joint), if the scenario has a `[friction]` table.
     pub fn plant_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
@@ -549,14 +588,29 @@ impl Scenario {
                         .actc
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.actc", "not configured"))?;
+                    let gamma = match s.adapt {
+                        Adapt::Standard => {
+                            self.positive("controllers.actc.gamma", &s.gamma, "parameters")?
+                        }
+                        Adapt::Base => [1.0; P],
+                    };
                     let mut a = Actc::new(
                         robot.clone(),
                         self.positive("controllers.actc.kp", &s.kp, "joints")?,
                         self.positive("controllers.actc.kd", &s.kd, "joints")?,
                         self.positive("controllers.actc.lambda", &s.lambda, "joints")?,
-                        self.positive("controllers.actc.gamma", &s.gamma, "parameters")?,
+                        gamma,
                         nominal,
                     );
+                    if s.adapt == Adapt::Base {
+                        let g = self.base_gamma(
+                            robot,
+                            "controllers.actc.gamma",
+                            &s.gamma,
+                            &s.projection,
+                        )?;
+                        a = a.adapting_base(g, &nominal);
+                    }
                     a.projection = self.projection("controllers.actc.projection", &s.projection)?;
                     if kind == ControllerKind::ActcPaperSign {
                         a.sign = AdaptationSign::Paper;
@@ -569,13 +623,28 @@ impl Scenario {
                         .slotine_li
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.slotine_li", "not configured"))?;
+                    let gamma = match s.adapt {
+                        Adapt::Standard => {
+                            self.positive("controllers.slotine_li.gamma", &s.gamma, "parameters")?
+                        }
+                        Adapt::Base => [1.0; P],
+                    };
                     let mut sl = SlotineLi::new(
                         robot.clone(),
                         self.positive("controllers.slotine_li.lambda", &s.lambda, "joints")?,
                         self.positive("controllers.slotine_li.kd", &s.kd, "joints")?,
-                        self.positive("controllers.slotine_li.gamma", &s.gamma, "parameters")?,
+                        gamma,
                         nominal,
                     );
+                    if s.adapt == Adapt::Base {
+                        let g = self.base_gamma(
+                            robot,
+                            "controllers.slotine_li.gamma",
+                            &s.gamma,
+                            &s.projection,
+                        )?;
+                        sl = sl.adapting_base(g, &nominal);
+                    }
                     sl.projection =
                         self.projection("controllers.slotine_li.projection", &s.projection)?;
                     sl.friction = friction.clone();
