@@ -83,6 +83,10 @@ enum Command {
         /// Other data to report the torque prediction error on.
         #[arg(long)]
         validate: Option<PathBuf>,
+        /// Folder for prediction.csv and torque_fit.png/svg: measured against predicted torque
+        /// (on the validation data when given).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -295,6 +299,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             physical,
             cutoff,
             validate,
+            out,
             json,
         } => {
             let opts = commands::IdentifyOptions {
@@ -303,6 +308,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 physical,
                 cutoff,
                 validate: validate.as_deref(),
+                out: out.as_deref(),
                 json,
             };
             with_any_robot!(&robot, cli.strict, d, N, P => commands::identify(&d, &opts))?

@@ -13,6 +13,7 @@ pub struct IdentifyOptions<'a> {
     pub physical: bool,
     pub cutoff: f64,
     pub validate: Option<&'a Path>,
+    pub out: Option<&'a Path>,
     pub json: bool,
 }
 
@@ -39,14 +40,21 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
         identification::identify(robot, &layout, &m)?
     };
     let elapsed = start.elapsed();
-    if let Some(v) = opts.validate {
-        let v = measurements::<N>(v, robot.joint_names(), opts.cutoff)?;
+    let validation = match opts.validate {
+        Some(v) => Some(measurements::<N>(v, robot.joint_names(), opts.cutoff)?),
+        None => None,
+    };
+    if let Some(v) = &validation {
         id.validation_rms = Some(identification::prediction_rms(
             robot,
             &layout,
             &id.base_params,
-            &v,
+            v,
         ));
+    }
+    if let Some(out) = opts.out {
+        let shown = validation.as_ref().unwrap_or(&m);
+        write_fit(robot, &layout, &id.base_params, shown, out)?;
     }
     if opts.json {
         println!("{}", serde_json::to_string(&id)?);
@@ -191,5 +199,62 @@ pub fn excite<D: Dynamics<N, P>, const N: usize, const P: usize>(
             t.len()
         );
     }
+    Ok(())
+}
+
+/// prediction.csv (t, tau_<joint>, tau_pred_<joint>) and torque_fit.png/svg in `out`.
+fn write_fit<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    layout: &Layout,
+    x: &[f64],
+    m: &Measurements<N>,
+    out: &Path,
+) -> anyhow::Result<()> {
+    use symdyn::report::plots::{write, Figure, Line, Panel, DESIRED, PALETTE};
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let pred: Vec<[f64; N]> = identification::samples(m)
+        .iter()
+        .map(|(q, qd, qdd)| layout.predict(robot, x, q, qd, qdd))
+        .collect();
+    let joints = robot.joint_names();
+    data::write_csv(
+        &out.join("prediction.csv"),
+        joints,
+        &m.t,
+        &[("tau", &m.tau), ("tau_pred", &pred)],
+    )?;
+    let panels = (0..N)
+        .map(|i| {
+            let mut p = Panel::new(joints[i], "t (s)", "τ (N·m or N)");
+            let pts = |v: &[[f64; N]]| -> Vec<(f64, f64)> {
+                m.t.iter().zip(v).map(|(t, x)| (*t, x[i])).collect()
+            };
+            p.lines.push(Line {
+                label: "measured".into(),
+                points: pts(&m.tau),
+                color: DESIRED,
+                dashed: false,
+            });
+            p.lines.push(Line {
+                label: "predicted".into(),
+                points: pts(&pred),
+                color: PALETTE[i % PALETTE.len()],
+                dashed: true,
+            });
+            p
+        })
+        .collect();
+    let fig = Figure {
+        title: format!(
+            "{}: measured and predicted torque ({})",
+            robot.name(),
+            m.path
+                .file_name()
+                .map_or(String::new(), |f| f.to_string_lossy().into_owned())
+        ),
+        panels,
+        size: (1000, 220 * N as u32 + 60),
+    };
+    write(&fig, &out.join("torque_fit")).map_err(|e| anyhow::anyhow!(e))?;
     Ok(())
 }

@@ -397,18 +397,19 @@ impl Scenario {
             ));
         }
         let b = robot.base_param_names().len();
-        let v =
-            match g {
-                Gain::Scalar(x) => vec![*x; b],
-                Gain::Diagonal(v) if v.len() == b => v.clone(),
-                Gain::Diagonal(v) => return Err(self.err(
+        let v = match g {
+            Gain::Scalar(x) => vec![*x; b],
+            Gain::Diagonal(v) if v.len() == b => v.clone(),
+            Gain::Diagonal(v) => {
+                return Err(self.err(
                     field,
                     format!(
                         "has {} entries; with adapt = \"base\" the robot has {b} base parameters",
                         v.len()
                     ),
-                )),
-            };
+                ))
+            }
+        };
         if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
             return Err(self.err(field, format!("gains must be positive, got {v:?}")));
         }
