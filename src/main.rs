@@ -210,6 +210,7 @@ fn metrics_table(
         row("max error after load", &m.max_error_after, false),
         row("final error", &m.final_error, false),
         row("max torque", &m.max_torque, true),
+        row("torque variation after", &m.torque_variation, true),
         vec!["settling time".into(), settle],
     ];
     let cols = rows.iter().map(Vec::len).max().unwrap_or(0);

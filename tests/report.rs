@@ -53,6 +53,7 @@ fn paper_report_writes_decodable_files_with_simulate_metrics() {
     }
     for fig in [
         "errors_all",
+        "errors_log",
         "torques",
         "ee_path",
         "params_actc",

@@ -60,20 +60,46 @@ fn adaptive_rows<D: Dynamics<N, P>, const N: usize, const P: usize>(
     }
 }
 
-/// One gradient step of an adaptive law on `rows` (N × len): estimate += dt·sign·Γ Yᵀ s, and
-/// returns Y · estimate (before the step).
+/// Robust modifications of an adaptive law's update, both off by default:
+/// θ̂' = Γ (w(s) Yᵀ s − σ (θ̂ − θ̂₀)), with θ̂₀ the initial estimate and the dead-zone weight
+/// w(s) = max(0, 1 − δ / ‖s‖) (continuous, so the torque does not jump at the zone's edge).
+/// σ-modification pulls the estimate back towards θ̂₀, which bounds it without persistent
+/// excitation; the dead zone stops adapting to errors as small as noise would make them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Robust {
+    pub sigma: f64,
+    pub dead_zone: f64,
+    /// θ̂₀, set by the controller from its initial estimate.
+    pub prior: Vec<f64>,
+}
+
+impl Robust {
+    fn weight<const N: usize>(&self, s: &[f64; N]) -> f64 {
+        if self.dead_zone <= 0.0 {
+            return 1.0;
+        }
+        let norm = s.iter().map(|x| x * x).sum::<f64>().sqrt();
+        (1.0 - self.dead_zone / norm.max(f64::MIN_POSITIVE)).max(0.0)
+    }
+}
+
+/// One step of an adaptive law on `rows` (N × len): estimate += dt Γ (sign w(s) Yᵀ s − σ (θ̂ −
+/// θ̂₀)), and returns Y · estimate (before the step).
 fn adapt_step<const N: usize>(
     rows: &[f64],
     estimate: &mut [f64],
     gamma: &[f64],
     s: &[f64; N],
-    dt_sign: f64,
+    (dt, sign): (f64, f64),
+    robust: &Robust,
 ) -> [f64; N] {
     let p = estimate.len();
     let tau = std::array::from_fn(|i| (0..p).map(|j| rows[i * p + j] * estimate[j]).sum());
+    let w = sign * robust.weight(s);
     for j in 0..p {
         let yts: f64 = (0..N).map(|i| rows[i * p + j] * s[i]).sum();
-        estimate[j] += dt_sign * gamma[j] * yts;
+        let leak = robust.sigma * (estimate[j] - robust.prior.get(j).copied().unwrap_or(0.0));
+        estimate[j] += dt * gamma[j] * (w * yts - leak);
     }
     tau
 }
@@ -193,6 +219,8 @@ pub struct Actc<D, const N: usize, const P: usize> {
     /// θ̂, or β̂ with `adapt = Base`.
     pub theta: Vec<f64>,
     pub adapt: Adapt,
+    /// σ-modification and dead zone.
+    pub robust: Robust,
     /// The model's friction φ, compensated by feed-forward (not adapted).
     pub friction: Option<Vec<f64>>,
 }
@@ -216,6 +244,10 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
             projection: Projection::default(),
             theta: initial.to_vec(),
             adapt: Adapt::Standard,
+            robust: Robust {
+                prior: initial.to_vec(),
+                ..Robust::default()
+            },
             friction: None,
         }
     }
@@ -223,6 +255,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
     /// Adapting β instead: from β(`initial`), with Γ one per base parameter.
     pub fn adapting_base(mut self, gamma: Vec<f64>, initial: &[f64; P]) -> Self {
         self.theta = self.robot.base_params(initial);
+        self.robust.prior = self.theta.clone();
         self.gamma = gamma;
         self.adapt = Adapt::Base;
         self
@@ -248,7 +281,14 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Act
         } else {
             -1.0
         };
-        let tau = adapt_step(&rows, &mut self.theta, &self.gamma, &s, dt * sign);
+        let tau = adapt_step(
+            &rows,
+            &mut self.theta,
+            &self.gamma,
+            &s,
+            (dt, sign),
+            &self.robust,
+        );
         self.project();
         with_friction(&self.robot, &self.friction, tau, des, &qdd_r)
     }
@@ -290,6 +330,8 @@ pub struct SlotineLi<D, const N: usize, const P: usize> {
     /// θ̂, or β̂ with `adapt = Base`.
     pub theta: Vec<f64>,
     pub adapt: Adapt,
+    /// σ-modification and dead zone.
+    pub robust: Robust,
     /// The model's friction φ, compensated by feed-forward (not adapted).
     pub friction: Option<Vec<f64>>,
 }
@@ -310,6 +352,10 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
             projection: Projection::default(),
             theta: initial.to_vec(),
             adapt: Adapt::Standard,
+            robust: Robust {
+                prior: initial.to_vec(),
+                ..Robust::default()
+            },
             friction: None,
         }
     }
@@ -317,6 +363,7 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
     /// Adapting β instead: from β(`initial`), with Γ one per base parameter.
     pub fn adapting_base(mut self, gamma: Vec<f64>, initial: &[f64; P]) -> Self {
         self.theta = self.robot.base_params(initial);
+        self.robust.prior = self.theta.clone();
         self.gamma = gamma;
         self.adapt = Adapt::Base;
         self
@@ -341,7 +388,14 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Slo
             qd,
             &q.map(|_| 0.0),
         );
-        let ff = adapt_step(&rows, &mut self.theta, &self.gamma, &s, dt);
+        let ff = adapt_step(
+            &rows,
+            &mut self.theta,
+            &self.gamma,
+            &s,
+            (dt, 1.0),
+            &self.robust,
+        );
         let tau = std::array::from_fn(|i| ff[i] + self.k_d[i] * s[i]);
         project_estimate(&self.projection, self.adapt, &mut self.theta);
         with_friction(&self.robot, &self.friction, tau, des, &a)

@@ -147,10 +147,10 @@ impl Report<'_> {
                     .map(|j| {
                         let (u, tu) = unit(self.prismatic[j]);
                         let unit = if what == "torque" { tu } else { u };
-                        let label = if what == "torque" {
-                            format!("τ{} ({unit})", j + 1)
-                        } else {
-                            format!("e{} ({unit})", j + 1)
+                        let label = match what {
+                            "torque" => format!("τ{} ({unit})", j + 1),
+                            "log error" => format!("log₁₀ |e{}| ({unit})", j + 1),
+                            _ => format!("e{} ({unit})", j + 1),
                         };
                         let mut p = Panel::new(format!("joint {}", j + 1), "time (s)", label);
                         for o in self.outcomes {
@@ -178,6 +178,20 @@ impl Report<'_> {
                 "Tracking errors, all controllers",
                 &|o, k, j| o.run.series.q_des[k][j] - o.run.series.q[k][j],
                 "error",
+            ),
+        ));
+        // On a log axis, CTC's 0.4 rad and the adaptive laws' 1e-3 rad are both readable.
+        figs.push((
+            "errors_log".into(),
+            overlay(
+                "Tracking errors |e|, all controllers, logarithmic",
+                &|o, k, j| {
+                    (o.run.series.q_des[k][j] - o.run.series.q[k][j])
+                        .abs()
+                        .max(1e-12)
+                        .log10()
+                },
+                "log error",
             ),
         ));
         figs.push((
@@ -432,8 +446,8 @@ impl Report<'_> {
         }
         let _ = writeln!(md, "\n## Metrics\n");
         let _ = writeln!(md, "Errors e = q_d − q per joint; RMS before and after the load; settling: time after the load beyond which every |e_j| < 0.01.\n");
-        let _ = writeln!(md, "| controller | RMS error before | RMS error after | max error after | final error | settling time (s) | max torque | diverged |");
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| controller | RMS error before | RMS error after | max error after | final error | settling time (s) | max torque | torque variation after | diverged |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
         for o in self.outcomes {
             let m: &Metrics = &o.metrics;
             let settle = m
@@ -444,7 +458,7 @@ impl Report<'_> {
                 .map_or("no".to_string(), |t| format!("at {t:.3} s"));
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 m.controller,
                 fmt_vec(&m.rms_error_before),
                 fmt_vec(&m.rms_error_after),
@@ -452,6 +466,7 @@ impl Report<'_> {
                 fmt_vec(&m.final_error),
                 settle,
                 fmt_vec(&m.max_torque),
+                fmt_vec(&m.torque_variation),
                 div
             );
         }

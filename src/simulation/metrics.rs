@@ -21,6 +21,9 @@ pub struct Metrics {
     /// never settles (or diverged).
     pub settling_time: Option<f64>,
     pub max_torque: Vec<f64>,
+    /// Per joint: Σ |τ(k+1) − τ(k)| over the steps after the load (the whole run without one),
+    /// N·m or N: how much the torque moves, so that chatter is measured rather than seen.
+    pub torque_variation: Vec<f64>,
     pub params_final: Option<Vec<f64>>,
     pub params_true: Vec<f64>,
     pub diverged: bool,
@@ -84,6 +87,13 @@ pub fn metrics(run: &Run, t_load: Option<f64>) -> Metrics {
         final_error: errors.last().cloned().unwrap_or_default(),
         settling_time,
         max_torque: (0..n).map(|j| max_abs(&s.tau, j)).collect(),
+        torque_variation: (0..n)
+            .map(|j| {
+                let from = s.t.iter().position(|&t| t_load.is_none() || split(t));
+                let tau = &s.tau[from.unwrap_or(s.tau.len())..];
+                tau.windows(2).map(|w| (w[1][j] - w[0][j]).abs()).sum()
+            })
+            .collect(),
         params_final: s.theta_hat.last().cloned(),
         params_true: run.params_true.clone(),
         diverged: run.diverged.is_some(),

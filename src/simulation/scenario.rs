@@ -63,6 +63,12 @@ pub struct ActcSpec {
     /// `standard` (θ, 10 per body) or `base` (the base parameters β).
     #[serde(default)]
     pub adapt: Adapt,
+    /// σ-modification: the leak towards the initial estimate (1/s, default 0).
+    #[serde(default)]
+    pub sigma: f64,
+    /// Dead zone on ‖s‖ (rad/s, default 0).
+    #[serde(default)]
+    pub dead_zone: f64,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -76,6 +82,12 @@ pub struct SlotineLiSpec {
     /// `standard` (θ, 10 per body) or `base` (the base parameters β).
     #[serde(default)]
     pub adapt: Adapt,
+    /// σ-modification: the leak towards the initial estimate (1/s, default 0).
+    #[serde(default)]
+    pub sigma: f64,
+    /// Dead zone on ‖s‖ (rad/s, default 0).
+    #[serde(default)]
+    pub dead_zone: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Default)]
@@ -382,6 +394,24 @@ impl Scenario {
         })
     }
 
+    /// Checks and sets the robust modifications of the law at `field`.
+    fn robust(
+        &self,
+        field: &str,
+        sigma: f64,
+        dead_zone: f64,
+        robust: &mut crate::control::Robust,
+    ) -> Result<()> {
+        for (name, x) in [("sigma", sigma), ("dead_zone", dead_zone)] {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(self.err(&format!("{field}.{name}"), format!("must be ≥ 0, got {x}")));
+            }
+        }
+        robust.sigma = sigma;
+        robust.dead_zone = dead_zone;
+        Ok(())
+    }
+
     /// Γ of an adaptive law adapting β: one number, or one per base parameter.
     fn base_gamma<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
@@ -613,6 +643,7 @@ impl Scenario {
                         a = a.adapting_base(g, &nominal);
                     }
                     a.projection = self.projection("controllers.actc.projection", &s.projection)?;
+                    self.robust("controllers.actc", s.sigma, s.dead_zone, &mut a.robust)?;
                     if kind == ControllerKind::ActcPaperSign {
                         a.sign = AdaptationSign::Paper;
                     }
@@ -649,6 +680,12 @@ impl Scenario {
                     sl.projection =
                         self.projection("controllers.slotine_li.projection", &s.projection)?;
                     sl.friction = friction.clone();
+                    self.robust(
+                        "controllers.slotine_li",
+                        s.sigma,
+                        s.dead_zone,
+                        &mut sl.robust,
+                    )?;
                     out.push(Box::new(sl));
                 }
             }
