@@ -490,3 +490,90 @@ fn sigma_modification_leaks_and_dead_zone_stops() {
         "‖s‖ = 0.21 < 1: no update"
     );
 }
+
+/// Records what it is shown and commands a torque that grows by 1 N·m per step.
+struct Recorder {
+    seen: Vec<([f64; 2], [f64; 2])>,
+}
+impl Controller<2, 20> for Recorder {
+    fn name(&self) -> String {
+        "recorder".into()
+    }
+    fn control(&mut self, q: &[f64; 2], qd: &[f64; 2], _: &Desired<2>, _: f64) -> [f64; 2] {
+        self.seen.push((*q, *qd));
+        let k = self.seen.len() as f64;
+        [k, -k]
+    }
+}
+
+/// The realistic plant of `paper_realistic.toml`: the torque applied is the command of one step
+/// before (0 first) clipped to the limits; the controller sees q on the encoder's grid with
+/// noise of the stated size (its sample standard deviation within 10 % over 2000 samples:
+/// the standard error of a standard deviation is 1/√(2n) ≈ 1.6 %); and a seeded run repeats.
+#[test]
+fn realistic_plant_delays_clips_quantises_and_adds_noise() {
+    let mut s = scenario("paper_realistic.toml");
+    s.payload.clear();
+    s.duration = 2.0;
+    let setup: Setup<2> = s.setup(&Planar2r).unwrap();
+    let r = &setup.realism;
+    let mut rec = Recorder { seen: Vec::new() };
+    let run = simulate(&Planar2r, &setup, &mut rec, |_, _| {});
+    let tau = &run.series.tau;
+    assert_eq!(
+        tau[0],
+        vec![0.0, 0.0],
+        "nothing applied before the first command"
+    );
+    for k in 1..tau.len() {
+        let want = [(k as f64).min(r.effort[0]), (-(k as f64)).max(-r.effort[1])];
+        assert_eq!(tau[k], want.to_vec(), "step {k}");
+    }
+    let mut dev = Vec::new();
+    for (k, (q, qd)) in rec.seen.iter().enumerate() {
+        for i in 0..2 {
+            let counts = q[i] / r.resolution;
+            assert!(
+                (counts - counts.round()).abs() < 1e-6,
+                "q off the encoder grid: {counts}"
+            );
+            dev.push(qd[i] - run.series.qd[k][i]);
+        }
+    }
+    let sd = (dev.iter().map(|x| x * x).sum::<f64>() / dev.len() as f64).sqrt();
+    assert!(
+        (sd / r.noise_qd - 1.0).abs() < 0.1,
+        "q̇ noise {sd} vs {}",
+        r.noise_qd
+    );
+    let again = simulate(
+        &Planar2r,
+        &setup,
+        &mut Recorder { seen: Vec::new() },
+        |_, _| {},
+    );
+    assert_eq!(again.series.q, run.series.q, "seeded: the same run twice");
+}
+
+/// Under noise, quantisation, saturation and delay every controller still runs the whole
+/// paper scenario, the adaptive ones still 5× below CTC's error after the load (noise through
+/// Slotine–Li's K_D = 120 costs it about half of its 10× margin).
+#[test]
+fn controllers_cope_with_the_realistic_plant() {
+    let s = scenario("paper_realistic.toml");
+    let ctc = run(&s, ControllerKind::Ctc).metrics;
+    for kind in [ControllerKind::Actc, ControllerKind::SlotineLi] {
+        let m = run(&s, kind).metrics;
+        assert!(!m.diverged, "{kind:?} diverged at {:?}", m.diverged_at);
+        assert!(
+            rms(&m.rms_error_after) * 5.0 < rms(&ctc.rms_error_after),
+            "{kind:?}"
+        );
+        for (j, t) in m.max_torque.iter().enumerate() {
+            assert!(
+                *t <= [160.0, 80.0][j],
+                "{kind:?}: torque {t} beyond the limit"
+            );
+        }
+    }
+}

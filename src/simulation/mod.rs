@@ -51,6 +51,60 @@ impl PlantFriction {
     }
 }
 
+/// What the controller sees and what the motors give, all seeded: Gaussian noise on the
+/// measured q and q̇, encoder quantisation of q, torque saturation and a one-step delay.
+/// The default is the ideal plant.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Realism {
+    /// Standard deviations of the measurement noise on q (rad or m) and q̇ (rad/s or m/s).
+    pub noise_q: f64,
+    pub noise_qd: f64,
+    /// Encoder resolution: measured q is rounded to a multiple of it (0: none).
+    pub resolution: f64,
+    /// Per-joint torque limits (|τ| is clipped to them); empty: none.
+    pub effort: Vec<f64>,
+    /// Steps between a torque's computation and its application (0 or more).
+    pub delay: usize,
+    pub seed: u64,
+}
+
+impl Realism {
+    fn measure<const N: usize>(
+        &self,
+        rng: &mut rand::rngs::StdRng,
+        (q, qd): &([f64; N], [f64; N]),
+    ) -> ([f64; N], [f64; N]) {
+        let mut noisy = |x: f64, sigma: f64| {
+            if sigma > 0.0 {
+                x + sigma * gaussian(rng)
+            } else {
+                x
+            }
+        };
+        let mut mq: [f64; N] = std::array::from_fn(|i| noisy(q[i], self.noise_q));
+        let mqd: [f64; N] = std::array::from_fn(|i| noisy(qd[i], self.noise_qd));
+        if self.resolution > 0.0 {
+            mq = mq.map(|x| (x / self.resolution).round() * self.resolution);
+        }
+        (mq, mqd)
+    }
+
+    fn saturate<const N: usize>(&self, tau: [f64; N]) -> [f64; N] {
+        if self.effort.is_empty() {
+            return tau;
+        }
+        std::array::from_fn(|i| tau[i].clamp(-self.effort[i], self.effort[i]))
+    }
+}
+
+/// A standard normal sample (Box–Muller).
+fn gaussian(rng: &mut rand::rngs::StdRng) -> f64 {
+    use rand::Rng;
+    let u: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
+    let v: f64 = rng.gen_range(0.0..1.0);
+    (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+}
+
 /// Everything about a run except the controller.
 #[derive(Clone, Debug)]
 pub struct Setup<const N: usize> {
@@ -68,6 +122,8 @@ pub struct Setup<const N: usize> {
     pub tool_frame: Option<usize>,
     /// Friction in the plant (`None`: the rigid bodies alone).
     pub friction: Option<PlantFriction>,
+    /// Sensors and actuators (default: ideal).
+    pub realism: Realism,
 }
 
 /// The recorded time series, one row per step (steps + 1 rows).
@@ -265,6 +321,8 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
     let mut diverged = None;
     let mut theta = robot.nominal_params();
     let mut attached = usize::MAX;
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(setup.realism.seed);
+    let mut pending: std::collections::VecDeque<[f64; N]> = std::collections::VecDeque::new();
     for k in 0..=steps {
         let t = k as f64 * dt;
         // q and q̇ are continuous across a payload event; only the parameters jump.
@@ -279,7 +337,16 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         }
         let des = desired(&setup.trajectory, t);
         let estimate = controller.estimate();
-        let tau = controller.control(&state.0, &state.1, &des, dt);
+        let (mq, mqd) = setup.realism.measure(&mut rng, &state);
+        let command = controller.control(&mq, &mqd, &des, dt);
+        // The motors give the command of `delay` steps ago (zero before the first), clipped.
+        pending.push_back(command);
+        let tau = if pending.len() > setup.realism.delay {
+            pending.pop_front().expect("non-empty")
+        } else {
+            [0.0; N]
+        };
+        let tau = setup.realism.saturate(tau);
         series.t.push(t);
         series.q_des.push(des.q.to_vec());
         series.q.push(state.0.to_vec());

@@ -9,7 +9,7 @@ use crate::control::{Actc, Adapt, AdaptationSign, Controller, Ctc, Projection, S
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::JointTrajectory;
-use crate::simulation::{Integrator, Payload, PlantFriction, Setup};
+use crate::simulation::{Integrator, Payload, PlantFriction, Realism, Setup};
 
 /// A diagonal gain: one number for every joint (or parameter), or one per joint.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -127,6 +127,31 @@ pub struct FrictionSpec {
     pub smoothing: f64,
 }
 
+/// Sensors and actuators of the plant; every field is optional and off by default.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Gaussian noise (standard deviation) on the measured q, rad or m.
+    #[serde(default)]
+    pub noise_q: f64,
+    /// Gaussian noise on the measured q̇, rad/s or m/s.
+    #[serde(default)]
+    pub noise_qd: f64,
+    /// Encoder resolution: the measured q is a multiple of it.
+    #[serde(default)]
+    pub resolution: f64,
+    /// Clip the torque to the description's effort limits.
+    #[serde(default)]
+    pub saturation: bool,
+    /// Clip the torque to these limits instead (a number or one per joint).
+    pub effort: Option<Gain>,
+    /// Steps of actuation delay.
+    #[serde(default)]
+    pub delay: usize,
+    #[serde(default)]
+    pub seed: u64,
+}
+
 fn default_max_position() -> f64 {
     1e3
 }
@@ -212,6 +237,8 @@ pub struct Scenario {
     pub bounds: BoundsSpec,
     #[serde(default)]
     pub friction: Option<FrictionSpec>,
+    #[serde(default)]
+    pub plant: PlantSpec,
     #[serde(default)]
     pub report: ReportSpec,
 }
@@ -475,6 +502,58 @@ impl Scenario {
         Ok(Some(phi))
     }
 
+    /// The plant's sensors and actuators from `[plant]`.
+    fn realism<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+    ) -> Result<Realism> {
+        let p = &self.plant;
+        for (name, x) in [
+            ("noise_q", p.noise_q),
+            ("noise_qd", p.noise_qd),
+            ("resolution", p.resolution),
+        ] {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(self.err(&format!("plant.{name}"), format!("must be ≥ 0, got {x}")));
+            }
+        }
+        if p.delay > 1000 {
+            return Err(self.err(
+                "plant.delay",
+                format!(
+                    "{} steps is not a delay this simulation models (at most 1000)",
+                    p.delay
+                ),
+            ));
+        }
+        let effort = match (&p.effort, p.saturation) {
+            (Some(g), _) => self.positive::<N>("plant.effort", g, "joints")?.to_vec(),
+            (None, true) => {
+                let limits = robot.limits();
+                if let Some(i) = limits.iter().position(|l| !l.effort.is_finite()) {
+                    return Err(self.err(
+                        "plant.saturation",
+                        format!(
+                            "`{}` gives no effort limit for joint `{}`: give `effort` in [plant]",
+                            robot.name(),
+                            robot.joint_names()[i]
+                        ),
+                    ));
+                }
+                limits.iter().map(|l| l.effort).collect()
+            }
+            (None, false) => Vec::new(),
+        };
+        Ok(Realism {
+            noise_q: p.noise_q,
+            noise_qd: p.noise_qd,
+            resolution: p.resolution,
+            effort,
+            delay: p.delay,
+            seed: p.seed,
+        })
+    }
+
     /// The controllers' model of friction: the plant's when `[friction] model = true`.
     fn model_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
@@ -570,6 +649,7 @@ impl Scenario {
                     Some(PlantFriction { phi, smoothing })
                 }
             },
+            realism: self.realism(robot)?,
         })
     }
 
