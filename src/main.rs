@@ -133,6 +133,28 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a scenario over a grid of varied keys in parallel (`--vary payload.mass=0:10:0.5`),
+    /// writing DIR/sweep.csv and heat maps; `sweep merge DIR... --out DIR` joins shards.
+    Sweep {
+        /// The scenario file, or `merge` followed by the shards' folders.
+        scenario: PathBuf,
+        /// With `merge`: the folders to join.
+        dirs: Vec<PathBuf>,
+        /// key=start:stop:step (stop included) or key=a,b,c; repeat for a grid.
+        #[arg(long)]
+        vary: Vec<String>,
+        #[arg(long)]
+        out: PathBuf,
+        /// i/n: run only the points with index ≡ i (mod n), 0-based.
+        #[arg(long, value_parser = commands_sweep::parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Run only this controller.
+        #[arg(long, value_enum)]
+        controller: Option<ControllerKind>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// List the generated robots.
     Robots,
 }
@@ -163,6 +185,8 @@ macro_rules! with_any_robot {
 
 #[path = "cli/commands.rs"]
 mod commands;
+#[path = "cli/sweep.rs"]
+mod commands_sweep;
 
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
@@ -345,6 +369,33 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 json,
             };
             with_any_robot!(&robot, cli.strict, d, N, P => commands::excite(&d, &opts))?
+        }
+        Command::Sweep {
+            scenario,
+            dirs,
+            vary,
+            out,
+            shard,
+            controller,
+            quiet,
+        } => {
+            if scenario.as_os_str() == "merge" {
+                commands_sweep::merge(&dirs, &out)?
+            } else {
+                anyhow::ensure!(
+                    dirs.is_empty(),
+                    "unexpected arguments after the scenario: {dirs:?}"
+                );
+                commands_sweep::sweep(&commands_sweep::SweepOptions {
+                    scenario: &scenario,
+                    vary: &vary,
+                    out: &out,
+                    shard,
+                    controller,
+                    quiet,
+                    strict: cli.strict,
+                })?
+            }
         }
         Command::Robots => {
             for name in symdyn::ROBOT_NAMES {

@@ -577,3 +577,79 @@ fn controllers_cope_with_the_realistic_plant() {
         }
     }
 }
+
+/// `symdyn sweep` end to end: one row per grid point and controller with the varied keys'
+/// values, shards that merge into exactly the unsharded file, and bad keys named.
+#[test]
+fn sweep_runs_the_grid_and_shards_merge_exactly() {
+    let base = std::env::temp_dir().join(format!("symdyn-sweep-{}", std::process::id()));
+    let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["sweep", paper.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+    let dir = |name: &str| base.join(name).to_string_lossy().into_owned();
+    let grid = [
+        "--vary",
+        "payload.mass=0:4:2",
+        "--vary",
+        "payload.time=4,6",
+        "--controller",
+        "ctc",
+        "--quiet",
+    ];
+    let full = run(&[&grid[..], &["--out", &dir("full")]].concat());
+    assert!(
+        full.status.success(),
+        "{}",
+        String::from_utf8_lossy(&full.stderr)
+    );
+    let text = std::fs::read_to_string(base.join("full/sweep.csv")).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert!(rows[0].starts_with("point,payload.mass,payload.time,controller,rms_error_before_1"));
+    assert_eq!(rows.len(), 1 + 6, "3 masses × 2 times, one controller");
+    assert!(rows[6].starts_with("5,4,6,ctc,"), "{}", rows[6]);
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let o = run(&[
+            &grid[..],
+            &["--out", &dir(&format!("s{i}")), "--shard", &shard],
+        ]
+        .concat());
+        assert!(o.status.success());
+    }
+    let merged = std::process::Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args([
+            "sweep",
+            "merge",
+            &dir("s0"),
+            &dir("s1"),
+            "--out",
+            &dir("merged"),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(base.join("merged/sweep.csv")).unwrap(),
+        text
+    );
+    assert!(base.join("full/heatmap_rms_ctc.png").is_file());
+    let bad = run(&["--vary", "controllers.ctc.nope.x=1,2", "--out", &dir("bad")]);
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && msg.contains("controllers.ctc.nope.x"),
+        "{msg}"
+    );
+    let bad = run(&["--vary", "payload.mass=3:1:1", "--out", &dir("bad")]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("stop ≥ start"));
+    std::fs::remove_dir_all(&base).ok();
+}

@@ -2,6 +2,7 @@
 //! report.html (the latter self-contained, images embedded).
 
 pub mod animation;
+pub mod heatmap;
 pub mod plots;
 
 use std::fmt::Write as _;

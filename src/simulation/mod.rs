@@ -6,6 +6,7 @@
 pub mod metrics;
 pub mod run;
 pub mod scenario;
+pub mod sweep;
 pub mod trajectory;
 
 use nalgebra::SMatrix;
