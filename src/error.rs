@@ -16,9 +16,11 @@ pub enum Error {
         location: Option<(usize, usize)>,
         message: String,
     },
-    #[error("{path}: field `{field}`: {message}")]
+    #[error("{path}{}: field `{field}`: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     Scenario {
         path: PathBuf,
+        /// The line of the field in the file, where it is written there.
+        line: Option<usize>,
         field: String,
         message: String,
     },

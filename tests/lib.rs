@@ -2,6 +2,7 @@
 
 mod common;
 mod control;
+mod corpus;
 mod dynamics;
 mod identification;
 mod interpreted;

@@ -51,10 +51,11 @@ fn columns<const N: usize>(
     }
     if let Some(k) = found.iter().position(Option::is_none) {
         let names: Vec<String> = joints.iter().map(|j| format!("{prefix}_{j}")).collect();
-        return Err(DataError::File {
+        return Err(DataError::Row {
             path: path.to_owned(),
+            line: 1,
             message: format!(
-                "missing column `{prefix}_{}`: {} needs {} (the robot's joints, in order)",
+                "header: missing column `{prefix}_{}`: {} needs {} (the robot's joints, in order)",
                 joints[k],
                 if required {
                     "the data"
@@ -101,9 +102,10 @@ impl<const N: usize> Measurements<N> {
         let t_col = header
             .iter()
             .position(|h| h == "t")
-            .ok_or_else(|| DataError::File {
+            .ok_or_else(|| DataError::Row {
                 path: path.to_owned(),
-                message: "missing column `t` (time in seconds)".into(),
+                line: 1,
+                message: "header: missing column `t` (time in seconds)".into(),
             })?;
         let q = columns::<N>(path, &header, "q", joints, true)?.expect("required");
         let tau = columns::<N>(path, &header, "tau", joints, true)?.expect("required");

@@ -69,9 +69,11 @@ impl std::str::FromStr for FrictionModel {
 pub enum IdentifyError {
     #[error(transparent)]
     Data(#[from] DataError),
-    #[error("{path}: {samples} samples give {rows} equations for {params} parameters; at least {needed} samples are needed")]
+    #[error("{path}:{line}: the data ends after {samples} samples, which give {rows} equations for {params} parameters; at least {needed} samples are needed")]
     TooFewSamples {
         path: PathBuf,
+        /// The line of the last sample (the header is line 1).
+        line: usize,
         samples: usize,
         rows: usize,
         params: usize,
@@ -331,6 +333,7 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
     if m.len() < needed {
         return Err(IdentifyError::TooFewSamples {
             path: m.path.clone(),
+            line: m.len() + 1,
             samples: m.len(),
             rows: N * m.len(),
             params: p,

@@ -68,6 +68,7 @@ pub fn run_scenario(
     crate::with_robot!(scenario.robot.as_str(), R, N, P => run_for(&R::default(), scenario, only, progress))
         .unwrap_or_else(|| {
             Err(Error::Scenario {
+        line: None,
                 path: scenario.path.clone(),
                 field: "robot".into(),
                 message: format!("no generated robot `{}`", scenario.robot),

@@ -213,6 +213,9 @@ fn default_tool() -> String {
 pub struct Scenario {
     #[serde(skip)]
     pub path: PathBuf,
+    /// The file's text, to give the line of a field in messages.
+    #[serde(skip)]
+    pub text: String,
     /// A generated robot's name, or a description file (relative to this file).
     pub robot: String,
     /// For a description file: refuse inertias that break the triangle inequality instead of
@@ -243,6 +246,67 @@ pub struct Scenario {
     pub report: ReportSpec,
 }
 
+/// The line where `field` (`dt`, `payload[1].frame`, `controllers.ctc.kp`) is written in a
+/// scenario's text: its key after the header of its table (the i-th one of an array of tables),
+/// or the table's header when the key is not written; `None` if neither is found.
+fn line_of(text: &str, field: &str) -> Option<usize> {
+    let parts: Vec<&str> = field.split('.').collect();
+    let (key, tables) = parts.split_last()?;
+    let (key, _) = key.split_once('[').unwrap_or((key, ""));
+    // The table path with the index of an array-of-tables element, e.g. ("payload", 1).
+    let mut want = String::new();
+    let mut nth = 0;
+    for t in tables {
+        let (name, idx) = match t.split_once('[') {
+            Some((n, i)) => (n, i.trim_end_matches(']').parse().unwrap_or(0)),
+            None => (*t, 0),
+        };
+        if !want.is_empty() {
+            want.push('.');
+        }
+        want.push_str(name);
+        nth = idx;
+    }
+    let lines: Vec<&str> = text.lines().collect();
+    let header = |l: &str| {
+        let l = l.trim();
+        l.starts_with('[')
+            .then(|| l.trim_matches(['[', ']']).trim().to_string())
+    };
+    let mut start = 0;
+    if !want.is_empty() {
+        let mut seen = 0;
+        start = lines.iter().position(|l| {
+            header(l).is_some_and(|h| h == want) && {
+                seen += 1;
+                seen > nth
+            }
+        })? + 1;
+    }
+    let key_at = lines[start..]
+        .iter()
+        .take_while(|l| header(l).is_none())
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with('='))
+        });
+    let table = if want.is_empty() {
+        key.to_string()
+    } else {
+        format!("{want}.{key}")
+    };
+    match key_at {
+        Some(k) => Some(start + k + 1),
+        // The field is itself a table (`[[trajectory]]`): its first header.
+        None => lines
+            .iter()
+            .position(|l| header(l).is_some_and(|h| h == table))
+            .map(|k| k + 1)
+            .or((start > 0).then_some(start)),
+    }
+}
+
 /// The controllers a scenario can run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
@@ -263,7 +327,18 @@ impl Scenario {
     }
 
     pub fn parse(path: &Path, text: &str) -> Result<Scenario> {
-        let mut s: Scenario = toml::from_str(text).map_err(|e| {
+        let parsed: std::result::Result<Scenario, _> =
+            serde_path_to_error::deserialize(toml::Deserializer::new(text));
+        let mut s: Scenario = parsed.map_err(|e| {
+            let key = e
+                .path()
+                .to_string()
+                .replace(".$__serde_spanned_private_value", "");
+            let e = e.into_inner();
+            let message = match key.as_str() {
+                "." | "" => e.message().trim().to_owned(),
+                k => format!("field `{k}`: {}", e.message().trim()),
+            };
             let location = e.span().map(|sp| {
                 let before = &text[..sp.start];
                 (
@@ -274,10 +349,11 @@ impl Scenario {
             Error::ScenarioSyntax {
                 path: path.into(),
                 location,
-                message: e.message().trim().to_owned(),
+                message,
             }
         })?;
         s.path = path.into();
+        s.text = text.to_owned();
         s.check_basic()?;
         Ok(s)
     }
@@ -285,6 +361,7 @@ impl Scenario {
     fn err(&self, field: &str, message: impl Into<String>) -> Error {
         Error::Scenario {
             path: self.path.clone(),
+            line: line_of(&self.text, field),
             field: field.into(),
             message: message.into(),
         }

@@ -19,6 +19,7 @@ pub struct Vary {
 
 fn vary_err(spec: &str, message: impl Into<String>) -> Error {
     Error::Scenario {
+        line: None,
         path: "--vary".into(),
         field: spec.into(),
         message: message.into(),
@@ -138,12 +139,14 @@ pub fn point_scenario(path: &Path, text: &str, grid: &Grid, index: usize) -> Res
     for (vary, value) in grid.keys.iter().zip(grid.point(index)) {
         let parts: Vec<&str> = vary.key.split('.').collect();
         set(&mut doc, &parts, value).map_err(|message| Error::Scenario {
+            line: None,
             path: path.into(),
             field: vary.key.clone(),
             message,
         })?;
     }
     let text = toml::to_string(&doc).map_err(|e| Error::Scenario {
+        line: None,
         path: path.into(),
         field: "--vary".into(),
         message: e.to_string(),

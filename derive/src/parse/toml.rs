@@ -243,11 +243,35 @@ fn strict_mode(file: &File) -> bool {
         .unwrap_or(false)
 }
 
+/// Deserialises TOML, keeping the key path of an error (`links[1].inertial.mass`; empty when
+/// the text is not TOML at all).
+pub fn from_toml<T: serde::de::DeserializeOwned>(
+    source: &str,
+) -> std::result::Result<T, (toml::de::Error, String)> {
+    serde_path_to_error::deserialize(toml::Deserializer::new(source)).map_err(|e| {
+        // toml's Spanned<T> shows up in the path as a private field: drop it.
+        let key = e
+            .path()
+            .to_string()
+            .replace(".$__serde_spanned_private_value", "");
+        (e.into_inner(), if key == "." { String::new() } else { key })
+    })
+}
+
+/// A TOML message with the key it is about, if known.
+pub fn with_key(key: &str, message: &str) -> String {
+    if key.is_empty() {
+        message.to_owned()
+    } else {
+        format!("field `{key}`: {message}")
+    }
+}
+
 /// Parses a TOML description; `path` is used in messages only.
 pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
-    let file: File = toml::from_str(source).map_err(|e| {
+    let file: File = from_toml(source).map_err(|(e, key)| {
         let location = e.span().map(|s| Location::from_offset(source, s.start));
-        Error::syntax(path, location, e.message().trim().to_owned())
+        Error::syntax(path, location, with_key(&key, e.message().trim()))
     })?;
     let links = file
         .links
