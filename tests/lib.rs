@@ -6,6 +6,7 @@ mod corpus;
 mod dynamics;
 mod identification;
 mod interpreted;
+mod mutation;
 mod own_robot;
 mod planar_2r;
 mod real_arms;
