@@ -9,6 +9,7 @@ mod interpreted;
 mod mutation;
 mod own_robot;
 mod planar_2r;
+mod random_trees;
 mod real_arms;
 #[cfg(feature = "report")]
 mod report;
