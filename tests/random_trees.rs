@@ -11,8 +11,7 @@ use std::path::Path;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::reference;
-use symdyn::{BodyInfo, JointKind, Pose};
-use symdyn_derive::{derive, eval, Model};
+use symdyn_derive::{derive, eval};
 
 fn cases() -> u64 {
     std::env::var("SYMDYN_TREE_CASES")
@@ -114,30 +113,6 @@ fn rodrigues(k: [f64; 3], a: f64) -> [[f64; 3]; 3] {
     ]
 }
 
-fn bodies(m: &Model) -> Vec<BodyInfo> {
-    let leak = |s: &str| -> &'static str { Box::leak(s.to_owned().into_boxed_str()) };
-    m.bodies
-        .iter()
-        .map(|b| BodyInfo {
-            link: leak(&b.link),
-            joint: leak(&b.joint),
-            parent: b.parent,
-            kind: match b.kind {
-                symdyn_derive::JointKind::Revolute => JointKind::Revolute,
-                symdyn_derive::JointKind::Prismatic => JointKind::Prismatic,
-            },
-            axis: b.axis,
-            origin: Pose {
-                rotation: b.origin.rotation,
-                translation: b.origin.translation,
-            },
-            coordinate: b.coordinate,
-            multiplier: b.multiplier,
-            offset: b.offset,
-        })
-        .collect()
-}
-
 #[track_caller]
 fn close(what: &str, a: &[f64], b: &[f64], tol: f64, seed: u64) {
     let scale = a.iter().chain(b).fold(1.0f64, |m, x| m.max(x.abs()));
@@ -157,7 +132,7 @@ fn random_trees_agree_with_the_numeric_reference() {
             .unwrap_or_else(|e| panic!("tree {seed} refused: {e}\n{text}"));
         let d = derive(&model);
         let (n, p) = (model.dof(), model.param_count());
-        let infos = bodies(&model);
+        let infos = symdyn::dynamics::tree(&model).0;
         let mut r = StdRng::seed_from_u64(1000 + seed);
         let mut vec_n = |s: f64| -> Vec<f64> { (0..n).map(|_| r.gen_range(-s..s)).collect() };
         let (q, qd, qdd) = (vec_n(2.0), vec_n(1.5), vec_n(3.0));

@@ -65,7 +65,9 @@ fn pose(m: [[f64; 3]; 3], t: [f64; 3]) -> Pose {
     }
 }
 
-fn tree(model: &Model) -> (&'static [BodyInfo], &'static [FrameInfo]) {
+/// The tree data of a model as the runtime's types (leaked, so that they are `'static` like a
+/// generated robot's): for the numeric reference of a model that has no generated code.
+pub fn tree(model: &Model) -> (&'static [BodyInfo], &'static [FrameInfo]) {
     let bodies: Vec<BodyInfo> = model
         .bodies
         .iter()

@@ -7,6 +7,6 @@ mod nalgebra_views;
 pub mod params;
 pub mod reference;
 
-pub use interpreted::Interpreted;
+pub use interpreted::{tree, Interpreted};
 pub use model::Dynamics;
 pub use nalgebra_views::RobotExt;

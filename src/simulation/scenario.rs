@@ -516,6 +516,27 @@ impl Scenario {
         Ok(())
     }
 
+    /// Γ of the adaptive law at `field`: for θ (standard) P values and no β gains; for β the
+    /// standard slot unused (ones) and one gain per base parameter.
+    #[allow(clippy::type_complexity)]
+    fn adaptive_gamma<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        field: &str,
+        g: &Gain,
+        adapt: Adapt,
+        projection: &Option<ProjectionSpec>,
+    ) -> Result<([f64; P], Option<Vec<f64>>)> {
+        let gamma = format!("{field}.gamma");
+        Ok(match adapt {
+            Adapt::Standard => (self.positive(&gamma, g, "parameters")?, None),
+            Adapt::Base => (
+                [1.0; P],
+                Some(self.base_gamma(robot, &gamma, g, projection)?),
+            ),
+        })
+    }
+
     /// Γ of an adaptive law adapting β: one number, or one per base parameter.
     fn base_gamma<D: Dynamics<N, P>, const N: usize, const P: usize>(
         &self,
@@ -776,12 +797,13 @@ impl Scenario {
                         .actc
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.actc", "not configured"))?;
-                    let gamma = match s.adapt {
-                        Adapt::Standard => {
-                            self.positive("controllers.actc.gamma", &s.gamma, "parameters")?
-                        }
-                        Adapt::Base => [1.0; P],
-                    };
+                    let (gamma, base) = self.adaptive_gamma(
+                        robot,
+                        "controllers.actc",
+                        &s.gamma,
+                        s.adapt,
+                        &s.projection,
+                    )?;
                     let mut a = Actc::new(
                         robot.clone(),
                         self.positive("controllers.actc.kp", &s.kp, "joints")?,
@@ -790,13 +812,7 @@ impl Scenario {
                         gamma,
                         nominal,
                     );
-                    if s.adapt == Adapt::Base {
-                        let g = self.base_gamma(
-                            robot,
-                            "controllers.actc.gamma",
-                            &s.gamma,
-                            &s.projection,
-                        )?;
+                    if let Some(g) = base {
                         a = a.adapting_base(g, &nominal);
                     }
                     a.projection = self.projection("controllers.actc.projection", &s.projection)?;
@@ -812,12 +828,13 @@ impl Scenario {
                         .slotine_li
                         .as_ref()
                         .ok_or_else(|| self.err("controllers.slotine_li", "not configured"))?;
-                    let gamma = match s.adapt {
-                        Adapt::Standard => {
-                            self.positive("controllers.slotine_li.gamma", &s.gamma, "parameters")?
-                        }
-                        Adapt::Base => [1.0; P],
-                    };
+                    let (gamma, base) = self.adaptive_gamma(
+                        robot,
+                        "controllers.slotine_li",
+                        &s.gamma,
+                        s.adapt,
+                        &s.projection,
+                    )?;
                     let mut sl = SlotineLi::new(
                         robot.clone(),
                         self.positive("controllers.slotine_li.lambda", &s.lambda, "joints")?,
@@ -825,13 +842,7 @@ impl Scenario {
                         gamma,
                         nominal,
                     );
-                    if s.adapt == Adapt::Base {
-                        let g = self.base_gamma(
-                            robot,
-                            "controllers.slotine_li.gamma",
-                            &s.gamma,
-                            &s.projection,
-                        )?;
+                    if let Some(g) = base {
                         sl = sl.adapting_base(g, &nominal);
                     }
                     sl.projection =
