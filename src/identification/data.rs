@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 /// is line 1) and the column where there is one.
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read")]
     Io {
         path: PathBuf,
         source: std::io::Error,
