@@ -281,10 +281,17 @@ fn bad_scenarios_are_reported_clearly() {
 fn six_and_seven_dof_scenarios_run_and_adapt() {
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     for (file, adaptive) in [
-        ("ur5.toml", vec![ControllerKind::SlotineLi]),
+        (
+            "ur5.toml",
+            vec![ControllerKind::ActcCraig, ControllerKind::SlotineLi],
+        ),
         (
             "panda.toml",
-            vec![ControllerKind::Actc, ControllerKind::SlotineLi],
+            vec![
+                ControllerKind::Actc,
+                ControllerKind::ActcCraig,
+                ControllerKind::SlotineLi,
+            ],
         ),
     ] {
         let s = scenario(file);

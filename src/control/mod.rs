@@ -409,3 +409,97 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Slo
         self.adapt == Adapt::Base
     }
 }
+
+/// The adaptive computed-torque law of Craig, Hsu and Sastry (1987): ACTC's torque,
+/// τ = Y(q, q̇, q̈_r) θ̂ with q̈_r = q̈_d + K_d ė + K_p e, adapted through the error dynamics it
+/// creates, ë + K_d ė + K_p e = −M̂⁻¹ Y(q, q̇, q̈) θ̃, by θ̂' = Γ Y(q, q̇, q̈)ᵀ M̂⁻¹ s with the
+/// filtered error s = ė + Λ e (Λ below K_d for the error filter to be positive real). The
+/// M̂⁻¹ is what the paper's law lacks. The law needs q̈: each step updates with the interval
+/// that has just ended, q̈ the difference of the measured q̇ across it and Y, M̂ and s at its
+/// start, where the torque of that interval was computed. While M̂ is not positive definite
+/// the estimate is held; with physical projection (measured: without it M̂ loses definiteness
+/// and the 2R diverges for every Γ tried) it stays positive definite.
+pub struct ActcCraig<D, const N: usize, const P: usize> {
+    pub robot: D,
+    pub kp: [f64; N],
+    pub kd: [f64; N],
+    pub lambda: [f64; N],
+    pub gamma: Vec<f64>,
+    /// Bounds and physical consistency of θ̂; physical projection keeps M̂ positive definite.
+    pub projection: Projection<P>,
+    pub theta: Vec<f64>,
+    pub robust: Robust,
+    pub friction: Option<Vec<f64>>,
+    /// (q, q̇, s) at the start of the last interval.
+    last: Option<([f64; N], [f64; N], [f64; N])>,
+}
+
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> ActcCraig<D, N, P> {
+    pub fn new(
+        robot: D,
+        kp: [f64; N],
+        kd: [f64; N],
+        lambda: [f64; N],
+        gamma: [f64; P],
+        initial: [f64; P],
+    ) -> Self {
+        ActcCraig {
+            robot,
+            kp,
+            kd,
+            lambda,
+            gamma: gamma.to_vec(),
+            projection: Projection::default(),
+            theta: initial.to_vec(),
+            robust: Robust {
+                prior: initial.to_vec(),
+                ..Robust::default()
+            },
+            friction: None,
+            last: None,
+        }
+    }
+
+    /// M̂(q)⁻¹ s, or `None` while M̂ is not positive definite.
+    fn minv_s(&self, q: &[f64; N], s: &[f64; N]) -> Option<[f64; N]> {
+        let theta: [f64; P] = std::array::from_fn(|j| self.theta[j]);
+        let m = self.robot.mass_matrix(q, &theta);
+        let m = nalgebra::SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]);
+        let x = m
+            .cholesky()?
+            .solve(&nalgebra::SVector::<f64, N>::from_fn(|i, _| s[i]));
+        Some(std::array::from_fn(|i| x[i]))
+    }
+}
+
+impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for ActcCraig<D, N, P> {
+    fn name(&self) -> String {
+        "actc-craig".into()
+    }
+
+    fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, dt: f64) -> [f64; N] {
+        if let Some((q0, qd0, s0)) = self.last {
+            let qdd: [f64; N] = std::array::from_fn(|i| (qd[i] - qd0[i]) / dt);
+            if let Some(ms) = self.minv_s(&q0, &s0) {
+                let w = adaptive_rows(&self.robot, Adapt::Standard, None, &q0, &qd0, &qdd);
+                let mut est = self.theta.clone();
+                adapt_step(&w, &mut est, &self.gamma, &ms, (dt, 1.0), &self.robust);
+                self.theta = est;
+                project_estimate(&self.projection, Adapt::Standard, &mut self.theta);
+            }
+        }
+        let (e, ed) = errors(q, qd, des);
+        let qdd_r: [f64; N] =
+            std::array::from_fn(|i| des.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i]);
+        let s: [f64; N] = std::array::from_fn(|i| ed[i] + self.lambda[i] * e[i]);
+        self.last = Some((*q, *qd, s));
+        let y = adaptive_rows(&self.robot, Adapt::Standard, None, q, qd, &qdd_r);
+        let p = self.theta.len();
+        let tau = std::array::from_fn(|i| (0..p).map(|j| y[i * p + j] * self.theta[j]).sum());
+        with_friction(&self.robot, &self.friction, tau, des, &qdd_r)
+    }
+
+    fn estimate(&self) -> Option<Vec<f64>> {
+        Some(self.theta.clone())
+    }
+}

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::control::{Actc, Adapt, AdaptationSign, Controller, Ctc, Projection, SlotineLi};
+use crate::control::{
+    Actc, ActcCraig, Adapt, AdaptationSign, Controller, Ctc, Projection, SlotineLi,
+};
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::JointTrajectory;
@@ -90,11 +92,34 @@ pub struct SlotineLiSpec {
     pub dead_zone: f64,
 }
 
+/// The Craig–Hsu–Sastry law: ACTC's gains, Λ for the filtered error, Γ, and its projection and
+/// robust modifications.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActcCraigSpec {
+    pub kp: Gain,
+    pub kd: Gain,
+    pub lambda: Gain,
+    pub gamma: Gain,
+    /// Γ_j = gamma · (|θ_j| + 1e-3)² with θ the nominal parameters: each parameter adapts at
+    /// a rate of its own size, which arms whose parameters span four decades (a 8 kg upper arm,
+    /// a 1e-3 kg·m² wrist) need.
+    #[serde(default)]
+    pub relative_gamma: bool,
+    #[serde(default)]
+    pub projection: Option<ProjectionSpec>,
+    #[serde(default)]
+    pub sigma: f64,
+    #[serde(default)]
+    pub dead_zone: f64,
+}
+
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ControllersSpec {
     pub ctc: Option<CtcSpec>,
     pub actc: Option<ActcSpec>,
+    pub actc_craig: Option<ActcCraigSpec>,
     pub slotine_li: Option<SlotineLiSpec>,
 }
 
@@ -314,6 +339,7 @@ pub enum ControllerKind {
     Ctc,
     Actc,
     ActcPaperSign,
+    ActcCraig,
     SlotineLi,
 }
 
@@ -764,6 +790,7 @@ impl Scenario {
             None => [
                 c.ctc.as_ref().map(|_| ControllerKind::Ctc),
                 c.actc.as_ref().map(|_| ControllerKind::Actc),
+                c.actc_craig.as_ref().map(|_| ControllerKind::ActcCraig),
                 c.slotine_li.as_ref().map(|_| ControllerKind::SlotineLi),
             ]
             .into_iter()
@@ -771,7 +798,7 @@ impl Scenario {
             .collect(),
         };
         if wanted.is_empty() {
-            return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc] or [controllers.slotine_li]"));
+            return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc], [controllers.actc_craig] or [controllers.slotine_li]"));
         }
         let nominal = robot.nominal_params();
         let friction = self.model_friction(robot)?;
@@ -820,6 +847,34 @@ impl Scenario {
                     if kind == ControllerKind::ActcPaperSign {
                         a.sign = AdaptationSign::Paper;
                     }
+                    a.friction = friction.clone();
+                    out.push(Box::new(a));
+                }
+                ControllerKind::ActcCraig => {
+                    let s = c
+                        .actc_craig
+                        .as_ref()
+                        .ok_or_else(|| self.err("controllers.actc_craig", "not configured"))?;
+                    let f = "controllers.actc_craig";
+                    let mut a = ActcCraig::new(
+                        robot.clone(),
+                        self.positive(&format!("{f}.kp"), &s.kp, "joints")?,
+                        self.positive(&format!("{f}.kd"), &s.kd, "joints")?,
+                        self.positive(&format!("{f}.lambda"), &s.lambda, "joints")?,
+                        {
+                            let mut g: [f64; P] =
+                                self.positive(&format!("{f}.gamma"), &s.gamma, "parameters")?;
+                            if s.relative_gamma {
+                                for (g, t) in g.iter_mut().zip(&nominal) {
+                                    *g *= (t.abs() + 1e-3).powi(2);
+                                }
+                            }
+                            g
+                        },
+                        nominal,
+                    );
+                    a.projection = self.projection(&format!("{f}.projection"), &s.projection)?;
+                    self.robust(f, s.sigma, s.dead_zone, &mut a.robust)?;
                     a.friction = friction.clone();
                     out.push(Box::new(a));
                 }
