@@ -96,7 +96,7 @@ enum Command {
     Excite {
         robot: String,
         /// Folder for trajectory.csv and measurements.csv.
-        #[arg(long)]
+        #[arg(long, default_value = "out/excite")]
         out: PathBuf,
         #[arg(long, default_value_t = 5)]
         harmonics: usize,
