@@ -124,7 +124,11 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
 fn adaptive_controllers_beat_nominal_ctc_tenfold_after_the_load() {
     let s = scenario("paper.toml");
     let ctc = rms(&run(&s, ControllerKind::Ctc).metrics.rms_error_after);
-    for c in [ControllerKind::Actc, ControllerKind::SlotineLi] {
+    for c in [
+        ControllerKind::Actc,
+        ControllerKind::ActcCraig,
+        ControllerKind::SlotineLi,
+    ] {
         let o = run(&s, c);
         assert!(!o.metrics.diverged);
         let e = rms(&o.metrics.rms_error_after);
@@ -135,10 +139,10 @@ fn adaptive_controllers_beat_nominal_ctc_tenfold_after_the_load() {
     }
 }
 
-/// Γ of the paper scenario is chosen so that ACTC is back inside 0.01 rad within 1 s.
+/// With the paper's own gains ACTC is back inside 0.01 rad within 1 s of the load.
 #[test]
 fn actc_settles_within_one_second_of_the_load() {
-    let o = run(&scenario("paper.toml"), ControllerKind::Actc);
+    let o = run(&scenario("paper_original.toml"), ControllerKind::Actc);
     let t = o.metrics.settling_time.expect("ACTC settles");
     assert!(t <= 1.0, "settling time {t}");
 }
@@ -438,21 +442,37 @@ fn base_parameter_adaptation_tracks_and_converges() {
     assert!(cond < 1e4, "Y_base condition number {cond}");
 }
 
-/// The paper scenario's Slotine–Li settings keep its torque smooth: Σ|Δτ| after the load
-/// within 2× CTC's on both joints, with its RMS error still 10× below CTC's.
+/// The paper scenario's defaults keep every adaptive controller's torque smooth: Σ|Δτ| after
+/// the load within 2× CTC's on both joints, with the RMS error still 10× below CTC's. With the
+/// paper's own gains (paper_original.toml) ACTC and Slotine–Li both break the first bound.
 #[test]
-fn slotine_li_torque_stays_smooth_in_the_paper_scenario() {
-    let s = scenario("paper.toml");
-    let ctc = run(&s, ControllerKind::Ctc).metrics;
-    let sl = run(&s, ControllerKind::SlotineLi).metrics;
-    for j in 0..2 {
-        assert!(
-            sl.torque_variation[j] <= 2.0 * ctc.torque_variation[j],
-            "joint {j}: variation {} vs CTC {}",
-            sl.torque_variation[j],
-            ctc.torque_variation[j]
+fn adaptive_torques_stay_smooth_in_the_paper_scenario() {
+    // Ok when both bounds hold; otherwise the measured variation and error against CTC's.
+    let smooth = |file: &str, c: ControllerKind| {
+        let s = scenario(file);
+        let ctc = run(&s, ControllerKind::Ctc).metrics;
+        let m = run(&s, c).metrics;
+        let holds = (0..2).all(|j| {
+            m.torque_variation[j] <= 2.0 * ctc.torque_variation[j]
+                && m.rms_error_after[j] * 10.0 < ctc.rms_error_after[j]
+        });
+        let detail = format!(
+            "{c:?} in {file}: variation {:?} vs CTC {:?}, error {:?} vs CTC {:?}",
+            m.torque_variation, ctc.torque_variation, m.rms_error_after, ctc.rms_error_after
         );
-        assert!(sl.rms_error_after[j] * 10.0 < ctc.rms_error_after[j]);
+        (holds, detail)
+    };
+    for c in [
+        ControllerKind::Actc,
+        ControllerKind::ActcCraig,
+        ControllerKind::SlotineLi,
+    ] {
+        let (holds, detail) = smooth("paper.toml", c);
+        assert!(holds, "{detail}");
+    }
+    for c in [ControllerKind::Actc, ControllerKind::SlotineLi] {
+        let (holds, detail) = smooth("paper_original.toml", c);
+        assert!(!holds, "{detail}");
     }
 }
 
