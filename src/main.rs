@@ -187,6 +187,8 @@ macro_rules! with_any_robot {
 mod commands;
 #[path = "cli/sweep.rs"]
 mod commands_sweep;
+#[path = "cli/sweep_maps.rs"]
+mod sweep_maps;
 
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {

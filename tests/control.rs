@@ -476,6 +476,27 @@ fn adaptive_torques_stay_smooth_in_the_paper_scenario() {
     }
 }
 
+/// The paper scenario's ACTC and ACTC-Craig run with σ-modification because without it their
+/// estimates drift until M̂ makes the high K_d unstable at dt = 1 ms (measured: ACTC diverged at
+/// t = 9.1 s and ACTC-Craig at t = 15.7 s with 10 kg attached at t = 2 s). With the defaults the
+/// heaviest payload of the README's sweep runs to 30 s; with σ = 0 the same run diverges.
+#[test]
+fn sigma_keeps_the_paper_defaults_stable_under_a_heavy_payload() {
+    let mut s = scenario("paper.toml");
+    s.duration = 30.0;
+    s.payload[0].mass = 10.0;
+    s.payload[0].time = 2.0;
+    for c in [ControllerKind::Actc, ControllerKind::ActcCraig] {
+        let m = run(&s, c).metrics;
+        assert!(!m.diverged, "{c:?} diverged at {:?}", m.diverged_at);
+    }
+    s.controllers.actc.as_mut().unwrap().sigma = 0.0;
+    s.controllers.actc_craig.as_mut().unwrap().sigma = 0.0;
+    for c in [ControllerKind::Actc, ControllerKind::ActcCraig] {
+        assert!(run(&s, c).metrics.diverged, "{c:?} with σ = 0");
+    }
+}
+
 /// σ-modification with no tracking error is a pure leak: θ̂ − θ̂₀ decays as e^(−σΓt); a dead
 /// zone wider than ‖s‖ stops adaptation altogether.
 #[test]
@@ -670,6 +691,46 @@ fn sweep_runs_the_grid_and_shards_merge_exactly() {
         text
     );
     assert!(base.join("full/heatmap_rms_ctc.png").is_file());
+    // A third key slices the maps, one pair per value; past 12 slices one pair holds the
+    // worst value over them.
+    let sliced = run(&[
+        &grid[..],
+        &[
+            "--vary",
+            "controllers.ctc.kp=100,200",
+            "--out",
+            &dir("sliced"),
+        ],
+    ]
+    .concat());
+    assert!(sliced.status.success());
+    for what in ["rms", "settling"] {
+        for kp in [100, 200] {
+            let f = format!("sliced/heatmap_{what}_ctc_controllers.ctc.kp={kp}.png");
+            assert!(base.join(&f).is_file(), "{f}");
+        }
+    }
+    let many = run(&[
+        "--vary",
+        "payload.mass=2",
+        "--vary",
+        "payload.time=4",
+        "--vary",
+        "controllers.ctc.kp=100:1300:100",
+        "--controller",
+        "ctc",
+        "--quiet",
+        "--out",
+        &dir("worst"),
+    ]);
+    assert!(many.status.success());
+    let mut maps: Vec<String> = std::fs::read_dir(base.join("worst"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    maps.sort();
+    assert_eq!(maps, ["heatmap_rms_ctc.png", "heatmap_settling_ctc.png"]);
     let bad = run(&["--vary", "controllers.ctc.nope.x=1,2", "--out", &dir("bad")]);
     let msg = String::from_utf8_lossy(&bad.stderr);
     assert!(

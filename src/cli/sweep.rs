@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use rayon::prelude::*;
-use symdyn::report::heatmap::{self, Heatmap};
 use symdyn::simulation::metrics::Metrics;
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::ControllerKind;
@@ -101,7 +100,7 @@ pub fn sweep(o: &SweepOptions) -> anyhow::Result<()> {
     bar.finish_and_clear();
     drop(w);
     let secs = start.elapsed().as_secs_f64();
-    let maps = heatmaps(
+    let maps = crate::sweep_maps::write_heatmaps(
         &path,
         &grid.keys.iter().map(|k| k.key.clone()).collect::<Vec<_>>(),
         o.out,
@@ -219,98 +218,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
         .take_while(|h| *h != "controller")
         .map(str::to_owned)
         .collect();
-    let maps = heatmaps(&path, &keys, out)?;
+    let maps = crate::sweep_maps::write_heatmaps(&path, &keys, out)?;
     println!(
         "merged {rows} rows from {} folders into {} ({maps} heat maps)",
         dirs.len(),
         path.display()
     );
     Ok(())
-}
-
-/// With exactly two keys: per controller, heat maps of the mean RMS error after the load and of
-/// the settling time, read back from the CSV (two numbers per point and controller in memory).
-fn heatmaps(csv_path: &Path, keys: &[String], out: &Path) -> anyhow::Result<usize> {
-    if keys.len() != 2 {
-        return Ok(0);
-    }
-    let mut r = csv::Reader::from_path(csv_path)?;
-    let head = r.headers()?.clone();
-    let col = |name: &str| head.iter().position(|h| h == name);
-    let rms_cols: Vec<usize> = head
-        .iter()
-        .enumerate()
-        .filter(|(_, h)| h.starts_with("rms_error_after_"))
-        .map(|(i, _)| i)
-        .collect();
-    let (Some(cc), Some(sc)) = (col("controller"), col("settling_time")) else {
-        return Ok(0);
-    };
-    type Cells = std::collections::BTreeMap<(u64, u64), (Option<f64>, Option<f64>)>;
-    let mut by: std::collections::BTreeMap<String, Cells> = Default::default();
-    for rec in r.records() {
-        let rec = rec?;
-        let num = |i: usize| rec.get(i).and_then(|s| s.parse::<f64>().ok());
-        let (Some(x), Some(y)) = (num(1), num(2)) else {
-            continue;
-        };
-        let rms = rms_cols
-            .iter()
-            .map(|&i| num(i).unwrap_or(f64::NAN))
-            .collect::<Vec<_>>();
-        let mean = (rms.iter().map(|v| v * v).sum::<f64>() / rms.len().max(1) as f64).sqrt();
-        let diverged = rec.get(head.len() - 2) == Some("true");
-        by.entry(rec.get(cc).unwrap_or("").to_owned())
-            .or_default()
-            .insert(
-                (x.to_bits(), y.to_bits()),
-                (
-                    (!diverged && mean.is_finite()).then(|| mean.log10()),
-                    num(sc),
-                ),
-            );
-    }
-    let mut written = 0;
-    for (controller, cells) in &by {
-        let mut xs: Vec<f64> = cells.keys().map(|k| f64::from_bits(k.0)).collect();
-        let mut ys: Vec<f64> = cells.keys().map(|k| f64::from_bits(k.1)).collect();
-        for v in [&mut xs, &mut ys] {
-            v.sort_by(f64::total_cmp);
-            v.dedup();
-        }
-        for (what, label, pick) in [
-            ("rms", "log₁₀ RMS error after the load", 0),
-            ("settling", "settling time after the load", 1),
-        ] {
-            let values = xs
-                .iter()
-                .map(|x| {
-                    ys.iter()
-                        .map(|y| {
-                            cells.get(&(x.to_bits(), y.to_bits())).and_then(|c| {
-                                if pick == 0 {
-                                    c.0
-                                } else {
-                                    c.1
-                                }
-                            })
-                        })
-                        .collect()
-                })
-                .collect();
-            let h = Heatmap {
-                title: format!("{controller}: {label}"),
-                x_label: keys[0].clone(),
-                y_label: keys[1].clone(),
-                value_label: if pick == 0 { "log₁₀ rad" } else { "s" }.into(),
-                xs: xs.clone(),
-                ys: ys.clone(),
-                values,
-            };
-            heatmap::write(&h, &out.join(format!("heatmap_{what}_{controller}")))
-                .map_err(|e| anyhow::anyhow!(e))?;
-            written += 1;
-        }
-    }
-    Ok(written)
 }

@@ -1,4 +1,4 @@
-//! Heat maps of a two-key sweep: one cell per grid point, coloured by a metric, with a colour
+//! Heat maps of a sweep over two keys (or one, as a single row): one cell per grid point, coloured by a metric, with a colour
 //! bar. Written as PNG with the report's font.
 
 use std::path::Path;
@@ -44,7 +44,7 @@ fn edges(v: &[f64]) -> (f64, f64, f64) {
     (v[0] - h / 2.0, v[v.len() - 1] + h / 2.0, h)
 }
 
-/// Writes `stem.png`.
+/// Writes `stem.png` (appended, so that a stem may hold dots: `..._gamma=0.5`).
 pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
     init_font()?;
     let size = (900u32, 640u32);
@@ -58,10 +58,14 @@ pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
         let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
-        let (lo, hi) = if lo.is_finite() {
-            (lo, hi.max(lo + 1e-12))
-        } else {
+        // A flat map (every cell equal) gets a unit-wide scale from its value, so that the
+        // colour bar's labels stay distinct.
+        let (lo, hi) = if !lo.is_finite() {
             (0.0, 1.0)
+        } else if hi - lo < 1e-9 * lo.abs().max(1.0) {
+            (lo, lo + 1.0)
+        } else {
+            (lo, hi)
         };
         let (x0, x1, dx) = edges(&h.xs);
         let (y0, y1, dy) = edges(&h.ys);
@@ -72,15 +76,17 @@ pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_mesh()
             .x_desc(&h.x_label)
             .y_desc(&h.y_label)
             .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .draw()
-            .map_err(err)?;
+            .axis_desc_style((FONT, 14));
+        if h.y_label.is_empty() {
+            // A one-key sweep: a single row, whose y coordinate means nothing.
+            mesh.disable_y_axis();
+        }
+        mesh.draw().map_err(err)?;
         let cells =
             h.xs.iter()
                 .enumerate()
@@ -124,5 +130,7 @@ pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
             .map_err(err)?;
         root.present().map_err(err)?;
     }
-    save_png(&stem.with_extension("png"), size, &rgb)
+    let mut png = stem.as_os_str().to_owned();
+    png.push(".png");
+    save_png(Path::new(&png), size, &rgb)
 }
