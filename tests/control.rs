@@ -279,8 +279,9 @@ fn bad_scenarios_are_reported_clearly() {
     );
 }
 
-/// The 6- and 7-DOF scenarios: nothing diverges, and adaptation cuts the post-load error (norm
-/// over the joints of the per-joint RMS) at least fivefold against nominal CTC.
+/// The 6- and 7-DOF scenarios: nothing diverges, adaptation cuts the post-load error (norm
+/// over the joints of the per-joint RMS) at least fivefold against nominal CTC, and ACTC-Craig
+/// settles.
 #[test]
 fn six_and_seven_dof_scenarios_run_and_adapt() {
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -311,6 +312,11 @@ fn six_and_seven_dof_scenarios_run_and_adapt() {
             );
             let e = norm(&o.metrics.rms_error_after);
             assert!(e * 5.0 < e_ctc, "{file}: {c:?} error {e} vs CTC {e_ctc}");
+            if c == ControllerKind::ActcCraig {
+                // Measured 0.41 s (UR5) and 0.20 s (Panda): back inside 0.01 rad for good.
+                let t = o.metrics.settling_time;
+                assert!(t.is_some_and(|t| t < 0.6), "{file}: settling time {t:?}");
+            }
         }
     }
 }
