@@ -511,8 +511,8 @@ fn sigma_modification_leaks_and_dead_zone_stops() {
     use symdyn::simulation::trajectory::Desired;
     let nominal = Planar2r::NOMINAL_PARAMS;
     let mut sl = SlotineLi::new(Planar2r, [1.0; 2], [1.0; 2], [2.0; 20], nominal);
-    sl.robust.sigma = 0.5;
-    sl.theta[0] += 1.0;
+    sl.adaptation.robust.sigma = 0.5;
+    sl.adaptation.theta[0] += 1.0;
     let q = [0.3, 0.4];
     let des = Desired {
         q,
@@ -526,12 +526,12 @@ fn sigma_modification_leaks_and_dead_zone_stops() {
     // Explicit Euler of x' = −σΓx: (1 − σΓ dt)^1000 = (0.999)^1000.
     let expected = (1.0 - 0.5 * 2.0 * dt).powi(1000);
     assert!(
-        (sl.theta[0] - nominal[0] - expected).abs() < 1e-12,
+        (sl.adaptation.theta[0] - nominal[0] - expected).abs() < 1e-12,
         "{}",
-        sl.theta[0]
+        sl.adaptation.theta[0]
     );
     let mut sl = SlotineLi::new(Planar2r, [1.0; 2], [1.0; 2], [2.0; 20], nominal);
-    sl.robust.dead_zone = 1.0;
+    sl.adaptation.robust.dead_zone = 1.0;
     let des = Desired {
         q: [0.31, 0.4],
         qd: [0.2, 0.0],

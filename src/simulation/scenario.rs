@@ -842,8 +842,14 @@ impl Scenario {
                     if let Some(g) = base {
                         a = a.adapting_base(g, &nominal);
                     }
-                    a.projection = self.projection("controllers.actc.projection", &s.projection)?;
-                    self.robust("controllers.actc", s.sigma, s.dead_zone, &mut a.robust)?;
+                    a.adaptation.projection =
+                        self.projection("controllers.actc.projection", &s.projection)?;
+                    self.robust(
+                        "controllers.actc",
+                        s.sigma,
+                        s.dead_zone,
+                        &mut a.adaptation.robust,
+                    )?;
                     if kind == ControllerKind::ActcPaperSign {
                         a.sign = AdaptationSign::Paper;
                     }
@@ -873,8 +879,9 @@ impl Scenario {
                         },
                         nominal,
                     );
-                    a.projection = self.projection(&format!("{f}.projection"), &s.projection)?;
-                    self.robust(f, s.sigma, s.dead_zone, &mut a.robust)?;
+                    a.adaptation.projection =
+                        self.projection(&format!("{f}.projection"), &s.projection)?;
+                    self.robust(f, s.sigma, s.dead_zone, &mut a.adaptation.robust)?;
                     a.friction = friction.clone();
                     out.push(Box::new(a));
                 }
@@ -900,14 +907,14 @@ impl Scenario {
                     if let Some(g) = base {
                         sl = sl.adapting_base(g, &nominal);
                     }
-                    sl.projection =
+                    sl.adaptation.projection =
                         self.projection("controllers.slotine_li.projection", &s.projection)?;
                     sl.friction = friction.clone();
                     self.robust(
                         "controllers.slotine_li",
                         s.sigma,
                         s.dead_zone,
-                        &mut sl.robust,
+                        &mut sl.adaptation.robust,
                     )?;
                     out.push(Box::new(sl));
                 }
