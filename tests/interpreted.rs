@@ -205,3 +205,44 @@ fn strict_scenarios_refuse_triangle_violations() {
     };
     assert!(e.to_string().contains("trajectory"), "{e}");
 }
+
+/// A plant whose M(q) is singular (here a massless distal link) stops at once with a message
+/// that names the joint, and keeps the one sample it has.
+#[test]
+fn singular_mass_matrix_names_the_joint_that_moves_nothing() {
+    let dir = scratch("singular");
+    let arm = std::fs::read_to_string(root().join("generated/robots/planar_2r.toml")).unwrap();
+    let i = arm.find("name = \"link2\"").unwrap();
+    let j = i + arm[i..].find("inertial").unwrap();
+    let k = j + arm[j..].find('\n').unwrap();
+    let massless = "inertial = { mass = 0.0, com = [0.0, 0.0, 0.0], \
+                    inertia = { ixx = 0.0, iyy = 0.0, izz = 0.0 } }";
+    std::fs::write(
+        dir.join("arm.toml"),
+        format!("{}{massless}{}", &arm[..j], &arm[k..]),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/paper.toml")).unwrap();
+    let (a, b) = (
+        text.find("[[payload]]").unwrap(),
+        text.find("[controllers.ctc]").unwrap(),
+    );
+    let text = format!("{}{}", &text[..a], &text[b..]);
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, text.replace("\"planar_2r\"", "\"arm.toml\"")).unwrap();
+    let scenario = Scenario::load(&file).unwrap();
+    let out = run_scenario(
+        &scenario,
+        Some(symdyn::simulation::scenario::ControllerKind::Ctc),
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    assert!(out[0].metrics.diverged);
+    assert_eq!(out[0].metrics.diverged_at, Some(0.0));
+    assert_eq!(out[0].run.series.t.len(), 1);
+    let msg = out[0].run.check().unwrap_err().to_string();
+    assert!(
+        msg.contains("joint joint2 moves no mass or inertia"),
+        "{msg}"
+    );
+}

@@ -102,6 +102,44 @@ fn paper_report_writes_decodable_files_with_simulate_metrics() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A run that diverges keeps what it computed: the report is written with the time series up
+/// to the divergence, `metrics.json` says when, and the warning gives the time and the cause.
+#[test]
+fn diverged_run_keeps_its_partial_results() {
+    let dir = temp("diverged");
+    let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))
+        .args([
+            "report",
+            "scenarios/paper.toml",
+            "--controller",
+            "actc-paper-sign",
+        ])
+        .args(["--out", dir.to_str().unwrap(), "--quiet"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("diverged at t = ") && stderr.contains("joint"),
+        "{stderr}"
+    );
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics[0]["diverged"], true);
+    let t = metrics[0]["diverged_at"].as_f64().unwrap();
+    assert!(t > 5.0 && t < 10.0, "diverged at {t}");
+    // Every step up to the divergence, at 1 ms: none lost, none invented.
+    let csv = std::fs::read_to_string(dir.join("actc-paper-sign.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert!(
+        (rows as f64 * 1e-3 - t).abs() <= 1.5e-3,
+        "{rows} rows, diverged at {t}"
+    );
+    assert!(is_png(&dir.join("errors_actc-paper-sign.png")));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn report_works_for_the_spatial_arm_and_one_controller() {
     let dir = temp("spatial");

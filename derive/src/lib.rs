@@ -107,7 +107,11 @@ pub fn type_name(robot: &str) -> String {
 /// assert_eq!(sig4(9999.7), "1.000e4");
 /// ```
 pub fn sig4(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
+    if x == 0.0 {
+        // Also −0, which a sum of nothing (e.g. a metric over an empty interval) can be.
+        return "0".into();
+    }
+    if !x.is_finite() {
         return format!("{x}");
     }
     // The exponent after rounding to 4 digits, so that 0.99999 is 1.000, not 1.0000.

@@ -225,6 +225,26 @@ pub fn forward_dynamics_with_friction<D: Dynamics<N, P>, const N: usize, const P
     Some(std::array::from_fn(|i| sol[i]))
 }
 
+/// Why the plant's M(q) has no Cholesky factor, for the divergence message: a joint that moves
+/// no mass or inertia (a massless end of the chain) is the usual cause, and is named.
+fn singular_mass_matrix<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    q: &[f64; N],
+    theta: &[f64; P],
+) -> String {
+    let m = robot.mass_matrix(q, theta);
+    let largest = (0..N).map(|i| m[i][i].abs()).fold(0.0, f64::max);
+    match (0..N).find(|&i| !(m[i][i] > 1e-12 * largest.max(f64::MIN_POSITIVE))) {
+        Some(i) => format!(
+            "the mass matrix is singular: joint {} moves no mass or inertia (M[{i}][{i}] = {:e}); \
+             give the bodies it carries a mass and an inertia",
+            robot.joint_names()[i],
+            m[i][i]
+        ),
+        None => "the mass matrix is not positive definite".into(),
+    }
+}
+
 type State<const N: usize> = ([f64; N], [f64; N]);
 
 fn axpy<const N: usize>(x: &[f64; N], a: f64, y: &[f64; N]) -> [f64; N] {
@@ -392,7 +412,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         ) else {
             diverged = Some(Divergence {
                 time: t,
-                what: "the mass matrix is not positive definite".into(),
+                what: singular_mass_matrix(robot, &state.0, &theta),
             });
             break;
         };
