@@ -508,9 +508,10 @@ pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, cons
     }
 }
 
-/// The batched forms equal the scalar ones lane by lane. They differ only through `wide`'s
-/// vectorised sin/cos (a few ulps from libm's), which the dynamics carry at most ~1e3-fold:
-/// 1e-12 of each function's scale; the solve of FD adds cond(M) ≲ 1e4, so 1e-9 there.
+/// The batched forms equal the scalar ones lane by lane, to the bit: both run the same
+/// operations in the same order (the compiler may not contract or reorder floating point), and
+/// the same sin/cos kernel. Forward dynamics of the batched τ returns q̈ within the solve's
+/// rounding, cond(M) ≲ 1e4 times 1e-16 of q̈'s scale: 1e-9.
 pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(35);
     let theta = physical_params::<P>(&mut rng);
@@ -532,25 +533,29 @@ pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
     let g = R::gravity_x8(&q, &theta);
     let y = R::regressor_x8(&q, &qd, &qdd);
     let fd = R::forward_dynamics_x8(&q, &qd, &tau, &theta);
+    let fd_exact = R::forward_dynamics_x8(&q, &qd, &qdd, &theta);
     for (l, [ql, qdl, qddl]) in states.iter().enumerate() {
         let lane = |v: &[[f64; 8]; N]| -> Vec<f64> { v.iter().map(|x| x[l]).collect() };
-        assert_close(
-            "τ x8",
-            &lane(&tau),
-            &R::inverse_dynamics(ql, qdl, qddl, &theta),
-            1e-12,
-            None,
+        assert_eq!(
+            lane(&tau),
+            R::inverse_dynamics(ql, qdl, qddl, &theta),
+            "τ x8"
         );
-        assert_close("g x8", &lane(&g), &R::gravity(ql, &theta), 1e-12, None);
+        assert_eq!(lane(&g), R::gravity(ql, &theta), "g x8");
         let ml: Vec<f64> = m.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
-        assert_close("M x8", &ml, &flat(&R::mass_matrix(ql, &theta)), 1e-12, None);
+        assert_eq!(ml, flat(&R::mass_matrix(ql, &theta)), "M x8");
         let yl: Vec<f64> = y.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
         let ys: Vec<f64> = R::regressor(ql, qdl, qddl)
             .iter()
             .flatten()
             .copied()
             .collect();
-        assert_close("Y x8", &yl, &ys, 1e-12, None);
+        assert_eq!(yl, ys, "Y x8");
+        assert_eq!(
+            lane(&fd_exact),
+            R::forward_dynamics(ql, qdl, qddl, &theta),
+            "FD x8"
+        );
         assert_close("FD x8 (of ID x8)", &lane(&fd), qddl, 1e-9, None);
     }
 }

@@ -7,8 +7,10 @@
 
 #![no_std]
 
+mod trig;
 mod x8;
 
+pub use trig::{kernel_cos, kernel_sin, sin_cos_joints, KernelTrig};
 pub use x8::X8;
 
 /// Parameters per moving body.

@@ -6,6 +6,8 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 
 use wide::f64x4;
 
+use crate::trig;
+
 /// Eight states' values of one quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct X8(f64x4, f64x4);
@@ -32,20 +34,55 @@ impl X8 {
         core::array::from_fn(|i| X8::new(v[i]))
     }
 
+    /// sin and cos of every lane, by the kernel of [`sin_cos_joints`](crate::sin_cos_joints), so
+    /// that each lane equals the scalar functions' value to the bit.
     #[inline(always)]
     pub fn sin_cos(self) -> (X8, X8) {
-        let ((s0, c0), (s1, c1)) = (self.0.sin_cos(), self.1.sin_cos());
-        (X8(s0, s1), X8(c0, c1))
+        let ([s], [c]) = X8::sin_cos_joints(&[self]);
+        (s, c)
     }
 
     #[inline(always)]
     pub fn sin(self) -> X8 {
-        X8(self.0.sin(), self.1.sin())
+        self.sin_cos().0
     }
 
     #[inline(always)]
     pub fn cos(self) -> X8 {
-        X8(self.0.cos(), self.1.cos())
+        self.sin_cos().1
+    }
+
+    /// sin and cos of all joints' lanes in one pass.
+    #[inline(always)]
+    pub fn sin_cos_joints<const N: usize>(q: &[X8; N]) -> ([X8; N], [X8; N]) {
+        let x: [[f64; 8]; N] = core::array::from_fn(|j| q[j].to_array());
+        let mut s = [[0.0; 8]; N];
+        let mut c = [[0.0; 8]; N];
+        for j in 0..N {
+            for l in 0..8 {
+                (s[j][l], c[j][l]) = trig::lane(x[j][l]);
+            }
+        }
+        // A lane (state) with an angle out of the kernel's range is libm's throughout, as the
+        // scalar functions would compute it.
+        for l in 0..8 {
+            if !(0..N).all(|j| trig::in_range(&[x[j][l]])) {
+                for j in 0..N {
+                    (s[j][l], c[j][l]) = trig::libm_sin_cos(x[j][l]);
+                }
+            }
+        }
+        (
+            core::array::from_fn(|j| X8::new(s[j])),
+            core::array::from_fn(|j| X8::new(c[j])),
+        )
+    }
+}
+
+impl crate::trig::KernelTrig for X8 {
+    #[inline(always)]
+    fn kernel_sin_cos(self) -> (X8, X8) {
+        self.sin_cos()
     }
 }
 

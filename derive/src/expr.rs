@@ -279,6 +279,37 @@ impl Graph {
             .collect()
     }
 
+    /// The nodes `roots` depend on, each after its operands, in depth-first post-order from the
+    /// roots in turn: each value is computed just before its first use, which keeps fewer
+    /// values live at once than id order (measured: fewer register spills in the emitted code,
+    /// which the x86 backend schedules mostly in source order).
+    pub fn post_order(&self, roots: &[Id]) -> Vec<Id> {
+        let mut seen = vec![false; self.len()];
+        let mut order = Vec::new();
+        let mut stack: Vec<(Id, bool)> = Vec::new();
+        for &root in roots {
+            stack.push((root, false));
+            while let Some((id, expanded)) = stack.pop() {
+                if expanded {
+                    order.push(id);
+                    continue;
+                }
+                if std::mem::replace(&mut seen[id.index()], true) {
+                    continue;
+                }
+                stack.push((id, true));
+                // Pushed in reverse so that the first operand is visited first.
+                let ops: Vec<Id> = self.operands(id).collect();
+                for &o in ops.iter().rev() {
+                    if !seen[o.index()] {
+                        stack.push((o, false));
+                    }
+                }
+            }
+        }
+        order
+    }
+
     /// Operands of a node (the argument of sin and cos included).
     pub fn operands(&self, id: Id) -> impl Iterator<Item = Id> {
         let (a, b) = match self.node(id) {

@@ -7,7 +7,8 @@ use serde::Serialize;
 use syn::visit::Visit;
 
 /// Operations in one function: each binary `*` and each binary `+`/`-` on f64 counts once;
-/// `sin`, `cos` and `sin_cos` calls count once each.
+/// `trig` counts the calls that compute sines and cosines: one `sin_cos_joints` for all joint
+/// angles, and each `kernel_sin`/`kernel_cos` (or libm `sin`/`cos`/`sin_cos`) of any other angle.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct OpCount {
     pub mul: usize,
@@ -35,6 +36,19 @@ impl<'ast> Visit<'ast> for Counter {
             self.0.trig += 1;
         }
         syn::visit::visit_expr_method_call(self, call);
+    }
+
+    fn visit_expr_call(&mut self, call: &'ast syn::ExprCall) {
+        if let syn::Expr::Path(p) = &*call.func {
+            let last = p.path.segments.last().map(|s| s.ident.to_string());
+            if matches!(
+                last.as_deref(),
+                Some("sin_cos_joints" | "kernel_sin" | "kernel_cos")
+            ) {
+                self.0.trig += 1;
+            }
+        }
+        syn::visit::visit_expr_call(self, call);
     }
 }
 

@@ -247,3 +247,28 @@ fn robot_level_errors_name_the_robot_line() {
         "{e}"
     );
 }
+
+/// An origin printed as π/2 to 12 digits is a right angle: its rotation has exact zeros, so no
+/// 1e-13 entry costs a product in every function. An angle 1e-6 away is kept as written.
+#[test]
+fn right_angles_printed_to_twelve_digits_are_exact() {
+    let model = |rpy: &str| {
+        let text = urdf(&[("{A}", OK)]).replace(
+            r#"<origin xyz="1 0 0"/><axis"#,
+            &format!(r#"<origin xyz="1 0 0" rpy="{rpy}"/><axis"#),
+        );
+        parse(&text, false).unwrap()
+    };
+    let snapped = model("1.570796326795 0 -3.14159265359");
+    let r = snapped.bodies[1].origin.rotation;
+    for row in r {
+        for x in row {
+            assert!(x == 0.0 || x.abs() == 1.0, "{r:?}");
+        }
+    }
+    let kept = model("1.570795 0 0").bodies[1].origin.rotation;
+    assert!(
+        kept[1][1].abs() > 1e-7 && kept[1][1].abs() < 1e-5,
+        "{kept:?}"
+    );
+}

@@ -117,13 +117,15 @@ impl Emitter<'_> {
                 }
             }
             Node::Var(v) => (render_var(v), ATOM),
+            // The runtime's kernel rather than libm's, for the same bits as the joint angles'
+            // one-pass sin/cos (and in every lane of the batched forms).
             Node::Sin(x) => {
-                let x = self.operand(x, ATOM);
-                (quote!(#x.sin()), ATOM)
+                let (x, rt) = (self.operand(x, ATOM), self.rt);
+                (quote!(#rt::kernel_sin(#x)), ATOM)
             }
             Node::Cos(x) => {
-                let x = self.operand(x, ATOM);
-                (quote!(#x.cos()), ATOM)
+                let (x, rt) = (self.operand(x, ATOM), self.rt);
+                (quote!(#rt::kernel_cos(#x)), ATOM)
             }
             Node::Neg(x) => {
                 let x = self.operand(x, ATOM);

@@ -1,10 +1,10 @@
 //! Scheduling one function: which nodes get a `let` (used twice, deep, or trigonometric), in
-//! topological order, with sin and cos of one angle from one `sin_cos` call.
+//! topological order, with sin and cos of all joint angles from one vectorised call.
 
-use proc_macro2::{Ident, TokenStream};
+use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::emit::{render_var, strip_neg, Emitter, Lanes, Out, MAX_INLINE_DEPTH};
+use super::emit::{strip_neg, Emitter, Lanes, Out, MAX_INLINE_DEPTH};
 use crate::expr::{Graph, Id, Node, Var};
 
 struct Schedule<'g> {
@@ -63,20 +63,21 @@ impl Schedule<'_> {
     fn bind_trig(&mut self, x: Id, j: u16) {
         let s_name = format_ident!("s{}", j as usize);
         let c_name = format_ident!("c{}", j as usize);
-        let arg = render_var(Var::Q(j));
+        let k = Literal::usize_unsuffixed(j as usize);
+        let (sin, cos) = (quote!(sin_q[#k]), quote!(cos_q[#k]));
+        let sin_cos = quote!((#sin, #cos));
         match (self.find(Node::Sin(x)), self.find(Node::Cos(x))) {
             (Some(s), Some(c)) => {
-                self.lets
-                    .push(quote!(let (#s_name, #c_name) = #arg.sin_cos();));
+                self.lets.push(quote!(let (#s_name, #c_name) = #sin_cos;));
                 self.names[s.index()] = Some(s_name);
                 self.names[c.index()] = Some(c_name);
             }
             (Some(s), None) => {
-                self.lets.push(quote!(let #s_name = #arg.sin();));
+                self.lets.push(quote!(let #s_name = #sin;));
                 self.names[s.index()] = Some(s_name);
             }
             (None, Some(c)) => {
-                self.lets.push(quote!(let #c_name = #arg.cos();));
+                self.lets.push(quote!(let #c_name = #cos;));
                 self.names[c.index()] = Some(c_name);
             }
             (None, None) => unreachable!("bind_trig is called for a sin or cos node"),
@@ -121,6 +122,23 @@ impl Schedule<'_> {
     }
 }
 
+/// How many joint angles the function takes a sine or cosine of.
+fn trig_joints(graph: &Graph, order: &[Id]) -> usize {
+    let mut joints: Vec<u16> = order
+        .iter()
+        .filter_map(|&id| match graph.node(id) {
+            Node::Sin(x) | Node::Cos(x) => match graph.node(x) {
+                Node::Var(Var::Q(j)) => Some(j),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect();
+    joints.sort_unstable();
+    joints.dedup();
+    joints.len()
+}
+
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
     lanes_body(graph, out, rt, Lanes::One)
@@ -132,6 +150,16 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
     let uses = count_uses(graph, &order, &roots);
+    // One vectorised call for all angles (measured: 7 libm `sin_cos` calls took 60 ns of the
+    // Panda's τ). Used whenever a joint angle's sine or cosine is, so that every function gets
+    // the same bits for them (`all_terms` equals the single functions exactly).
+    let mut lets = Vec::new();
+    if trig_joints(graph, &order) > 0 {
+        lets.push(match lanes {
+            Lanes::One => quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);),
+            Lanes::X8 | Lanes::Arrays => quote!(let (sin_q, cos_q) = #rt::X8::sin_cos_joints(&q);),
+        });
+    }
     let mut s = Schedule {
         graph,
         rt,
@@ -139,7 +167,7 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
         depth: vec![0; graph.len()],
         order,
         uses,
-        lets: Vec::new(),
+        lets,
         counter: 0,
     };
     for k in 0..s.order.len() {

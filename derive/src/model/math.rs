@@ -65,10 +65,31 @@ pub(crate) fn snap(x: f64) -> f64 {
     x
 }
 
+/// Angles within this of a multiple of π/2 are taken as that multiple. Descriptions print π/2
+/// to 10–12 digits (the UR5's URDF has 1.570796326795), which leaves entries of 1e-13 to 1e-9
+/// where the author meant 0: each a product in every function, for no physical effect (1e-9
+/// rad is a nanometre at a metre).
+pub const RIGHT_ANGLE_TOLERANCE: f64 = 1e-9;
+
+/// (sin a, cos a), exact when a is a multiple of π/2 to [`RIGHT_ANGLE_TOLERANCE`].
+fn sin_cos_snapped(a: f64) -> (f64, f64) {
+    let k = (a / std::f64::consts::FRAC_PI_2).round();
+    if (a - k * std::f64::consts::FRAC_PI_2).abs() < RIGHT_ANGLE_TOLERANCE {
+        match (k as i64).rem_euclid(4) {
+            0 => (0.0, 1.0),
+            1 => (1.0, 0.0),
+            2 => (0.0, -1.0),
+            _ => (-1.0, 0.0),
+        }
+    } else {
+        a.sin_cos()
+    }
+}
+
 pub fn rpy_matrix([r, p, y]: Vec3) -> Mat3 {
-    let (sr, cr) = r.sin_cos();
-    let (sp, cp) = p.sin_cos();
-    let (sy, cy) = y.sin_cos();
+    let (sr, cr) = sin_cos_snapped(r);
+    let (sp, cp) = sin_cos_snapped(p);
+    let (sy, cy) = sin_cos_snapped(y);
     [
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],

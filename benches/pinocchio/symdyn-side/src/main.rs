@@ -13,11 +13,25 @@ mod robots {
 
 const S: usize = 1000;
 
+/// `SYMDYN_SIDE_ONLY=robot:function` times only that one, 3000 times over, for a profiler
+/// (`perf stat` / `perf record`) to see it alone: `benches/pinocchio/README.md`.
+fn only() -> Option<String> {
+    std::env::var("SYMDYN_SIDE_ONLY").ok()
+}
+
+fn repetitions() -> usize {
+    if only().is_some() {
+        3000
+    } else {
+        30
+    }
+}
+
 /// The whole result goes through `black_box`: were one entry taken, the compiler would drop
 /// the code of the others.
 fn time_ns<T>(mut f: impl FnMut(usize) -> T) -> f64 {
     let mut best = f64::INFINITY;
-    for _ in 0..30 {
+    for _ in 0..repetitions() {
         let t0 = Instant::now();
         for k in 0..S {
             black_box(f(black_box(k)));
@@ -46,15 +60,16 @@ fn bench<R: Robot<N, P>, const N: usize, const P: usize>() {
     let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] { std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i])) };
     let batches: Vec<_> = (0..S / 8).map(|b| (soa(&q, b), soa(&v, b), soa(&a, b))).collect();
     let report = |f: &str, ns: f64| println!("{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}", R::NAME);
-    report("inverse_dynamics", time_ns(|k| R::inverse_dynamics(&q[k], &v[k], &a[k], &t)));
-    report("mass_matrix", time_ns(|k| R::mass_matrix(&q[k], &t)));
-    report("forward_dynamics", time_ns(|k| R::forward_dynamics(&q[k], &v[k], &a[k], &t)));
-    report("coriolis_matrix", time_ns(|k| R::coriolis_matrix(&q[k], &v[k], &t)));
-    report("gravity", time_ns(|k| R::gravity(&q[k], &t)));
-    report("regressor", time_ns(|k| R::regressor(&q[k], &v[k], &a[k])));
-    report("all_terms", time_ns(|k| R::all_terms(&q[k], &v[k], &a[k], &t)));
-    report("inverse_dynamics_derivatives", time_ns(|k| R::inverse_dynamics_derivatives(&q[k], &v[k], &a[k], &t)));
-    report("forward_dynamics_derivatives", time_ns(|k| R::forward_dynamics_derivatives(&q[k], &v[k], &a[k], &t)));
+    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", R::NAME));
+    if want("inverse_dynamics") { report("inverse_dynamics", time_ns(|k| R::inverse_dynamics(&q[k], &v[k], &a[k], &t))); }
+    if want("mass_matrix") { report("mass_matrix", time_ns(|k| R::mass_matrix(&q[k], &t))); }
+    if want("forward_dynamics") { report("forward_dynamics", time_ns(|k| R::forward_dynamics(&q[k], &v[k], &a[k], &t))); }
+    if want("coriolis_matrix") { report("coriolis_matrix", time_ns(|k| R::coriolis_matrix(&q[k], &v[k], &t))); }
+    if want("gravity") { report("gravity", time_ns(|k| R::gravity(&q[k], &t))); }
+    if want("regressor") { report("regressor", time_ns(|k| R::regressor(&q[k], &v[k], &a[k]))); }
+    if want("all_terms") { report("all_terms", time_ns(|k| R::all_terms(&q[k], &v[k], &a[k], &t))); }
+    if want("inverse_dynamics_derivatives") { report("inverse_dynamics_derivatives", time_ns(|k| R::inverse_dynamics_derivatives(&q[k], &v[k], &a[k], &t))); }
+    if want("forward_dynamics_derivatives") { report("forward_dynamics_derivatives", time_ns(|k| R::forward_dynamics_derivatives(&q[k], &v[k], &a[k], &t))); }
     // Per state: the time of one batch over 8.
     let per_batch = |f: &dyn Fn(&([[f64; 8]; N], [[f64; 8]; N], [[f64; 8]; N]))| {
         time_ns(|k| {
@@ -63,11 +78,11 @@ fn bench<R: Robot<N, P>, const N: usize, const P: usize>() {
             }
         })
     };
-    report("inverse_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::inverse_dynamics_x8(q, v, a, &t)); }));
-    report("mass_matrix_x8", per_batch(&|(q, _, _)| { black_box(R::mass_matrix_x8(q, &t)); }));
-    report("gravity_x8", per_batch(&|(q, _, _)| { black_box(R::gravity_x8(q, &t)); }));
-    report("regressor_x8", per_batch(&|(q, v, a)| { black_box(R::regressor_x8(q, v, a)); }));
-    report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::forward_dynamics_x8(q, v, a, &t)); }));
+    if want("inverse_dynamics_x8") { report("inverse_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::inverse_dynamics_x8(q, v, a, &t)); })); }
+    if want("mass_matrix_x8") { report("mass_matrix_x8", per_batch(&|(q, _, _)| { black_box(R::mass_matrix_x8(q, &t)); })); }
+    if want("gravity_x8") { report("gravity_x8", per_batch(&|(q, _, _)| { black_box(R::gravity_x8(q, &t)); })); }
+    if want("regressor_x8") { report("regressor_x8", per_batch(&|(q, v, a)| { black_box(R::regressor_x8(q, v, a)); })); }
+    if want("forward_dynamics_x8") { report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::forward_dynamics_x8(q, v, a, &t)); })); }
 }
 
 /// The θ-baked variants (inherent functions of each type, so one macro arm per robot).
@@ -86,6 +101,9 @@ fn main() {
     bench::<robots::Planar2r, 2, 20>();
     bench::<robots::Ur5, 6, 60>();
     bench::<robots::Panda, 7, 70>();
+    if only().is_some() {
+        return;
+    }
     nominal!(robots::Planar2r, 2);
     nominal!(robots::Ur5, 6);
     nominal!(robots::Panda, 7);
