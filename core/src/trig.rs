@@ -81,10 +81,9 @@ pub fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
         for l in 0..8 {
             (bs[l], bc[l]) = lane(block[l]);
         }
-        for l in 0..8.min(N - base) {
-            s[base + l] = bs[l];
-            c[base + l] = bc[l];
-        }
+        let len = 8.min(N - base);
+        s[base..base + len].copy_from_slice(&bs[..len]);
+        c[base..base + len].copy_from_slice(&bc[..len]);
     }
     if !in_range(x) {
         for j in 0..N {
