@@ -15,9 +15,9 @@
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
 pub use symdyn_core::{
-    coulomb_sign, kernel_cos, kernel_sin, sin_cos_joints, spd_inverse, AllTerms, BodyInfo,
-    FrameInfo, JointKind, JointLimits, Pose, Robot, FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES,
-    PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
+    coulomb_sign, has_avx2, kernel_cos, kernel_sin, lane_group, sin_cos_joints, spd_inverse,
+    AllTerms, BodyInfo, FrameInfo, JointKind, JointLimits, Lanes, Pose, PutLanes, Robot,
+    FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};

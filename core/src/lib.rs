@@ -1,5 +1,5 @@
 //! symdyn-core: the [`Robot`] trait that generated dynamics implement and the plain types it
-//! speaks in. Its one dependency is `wide`, for the eight-lane batched forms.
+//! speaks in. It has no dependencies.
 //!
 //! Parameters θ follow symdyn's convention: per moving body
 //! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]` ([`PARAM_SUFFIXES`]), the inertia
@@ -11,7 +11,7 @@ mod trig;
 mod x8;
 
 pub use trig::{kernel_cos, kernel_sin, sin_cos_joints, KernelTrig};
-pub use x8::X8;
+pub use x8::{has_avx2, lane_group, Lanes, PutLanes, X8};
 
 /// Parameters per moving body.
 pub const PARAMS_PER_BODY: usize = 10;

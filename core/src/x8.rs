@@ -1,119 +1,121 @@
-//! Eight f64 lanes, for the batched (`_x8`) forms of the generated functions: two `wide`
-//! f64x4 vectors, with the arithmetic the generated code uses, mixed freely with f64 (θ and
-//! constants stay scalars), and a vectorised sin/cos.
+//! Lanes of f64, for the batched (`_x8`) forms of the generated functions: a plain array whose
+//! element-wise arithmetic the compiler vectorises, mixed freely with f64 (θ and constants stay
+//! scalars), and the shared sin/cos kernel. A batched function takes eight states and runs its
+//! body on as many lanes as one register holds (two with SSE2, four in its AVX2 variant), once
+//! per group: measured, eight lanes at once kept four times the values live and spilled the
+//! larger functions (the Panda's batched regressor ran slower per state than the scalar one).
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-use wide::f64x4;
-
 use crate::trig;
 
-/// Eight states' values of one quantity.
+/// L states' values of one quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct X8(f64x4, f64x4);
+#[repr(transparent)]
+pub struct Lanes<const L: usize>([f64; L]);
 
-impl X8 {
+/// Eight states' values of one quantity: the width of the batched functions' arguments.
+pub type X8 = Lanes<8>;
+
+impl<const L: usize> Lanes<L> {
     /// The lanes of `v`.
     #[inline(always)]
-    pub fn new(v: [f64; 8]) -> X8 {
-        X8(
-            f64x4::from([v[0], v[1], v[2], v[3]]),
-            f64x4::from([v[4], v[5], v[6], v[7]]),
-        )
+    pub fn new(v: [f64; L]) -> Self {
+        Lanes(v)
     }
 
     #[inline(always)]
-    pub fn to_array(self) -> [f64; 8] {
-        let (a, b) = (self.0.to_array(), self.1.to_array());
-        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    pub fn to_array(self) -> [f64; L] {
+        self.0
     }
 
     /// Every row of a structure-of-arrays argument as lanes.
     #[inline(always)]
-    pub fn rows<const N: usize>(v: &[[f64; 8]; N]) -> [X8; N] {
-        core::array::from_fn(|i| X8::new(v[i]))
+    pub fn rows<const N: usize>(v: &[[f64; L]; N]) -> [Self; N] {
+        core::array::from_fn(|i| Lanes(v[i]))
     }
 
     /// sin and cos of every lane, by the kernel of [`sin_cos_joints`](crate::sin_cos_joints), so
     /// that each lane equals the scalar functions' value to the bit.
     #[inline(always)]
-    pub fn sin_cos(self) -> (X8, X8) {
-        let ([s], [c]) = X8::sin_cos_joints(&[self]);
+    pub fn sin_cos(self) -> (Self, Self) {
+        let ([s], [c]) = Self::sin_cos_joints(&[self]);
         (s, c)
     }
 
     #[inline(always)]
-    pub fn sin(self) -> X8 {
+    pub fn sin(self) -> Self {
         self.sin_cos().0
     }
 
     #[inline(always)]
-    pub fn cos(self) -> X8 {
+    pub fn cos(self) -> Self {
         self.sin_cos().1
     }
 
     /// sin and cos of all joints' lanes in one pass.
     #[inline(always)]
-    pub fn sin_cos_joints<const N: usize>(q: &[X8; N]) -> ([X8; N], [X8; N]) {
-        let x: [[f64; 8]; N] = core::array::from_fn(|j| q[j].to_array());
-        let mut s = [[0.0; 8]; N];
-        let mut c = [[0.0; 8]; N];
+    pub fn sin_cos_joints<const N: usize>(q: &[Self; N]) -> ([Self; N], [Self; N]) {
+        let mut s = [Lanes([0.0; L]); N];
+        let mut c = [Lanes([0.0; L]); N];
         for j in 0..N {
-            for l in 0..8 {
-                (s[j][l], c[j][l]) = trig::lane(x[j][l]);
+            for l in 0..L {
+                (s[j].0[l], c[j].0[l]) = trig::lane(q[j].0[l]);
             }
         }
         // A lane (state) with an angle out of the kernel's range is libm's throughout, as the
         // scalar functions would compute it.
-        for l in 0..8 {
-            if !(0..N).all(|j| trig::in_range(&[x[j][l]])) {
+        for l in 0..L {
+            if !(0..N).all(|j| trig::in_range(&[q[j].0[l]])) {
                 for j in 0..N {
-                    (s[j][l], c[j][l]) = trig::libm_sin_cos(x[j][l]);
+                    (s[j].0[l], c[j].0[l]) = trig::libm_sin_cos(q[j].0[l]);
                 }
             }
         }
-        (
-            core::array::from_fn(|j| X8::new(s[j])),
-            core::array::from_fn(|j| X8::new(c[j])),
-        )
+        (s, c)
+    }
+
+    #[inline(always)]
+    fn map2(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        Lanes(core::array::from_fn(|l| f(self.0[l], o.0[l])))
     }
 }
 
-impl crate::trig::KernelTrig for X8 {
+impl<const L: usize> crate::trig::KernelTrig for Lanes<L> {
     #[inline(always)]
-    fn kernel_sin_cos(self) -> (X8, X8) {
+    fn kernel_sin_cos(self) -> (Self, Self) {
         self.sin_cos()
     }
 }
 
-impl From<f64> for X8 {
+impl<const L: usize> From<f64> for Lanes<L> {
     #[inline(always)]
-    fn from(x: f64) -> X8 {
-        X8(f64x4::splat(x), f64x4::splat(x))
+    fn from(x: f64) -> Self {
+        Lanes([x; L])
     }
 }
 
 macro_rules! binary {
     ($tr:ident, $f:ident) => {
-        impl $tr for X8 {
-            type Output = X8;
+        impl<const L: usize> $tr for Lanes<L> {
+            type Output = Self;
             #[inline(always)]
-            fn $f(self, o: X8) -> X8 {
-                X8(self.0.$f(o.0), self.1.$f(o.1))
+            fn $f(self, o: Self) -> Self {
+                self.map2(o, |a, b| a.$f(b))
             }
         }
-        impl $tr<f64> for X8 {
-            type Output = X8;
+        impl<const L: usize> $tr<f64> for Lanes<L> {
+            type Output = Self;
             #[inline(always)]
-            fn $f(self, o: f64) -> X8 {
-                self.$f(X8::from(o))
+            fn $f(self, o: f64) -> Self {
+                self.$f(Lanes::from(o))
             }
         }
-        impl $tr<X8> for f64 {
-            type Output = X8;
+        impl<const L: usize> $tr<Lanes<L>> for f64 {
+            type Output = Lanes<L>;
             #[inline(always)]
-            fn $f(self, o: X8) -> X8 {
-                X8::from(self).$f(o)
+            fn $f(self, o: Lanes<L>) -> Lanes<L> {
+                Lanes::from(self).$f(o)
             }
         }
     };
@@ -124,10 +126,96 @@ binary!(Sub, sub);
 binary!(Mul, mul);
 binary!(Div, div);
 
-impl Neg for X8 {
-    type Output = X8;
+impl<const L: usize> Neg for Lanes<L> {
+    type Output = Self;
     #[inline(always)]
-    fn neg(self) -> X8 {
-        X8(-self.0, -self.1)
+    fn neg(self) -> Self {
+        Lanes(self.0.map(|x| -x))
     }
+}
+
+/// Lanes `offset..offset + M` of every row of an eight-lane argument.
+#[inline(always)]
+pub fn lane_group<const M: usize, const N: usize>(
+    v: &[[f64; 8]; N],
+    offset: usize,
+) -> [[f64; M]; N] {
+    core::array::from_fn(|i| core::array::from_fn(|l| v[i][offset + l]))
+}
+
+/// A batched result filled one group of lanes at a time.
+pub trait PutLanes<Group> {
+    /// Writes `group`'s lanes at `offset..offset + M` of every entry.
+    fn put_lanes(&mut self, group: &Group, offset: usize);
+}
+
+impl<const M: usize, const N: usize> PutLanes<[[f64; M]; N]> for [[f64; 8]; N] {
+    #[inline(always)]
+    fn put_lanes(&mut self, group: &[[f64; M]; N], offset: usize) {
+        for (row, g) in self.iter_mut().zip(group) {
+            row[offset..offset + M].copy_from_slice(g);
+        }
+    }
+}
+
+impl<const M: usize, const K: usize, const N: usize> PutLanes<[[[f64; M]; K]; N]>
+    for [[[f64; 8]; K]; N]
+{
+    #[inline(always)]
+    fn put_lanes(&mut self, group: &[[[f64; M]; K]; N], offset: usize) {
+        for (rows, g) in self.iter_mut().zip(group) {
+            rows.put_lanes(g, offset);
+        }
+    }
+}
+
+/// Whether this CPU runs AVX2 (with the OS saving its registers), detected once: the batched
+/// forms then take their AVX2 variant, four lanes per instruction instead of two. core has no
+/// `is_x86_feature_detected!`, so this reads CPUID and XCR0 itself.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn has_avx2() -> bool {
+    use core::sync::atomic::{AtomicU8, Ordering};
+    // 0: not yet known, 1: no, 2: yes.
+    static KNOWN: AtomicU8 = AtomicU8::new(0);
+    match KNOWN.load(Ordering::Relaxed) {
+        0 => {
+            let yes = detect_avx2();
+            KNOWN.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
+            yes
+        }
+        v => v == 2,
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+fn detect_avx2() -> bool {
+    use core::arch::x86_64::{__cpuid, __cpuid_count};
+    // SAFETY: CPUID exists on every x86_64 CPU; XGETBV is executed only when CPUID says the
+    // OS has enabled it (OSXSAVE).
+    unsafe {
+        let leaf1 = __cpuid(1);
+        let (osxsave, avx) = (leaf1.ecx >> 27 & 1 == 1, leaf1.ecx >> 28 & 1 == 1);
+        if !(osxsave && avx) || __cpuid(0).eax < 7 {
+            return false;
+        }
+        // The OS saves the SSE (bit 1) and AVX (bit 2) register state.
+        let xcr0 = xgetbv0();
+        let avx2 = __cpuid_count(7, 0).ebx >> 5 & 1 == 1;
+        xcr0 & 0b110 == 0b110 && avx2
+    }
+}
+
+/// XCR0, read with the `xgetbv` instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "xsave")]
+unsafe fn xgetbv0() -> u64 {
+    core::arch::x86_64::_xgetbv(0)
+}
+
+/// Never AVX2 off x86_64: the batched forms run their default variant.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+pub fn has_avx2() -> bool {
+    false
 }

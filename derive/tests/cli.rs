@@ -128,9 +128,18 @@ fn emit_is_deterministic_and_marked_generated() {
             && (l.contains("for ") || l.contains("while ") || l.contains("loop {"))
     });
     assert_eq!(loops.count(), 0, "generated code has loops");
+    // The one branch allowed: a batched function choosing its AVX2 variant on a CPU that has
+    // it (never on data).
+    let branches: Vec<&str> = a.lines().filter(|l| l.contains("if ")).collect();
     assert!(
-        !a.contains("Vec") && !a.contains("Box") && !a.contains(" if "),
-        "generated code allocates or branches"
+        branches
+            .iter()
+            .all(|l| l.trim().starts_with("if ::") && l.trim().ends_with("::has_avx2() {")),
+        "generated code branches: {branches:?}"
+    );
+    assert!(
+        !a.contains("Vec") && !a.contains("Box"),
+        "generated code allocates"
     );
 }
 

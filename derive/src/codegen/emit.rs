@@ -167,8 +167,8 @@ impl Emitter<'_> {
                 // A leaf may be an f64 (a θ-only or constant entry): X8::from splats it.
                 match self.lanes {
                     Lanes::One => e,
-                    Lanes::X8 => quote!(#rt::X8::from(#e)),
-                    Lanes::Arrays => quote!(#rt::X8::from(#e).to_array()),
+                    Lanes::X8 => quote!(#rt::Lanes::from(#e)),
+                    Lanes::Arrays => quote!(#rt::Lanes::from(#e).to_array()),
                 }
             }
             Out::Array(items) => {

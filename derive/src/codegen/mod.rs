@@ -10,7 +10,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::derivation::Derivation;
-use crate::expr::Id;
+use crate::expr::{Id, Node};
 use crate::model::{JointKind, Model};
 pub use emit::Lanes;
 pub use emit::Out;
@@ -285,38 +285,177 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     }
 }
 
-/// The batched forms: the same bodies on lanes, the state arguments rebound to X8 rows.
+/// The batched forms: the same bodies on lanes, the state arguments rebound to lane rows.
 fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
-    let (n, p) = (
-        Literal::usize_unsuffixed(d.dof),
-        Literal::usize_unsuffixed(d.params),
-    );
+    let (n, p) = (d.dof, d.params);
     let x8 = |out: &Out| lanes_body(&d.graph, out, rt, Lanes::Arrays);
-    let tau = x8(&Out::vector(&d.tau));
-    let mass = x8(&Out::matrix(&d.mass));
-    let grav = x8(&Out::vector(&d.gravity));
-    let reg = x8(&Out::matrix(&d.regressor));
+    let rows = |names: &[&str]| {
+        let names: Vec<_> = names.iter().map(|s| format_ident!("{}", s)).collect();
+        quote!(let (#(#names),*) = (#(#rt::Lanes::rows(#names)),*);)
+    };
+    let (state, fd_state, q) = (
+        rows(&["q", "qd", "qdd"]),
+        rows(&["q", "qd", "tau"]),
+        quote!(let q = #rt::Lanes::rows(q);),
+    );
+    let (tau, mass, grav, reg) = (
+        x8(&Out::vector(&d.tau)),
+        x8(&Out::matrix(&d.mass)),
+        x8(&Out::vector(&d.gravity)),
+        x8(&Out::matrix(&d.regressor)),
+    );
     let fd = solve::forward_dynamics_body(d, rt, true);
-    quote! {
-        fn inverse_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
-            let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
-            #tau
-        }
-        fn mass_matrix_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[[f64; 8]; #n]; #n] {
-            let q = #rt::X8::rows(q);
-            #mass
-        }
-        fn gravity_x8(q: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
-            let q = #rt::X8::rows(q);
-            #grav
-        }
-        fn regressor_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], qdd: &[[f64; 8]; #n]) -> [[[f64; 8]; #p]; #n] {
-            let (q, qd, qdd) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(qdd));
-            #reg
-        }
-        fn forward_dynamics_x8(q: &[[f64; 8]; #n], qd: &[[f64; 8]; #n], tau: &[[f64; 8]; #n], theta: &[f64; #p]) -> [[f64; 8]; #n] {
-            let (q, qd, tau) = (#rt::X8::rows(q), #rt::X8::rows(qd), #rt::X8::rows(tau));
-            #fd
+    // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
+    // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
+    // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
+    let nodes = |ids: &[Id]| {
+        let ops = d.graph.reachable(ids).into_iter();
+        ops.filter(|&id| matches!(d.graph.node(id), Node::Add(..) | Node::Mul(..)))
+            .count()
+    };
+    let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
+    let f = |name: &str, args: &[&str], shape: &[usize], body: TokenStream, nodes: usize| {
+        let b = Batched {
+            rt,
+            dof: n,
+            params: Some(p),
+            group: if nodes > 1000 { 4 } else { 8 },
+            avx2: true,
+        };
+        b.function(name, args, shape, body)
+    };
+    // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
+    // arithmetic. Measured per state against the scalar regressor, it runs at 0.6-0.7x with
+    // AVX2 (the same as eight scalar calls), and worse in the SSE2 variant alone.
+    let regressor = Batched {
+        rt,
+        dof: n,
+        params: None,
+        group: 8,
+        avx2: true,
+    };
+    [
+        f(
+            "inverse_dynamics_x8",
+            &["q", "qd", "qdd"],
+            &[n],
+            quote!(#state #tau),
+            0,
+        ),
+        f("mass_matrix_x8", &["q"], &[n, n], quote!(#q #mass), 0),
+        f("gravity_x8", &["q"], &[n], quote!(#q #grav), 0),
+        f(
+            "forward_dynamics_x8",
+            &["q", "qd", "tau"],
+            &[n],
+            quote!(#fd_state #fd),
+            nodes(&fd_ids),
+        ),
+        regressor.function(
+            "regressor_x8",
+            &["q", "qd", "qdd"],
+            &[n, p],
+            quote!(#state #reg),
+        ),
+    ]
+    .into_iter()
+    .collect()
+}
+
+/// One batched function: eight states in, its body run on groups of lanes.
+struct Batched<'a> {
+    rt: &'a TokenStream,
+    dof: usize,
+    /// θ's length, when the function takes θ.
+    params: Option<usize>,
+    /// Lanes per pass of the body (8 or 4), in the AVX2 variant and the default one alike.
+    group: usize,
+    /// Whether to compile an AVX2 variant.
+    avx2: bool,
+}
+
+impl Batched<'_> {
+    /// `[[f64; lanes]; a]` or `[[[f64; lanes]; b]; a]` for `shape` [a] or [a, b].
+    fn ty(shape: &[usize], lanes: TokenStream) -> TokenStream {
+        shape.iter().rev().fold(quote!([f64; #lanes]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
+        })
+    }
+
+    /// The function `name(args, theta) -> shape` whose body is written for `L` lanes, run on
+    /// groups of `self.group` lanes, in a variant compiled with AVX2 when the CPU has it and
+    /// in the default (SSE2) one otherwise. Either way the same IEEE operations run in the same
+    /// order (Rust never contracts to FMA), so the results are the same bits, and equal the
+    /// scalar function's lane by lane.
+    fn function(
+        &self,
+        name: &str,
+        args: &[&str],
+        shape: &[usize],
+        body: TokenStream,
+    ) -> TokenStream {
+        let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
+        let group = Literal::usize_unsuffixed(self.group);
+        let name = format_ident!("{}", name);
+        let args: Vec<_> = args.iter().map(|a| format_ident!("{}", a)).collect();
+        let theta_arg = self.params.map(|p| {
+            let p = Literal::usize_unsuffixed(p);
+            quote!(theta: &[f64; #p])
+        });
+        let theta = self.params.map(|_| quote!(theta));
+        let params = |lanes: TokenStream| {
+            let ty = Self::ty(&[self.dof], lanes);
+            let lane_args = args.iter().map(|a| quote!(#a: &#ty));
+            quote!(#(#lane_args,)* #theta_arg)
+        };
+        let (args8, args_l) = (params(quote!(8)), params(quote!(L)));
+        let (ret8, ret_l) = (Self::ty(shape, quote!(8)), Self::ty(shape, quote!(L)));
+        // The passes unrolled (one for eight lanes, two for four), so that the code stays
+        // straight-line.
+        let passes: Vec<TokenStream> = (0..8)
+            .step_by(self.group)
+            .map(|offset| {
+                let offset = Literal::usize_unsuffixed(offset);
+                let group_args = args
+                    .iter()
+                    .map(|a| quote!(&#rt::lane_group::<M, #n>(#a, #offset)));
+                quote! {
+                    let group = lanes::<M>(#(#group_args,)* #theta);
+                    #rt::PutLanes::put_lanes(&mut out, &group, #offset);
+                }
+            })
+            .collect();
+        let call = quote!(#(#args,)* #theta);
+        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
+        });
+        let avx2 = self.avx2.then(|| {
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2")]
+                unsafe fn groups_avx2(#args8) -> #ret8 { groups::<#group>(#call) }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx2() {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    return unsafe { groups_avx2(#call) };
+                }
+            }
+        });
+        quote! {
+            fn #name(#args8) -> #ret8 {
+                #[inline(always)]
+                fn lanes<const L: usize>(#args_l) -> #ret_l { #body }
+                #[inline(always)]
+                fn groups<const M: usize>(#args8) -> #ret8 {
+                    let mut out = #zeros;
+                    #(#passes)*
+                    out
+                }
+                #avx2
+                groups::<#group>(#call)
+            }
         }
     }
 }

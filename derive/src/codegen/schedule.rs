@@ -100,6 +100,28 @@ impl Schedule<'_> {
         self.names[id.index()] = Some(name);
     }
 
+    /// `out[i][j]... = value of id;`, for an output leaf stored as soon as it is computed.
+    fn store(&mut self, id: Id, path: &[usize], lanes: Lanes) {
+        if self.graph.node(id) == Node::Const(0.0f64.to_bits()) {
+            return; // `out` starts as zeros
+        }
+        let expr = Emitter {
+            graph: self.graph,
+            rt: self.rt,
+            names: std::mem::take(&mut self.names),
+            lanes: Lanes::One,
+        };
+        let value = expr.render(id).0;
+        self.names = expr.names;
+        let rt = self.rt;
+        let value = match lanes {
+            Lanes::Arrays => quote!(#rt::Lanes::from(#value).to_array()),
+            Lanes::One | Lanes::X8 => value,
+        };
+        let index = path.iter().map(|&i| Literal::usize_unsuffixed(i));
+        self.lets.push(quote!(out #([#index])* = #value;));
+    }
+
     fn visit(&mut self, id: Id) {
         let node = self.graph.node(id);
         let d = self.depth_of(id);
@@ -139,6 +161,54 @@ fn trig_joints(graph: &Graph, order: &[Id]) -> usize {
     joints.len()
 }
 
+/// Leaves worth storing early: the index path of each output leaf by its node, when the output
+/// is an array of scalars or of arrays of scalars with at least 16 leaves.
+fn early_leaves(out: &Out) -> Option<std::collections::BTreeMap<usize, Vec<Vec<usize>>>> {
+    fn walk(out: &Out, path: &mut Vec<usize>, acc: &mut Vec<(Vec<usize>, Id)>) -> bool {
+        match out {
+            Out::Scalar(id) => {
+                acc.push((path.clone(), *id));
+                true
+            }
+            Out::Array(items) => items.iter().enumerate().all(|(i, o)| {
+                path.push(i);
+                let ok = walk(o, path, acc);
+                path.pop();
+                ok
+            }),
+            Out::Tuple(_) | Out::Pose(..) => false,
+        }
+    }
+    let mut leaves = Vec::new();
+    if !matches!(out, Out::Array(_)) || !walk(out, &mut Vec::new(), &mut leaves) {
+        return None;
+    }
+    if leaves.len() < 16 {
+        return None;
+    }
+    let mut by = std::collections::BTreeMap::<usize, Vec<Vec<usize>>>::new();
+    for (path, id) in leaves {
+        by.entry(id.index()).or_default().push(path);
+    }
+    Some(by)
+}
+
+/// The zero value of an array output: `[0.0; n]`, `[[0.0; m]; n]`, with `[0.0; 8]` leaves for
+/// lanes.
+fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
+    match out {
+        Out::Array(items) => {
+            let inner = zeros(&items[0], lanes);
+            let n = Literal::usize_unsuffixed(items.len());
+            quote!([#inner; #n])
+        }
+        _ => match lanes {
+            Lanes::Arrays => quote!([0.0f64; L]),
+            Lanes::One | Lanes::X8 => quote!(0.0f64),
+        },
+    }
+}
+
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
     lanes_body(graph, out, rt, Lanes::One)
@@ -157,7 +227,9 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
     if trig_joints(graph, &order) > 0 {
         lets.push(match lanes {
             Lanes::One => quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);),
-            Lanes::X8 | Lanes::Arrays => quote!(let (sin_q, cos_q) = #rt::X8::sin_cos_joints(&q);),
+            Lanes::X8 | Lanes::Arrays => {
+                quote!(let (sin_q, cos_q) = #rt::Lanes::sin_cos_joints(&q);)
+            }
         });
     }
     let mut s = Schedule {
@@ -170,9 +242,32 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
         lets,
         counter: 0,
     };
+    // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
+    // rather than as one literal at the end, which kept every intermediate value live to the
+    // end: measured, the Panda's batched regressor went from 609 to 518 ns per state.
+    let early = match lanes {
+        Lanes::X8 => None,
+        Lanes::One | Lanes::Arrays => early_leaves(out),
+    };
+    if early.is_some() {
+        let zeros = zeros(out, lanes);
+        s.lets.push(quote!(let mut out = #zeros;));
+    }
     for k in 0..s.order.len() {
         let id = s.order[k];
         s.visit(id);
+        if let Some(paths) = early.as_ref().and_then(|e| e.get(&id.index())) {
+            for path in paths {
+                s.store(id, path, lanes);
+            }
+        }
+    }
+    if early.is_some() {
+        let lets = std::mem::take(&mut s.lets);
+        return quote! {
+            #(#lets)*
+            out
+        };
     }
     let lets = std::mem::take(&mut s.lets);
     let result = Emitter {
