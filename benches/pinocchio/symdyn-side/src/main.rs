@@ -14,7 +14,7 @@ mod robots {
 const S: usize = 1000;
 
 /// `SYMDYN_SIDE_ONLY=robot:function` times only that one, 3000 times over, for a profiler
-/// (`perf stat` / `perf record`) to see it alone: `benches/pinocchio/README.md`.
+/// (`perf record -e cpu-clock`) to see it alone; the README's speed section shows how.
 fn only() -> Option<String> {
     std::env::var("SYMDYN_SIDE_ONLY").ok()
 }
