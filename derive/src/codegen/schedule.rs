@@ -84,10 +84,8 @@ impl Schedule<'_> {
         }
     }
 
-    /// Binds `id` to a fresh `let tK = ...;`.
-    fn bind(&mut self, id: Id) {
-        let name = format_ident!("t{}", self.counter);
-        self.counter += 1;
+    /// The expression of `id`, with the names bound so far.
+    fn render(&mut self, id: Id) -> TokenStream {
         let expr = Emitter {
             graph: self.graph,
             rt: self.rt,
@@ -96,6 +94,14 @@ impl Schedule<'_> {
         };
         let value = expr.render(id).0;
         self.names = expr.names;
+        value
+    }
+
+    /// Binds `id` to a fresh `let tK = ...;`.
+    fn bind(&mut self, id: Id) {
+        let name = format_ident!("t{}", self.counter);
+        self.counter += 1;
+        let value = self.render(id);
         self.lets.push(quote!(let #name = #value;));
         self.names[id.index()] = Some(name);
     }
@@ -105,14 +111,7 @@ impl Schedule<'_> {
         if self.graph.node(id) == Node::Const(0.0f64.to_bits()) {
             return; // `out` starts as zeros
         }
-        let expr = Emitter {
-            graph: self.graph,
-            rt: self.rt,
-            names: std::mem::take(&mut self.names),
-            lanes: Lanes::One,
-        };
-        let value = expr.render(id).0;
-        self.names = expr.names;
+        let value = self.render(id);
         let rt = self.rt;
         let value = match lanes {
             Lanes::Arrays => quote!(#rt::Lanes::from(#value).to_array()),
