@@ -320,19 +320,17 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
             dof: n,
             params: Some(p),
             group: if nodes > 1000 { 4 } else { 8 },
-            avx2: true,
         };
         b.function(name, args, shape, body)
     };
     // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
-    // arithmetic. Measured per state against the scalar regressor, it runs at 0.6-0.7x with
+    // arithmetic: measured per state, it runs at 0.5-0.6x the scalar regressor's throughput with
     // AVX2 (the same as eight scalar calls), and worse in the SSE2 variant alone.
     let regressor = Batched {
         rt,
         dof: n,
         params: None,
         group: 8,
-        avx2: true,
     };
     [
         f(
@@ -370,8 +368,6 @@ struct Batched<'a> {
     params: Option<usize>,
     /// Lanes per pass of the body (8 or 4), in the AVX2 variant and the default one alike.
     group: usize,
-    /// Whether to compile an AVX2 variant.
-    avx2: bool,
 }
 
 impl Batched<'_> {
@@ -431,18 +427,6 @@ impl Batched<'_> {
             let k = Literal::usize_unsuffixed(k);
             quote!([#inner; #k])
         });
-        let avx2 = self.avx2.then(|| {
-            quote! {
-                #[cfg(target_arch = "x86_64")]
-                #[target_feature(enable = "avx2")]
-                unsafe fn groups_avx2(#args8) -> #ret8 { groups::<#group>(#call) }
-                #[cfg(target_arch = "x86_64")]
-                if #rt::has_avx2() {
-                    // SAFETY: the CPU has AVX2 (checked just above).
-                    return unsafe { groups_avx2(#call) };
-                }
-            }
-        });
         quote! {
             fn #name(#args8) -> #ret8 {
                 #[inline(always)]
@@ -453,7 +437,14 @@ impl Batched<'_> {
                     #(#passes)*
                     out
                 }
-                #avx2
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2")]
+                unsafe fn groups_avx2(#args8) -> #ret8 { groups::<#group>(#call) }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx2() {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    return unsafe { groups_avx2(#call) };
+                }
                 groups::<#group>(#call)
             }
         }
