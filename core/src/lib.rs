@@ -7,9 +7,13 @@
 
 #![no_std]
 
+mod tangent;
 mod trig;
 mod x8;
 
+#[cfg(target_arch = "x86_64")]
+pub use tangent::Avx4;
+pub use tangent::Tangent;
 pub use trig::{kernel_cos, kernel_sin, sin_cos_joints, KernelTrig};
 pub use x8::{has_avx2, lane_group, Lanes, PutLanes, X8};
 
@@ -167,8 +171,8 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
         theta: &[f64; P],
     ) -> ([[f64; N]; N], [[f64; N]; N]);
     /// [`inverse_dynamics`](Self::inverse_dynamics) of 8 states at once, structure of arrays:
-    /// `q[i][l]` is joint i of state l; θ is shared. The trigonometry is vectorised (`wide`), so
-    /// results agree with the scalar form to a few ulps, not to the bit.
+    /// `q[i][l]` is joint i of state l; θ is shared. Each lane equals the scalar form's result
+    /// to the bit (the same operations in the same order, and the same sin/cos kernel).
     fn inverse_dynamics_x8(
         q: &[[f64; 8]; N],
         qd: &[[f64; 8]; N],

@@ -55,6 +55,8 @@ pub fn evaluate(model: &Model, d: &Derivation, state: &State) -> Evaluation {
         Var::V(i) => state.va.map_or(0.0, |(v, _)| v[i as usize]),
         Var::A(i) => state.va.map_or(0.0, |(_, a)| a[i as usize]),
         Var::Theta(i) => state.theta[i as usize],
+        // Only the generated code's all-direction derivatives have seeds; none is evaluated here.
+        Var::Dir(_) => 0.0,
     };
     let mut roots: Vec<Id> = Vec::new();
     roots.extend(d.mass.iter().flatten());

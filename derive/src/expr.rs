@@ -31,6 +31,9 @@ pub enum Var {
     A(u16),
     /// Standard inertial parameter.
     Theta(u16),
+    /// Seed of a derivative taken in all directions at once: in generated code, the unit
+    /// vector e_j of lanes (one lane per direction), so that lane j of a tangent is ∂/∂x_j.
+    Dir(u16),
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]

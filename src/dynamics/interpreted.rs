@@ -196,6 +196,8 @@ fn inputs<'a>(
         Var::V(i) => v[i as usize],
         Var::A(i) => a[i as usize],
         Var::Theta(i) => theta[i as usize],
+        // Seeds of the generated all-direction derivatives: no interpreted tape reaches one.
+        Var::Dir(_) => 0.0,
     }
 }
 

@@ -14,12 +14,20 @@ pub enum Out {
     Tuple(Vec<Out>),
     /// `<runtime>::Pose { rotation, translation }`.
     Pose([[Id; 3]; 3], [Id; 3]),
+    /// `[f64; len]`: the first `len` of the `lanes` lanes of one node, a tangent taken in all
+    /// directions at once (lane j is the derivative along x_j).
+    LaneRow {
+        ids: Vec<Id>,
+        lanes: usize,
+        len: usize,
+    },
 }
 
 impl Out {
     pub(super) fn ids(&self, acc: &mut Vec<Id>) {
         match self {
             Out::Scalar(id) => acc.push(*id),
+            Out::LaneRow { ids, .. } => acc.extend(ids),
             Out::Array(items) | Out::Tuple(items) => items.iter().for_each(|o| o.ids(acc)),
             Out::Pose(r, t) => {
                 acc.extend(r.iter().flatten());
@@ -34,6 +42,21 @@ impl Out {
 
     pub fn matrix(rows: &[Vec<Id>]) -> Out {
         Out::Array(rows.iter().map(|r| Out::vector(r)).collect())
+    }
+
+    /// An `n × n` Jacobian whose row i is the all-direction tangents `rows[i]`, one a group
+    /// of `lanes` columns.
+    pub fn lane_rows(rows: &[Vec<Id>], lanes: usize) -> Out {
+        let len = rows.len();
+        Out::Array(
+            rows.iter()
+                .map(|ids| Out::LaneRow {
+                    ids: ids.clone(),
+                    lanes,
+                    len,
+                })
+                .collect(),
+        )
     }
 }
 
@@ -53,6 +76,8 @@ pub(super) struct Emitter<'g> {
     pub(super) names: Vec<Option<proc_macro2::Ident>>,
     /// What an output leaf is converted to.
     pub(super) lanes: Lanes,
+    /// Which nodes are tangents (empty when the function has none).
+    pub(super) tangents: &'g [bool],
 }
 
 /// The number type of a function's outputs. The same straight-line body computes f64 or, with
@@ -84,6 +109,7 @@ pub(super) fn render_var(v: Var) -> TokenStream {
             Var::V(i) => ("v", i),
             Var::A(i) => ("a", i),
             Var::Theta(i) => ("theta", i),
+            Var::Dir(i) => ("dir", i),
         };
         let name = format_ident!("{}", name);
         let i = Literal::usize_unsuffixed(i as usize);
@@ -152,6 +178,14 @@ impl Emitter<'_> {
                 }
             }
             Node::Mul(a, b) => {
+                // A tangent goes on the left: the body's tangent type multiplies by f64 on its
+                // right (`f64 * T` would need a bound that breaks inference of f64 products).
+                let is_tangent = |x: Id| self.tangents.get(x.index()) == Some(&true);
+                let (a, b) = if !is_tangent(a) && is_tangent(b) {
+                    (b, a)
+                } else {
+                    (a, b)
+                };
                 let l = self.operand(a, MUL);
                 let r = self.operand(b, MUL + 1);
                 (quote!(#l * #r), MUL)
@@ -170,6 +204,30 @@ impl Emitter<'_> {
                     Lanes::X8 => quote!(#rt::Lanes::from(#e)),
                     Lanes::Arrays => quote!(#rt::Lanes::from(#e).to_array()),
                 }
+            }
+            Out::LaneRow { ids, lanes, len } => {
+                let rt = self.rt;
+                // A group with no dependence on the variables is a constant (zero).
+                let groups = ids.iter().map(|&id| match self.graph.const_value(id) {
+                    Some(c) => {
+                        let (c, l) = (
+                            Literal::f64_unsuffixed(c),
+                            Literal::usize_unsuffixed(*lanes),
+                        );
+                        quote!([#c; #l])
+                    }
+                    None => {
+                        let e = self.render(id).0;
+                        quote!(#rt::Tangent::to_array(#e))
+                    }
+                });
+                let cells = (0..*len).map(|j| {
+                    let (g, k) = (j / lanes, Literal::usize_unsuffixed(j % lanes));
+                    let g = format_ident!("g{}", g);
+                    quote!(#g[#k])
+                });
+                let names = (0..ids.len()).map(|g| format_ident!("g{}", g));
+                quote!({ let (#(#names,)*) = (#(#groups,)*); [#(#cells),*] })
             }
             Out::Array(items) => {
                 let items = items.iter().map(|o| self.out(o));

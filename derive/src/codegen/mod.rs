@@ -254,33 +254,98 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let body = |out: &Out| function_body(&d.graph, out, rt);
     let tau = body(&Out::vector(&d.tau));
     let mass = body(&Out::matrix(&d.mass));
-    let cor = body(&Out::matrix(&d.coriolis));
+    // Jacobian-shaped outputs take every direction at once, on lanes (one per column).
+    let lanes = crate::derivation::DIRECTIONS;
+    let cor = body(&Out::lane_rows(&d.coriolis_dir, lanes));
     let grav = body(&Out::vector(&d.gravity));
     let reg = body(&Out::matrix(&d.regressor));
     let reg_sl = body(&Out::matrix(&d.regressor_sl));
     let fd = solve::forward_dynamics_body(d, rt, false);
     let id_derivs = body(&Out::Tuple(vec![
-        Out::matrix(&d.tau_dq),
-        Out::matrix(&d.tau_dqd),
+        Out::lane_rows(&d.tau_dq_dir, lanes),
+        Out::lane_rows(&d.tau_dqd_dir, lanes),
     ]));
     let all = body(&Out::Tuple(vec![
         Out::matrix(&d.mass),
-        Out::matrix(&d.coriolis),
+        Out::lane_rows(&d.coriolis_dir, lanes),
         Out::vector(&d.gravity),
         Out::vector(&d.tau),
     ]));
+    let matrix = quote!([[f64; #n]; #n]);
+    let state = quote!(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]);
+    let cor_fn = dispatched(
+        rt,
+        quote!(coriolis_matrix),
+        quote!(q: &[f64; #n], qd: &[f64; #n], theta: &[f64; #p]),
+        quote!(q, qd, theta),
+        matrix.clone(),
+        cor,
+    );
+    let id_derivs_fn = dispatched(
+        rt,
+        quote!(inverse_dynamics_derivatives),
+        state.clone(),
+        quote!(q, qd, qdd, theta),
+        quote!((#matrix, #matrix)),
+        id_derivs,
+    );
+    let all_fn = dispatched(
+        rt,
+        quote!(all_terms),
+        state,
+        quote!(q, qd, qdd, theta),
+        quote!(#rt::AllTerms<#n>),
+        quote! {
+            let (mass, coriolis, gravity, tau) = { #all };
+            #rt::AllTerms { mass, coriolis, gravity, tau }
+        },
+    );
     quote! {
         fn inverse_dynamics(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #tau }
         fn mass_matrix(q: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #mass }
-        fn coriolis_matrix(q: &[f64; #n], qd: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #cor }
+        #cor_fn
         fn gravity(q: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #grav }
         fn regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #p]; #n] { #reg }
         fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
         fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
-        fn inverse_dynamics_derivatives(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> ([[f64; #n]; #n], [[f64; #n]; #n]) { #id_derivs }
-        fn all_terms(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> #rt::AllTerms<#n> {
-            let (mass, coriolis, gravity, tau) = { #all };
-            #rt::AllTerms { mass, coriolis, gravity, tau }
+        #id_derivs_fn
+        #all_fn
+    }
+}
+
+/// A function whose body takes derivatives in all directions at once, generic over the tangent
+/// type: [`Avx4`](symdyn_core's) when the CPU has AVX2, in a variant compiled with it, and plain
+/// four-lane arrays otherwise. The same IEEE operations run in both, so the results are the
+/// same bits.
+fn dispatched(
+    rt: &TokenStream,
+    name: TokenStream,
+    params: TokenStream,
+    args: TokenStream,
+    ret: TokenStream,
+    body: TokenStream,
+) -> TokenStream {
+    quote! {
+        fn #name(#params) -> #ret {
+            /// # Safety
+            /// The CPU runs `T`'s instructions.
+            #[inline(always)]
+            unsafe fn body<T: #rt::Tangent>(#params) -> #ret {
+                #body
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            unsafe fn body_avx2(#params) -> #ret {
+                // SAFETY: this variant runs only where the CPU has AVX2.
+                unsafe { body::<#rt::Avx4>(#args) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if #rt::has_avx2() {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                return unsafe { body_avx2(#args) };
+            }
+            // SAFETY: plain f64 arrays run on any CPU.
+            unsafe { body::<#rt::Lanes<4>>(#args) }
         }
     }
 }

@@ -16,6 +16,8 @@ struct Schedule<'g> {
     depth: Vec<u32>,
     lets: Vec<TokenStream>,
     counter: usize,
+    /// Which nodes are tangents (depend on a direction seed); empty without seeds.
+    tangents: Vec<bool>,
 }
 
 /// How many times each node is used by the others and by the outputs. A negation is rendered
@@ -91,6 +93,7 @@ impl Schedule<'_> {
             rt: self.rt,
             names: std::mem::take(&mut self.names),
             lanes: Lanes::One,
+            tangents: &self.tangents,
         };
         let value = expr.render(id).0;
         self.names = expr.names;
@@ -160,6 +163,52 @@ fn trig_joints(graph: &Graph, order: &[Id]) -> usize {
     joints.len()
 }
 
+/// Whether each node depends on a direction seed, for the functions that have seeds.
+fn tangent_nodes(graph: &Graph, order: &[Id]) -> Vec<bool> {
+    let mut t = vec![false; graph.len()];
+    for &id in order {
+        t[id.index()] = match graph.node(id) {
+            Node::Var(Var::Dir(_)) => true,
+            _ => graph.operands(id).any(|o| t[o.index()]),
+        };
+    }
+    if t.iter().any(|&x| x) {
+        t
+    } else {
+        Vec::new()
+    }
+}
+
+/// The lane count of an output's all-direction rows, if it has any.
+fn lane_width(out: &Out) -> Option<usize> {
+    match out {
+        Out::LaneRow { lanes, .. } => Some(*lanes),
+        Out::Array(items) | Out::Tuple(items) => items.iter().find_map(lane_width),
+        Out::Scalar(_) | Out::Pose(..) => None,
+    }
+}
+
+/// `let dir = e_0 .. e_{n-1};` when the function takes derivatives in all directions at once.
+fn direction_seeds(
+    graph: &Graph,
+    order: &[Id],
+    out: &Out,
+    rt: &TokenStream,
+) -> Option<TokenStream> {
+    let n = order
+        .iter()
+        .filter_map(|&id| match graph.node(id) {
+            Node::Var(Var::Dir(j)) => Some(j as usize + 1),
+            _ => None,
+        })
+        .max()?;
+    let lanes = lane_width(out).expect("direction seeds reach only lane-row outputs");
+    assert!(n <= lanes, "{n} directions on {lanes} lanes");
+    // Opaque to the optimiser: folded, the seeds' zeros and ones would make each lane a different
+    // expression. `T` is the body's tangent type, which its caller chose for this CPU.
+    Some(quote!(let dir = ::core::hint::black_box(unsafe { <T as #rt::Tangent>::units() });))
+}
+
 /// Leaves worth storing early: the index path of each output leaf by its node, when the output
 /// is an array of scalars or of arrays of scalars with at least 16 leaves.
 fn early_leaves(out: &Out) -> Option<std::collections::BTreeMap<usize, Vec<Vec<usize>>>> {
@@ -175,7 +224,7 @@ fn early_leaves(out: &Out) -> Option<std::collections::BTreeMap<usize, Vec<Vec<u
                 path.pop();
                 ok
             }),
-            Out::Tuple(_) | Out::Pose(..) => false,
+            Out::Tuple(_) | Out::Pose(..) | Out::LaneRow { .. } => false,
         }
     }
     let mut leaves = Vec::new();
@@ -223,6 +272,9 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
     // Panda's τ). Used whenever a joint angle's sine or cosine is, so that every function gets
     // the same bits for them (`all_terms` equals the single functions exactly).
     let mut lets = Vec::new();
+    if let Some(seeds) = direction_seeds(graph, &order, out, rt) {
+        lets.push(seeds);
+    }
     if trig_joints(graph, &order) > 0 {
         lets.push(match lanes {
             Lanes::One => quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);),
@@ -231,6 +283,7 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
             }
         });
     }
+    let tangents = tangent_nodes(graph, &order);
     let mut s = Schedule {
         graph,
         rt,
@@ -240,6 +293,7 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
         uses,
         lets,
         counter: 0,
+        tangents,
     };
     // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
     // rather than as one literal at the end, which kept every intermediate value live to the
@@ -274,6 +328,7 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
         rt,
         names: s.names,
         lanes,
+        tangents: &s.tangents,
     }
     .out(out);
     quote! {
