@@ -560,6 +560,45 @@ pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
     }
 }
 
+/// Serialises the tests that switch the AVX2 variants off, which is process-wide.
+static AVX2_SWITCH: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The portable variants (plain arrays, SSE2) compute the same bits as the AVX2 ones, which are
+/// the ones every other test runs on a machine with AVX2: the same IEEE operations in the same
+/// order, whatever the register width.
+pub fn portable_variants_give_the_same_bits<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let _guard = AVX2_SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+    let mut rng = rng(37);
+    let theta = physical_params::<P>(&mut rng);
+    let (q, qd, qdd) = (
+        vector::<N>(&mut rng, 3.0),
+        vector::<N>(&mut rng, 2.0),
+        vector::<N>(&mut rng, 2.0),
+    );
+    let lanes = |rng: &mut _| -> [[f64; 8]; N] {
+        let v: Vec<[f64; N]> = (0..8).map(|_| vector::<N>(rng, 2.0)).collect();
+        std::array::from_fn(|i| std::array::from_fn(|l| v[l][i]))
+    };
+    let (q8, qd8, qdd8) = (lanes(&mut rng), lanes(&mut rng), lanes(&mut rng));
+    let run = || {
+        (
+            R::coriolis_matrix(&q, &qd, &theta),
+            R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta),
+            R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta),
+            R::all_terms(&q, &qd, &qdd, &theta),
+            R::inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta),
+            R::mass_matrix_x8(&q8, &theta),
+            R::forward_dynamics_x8(&q8, &qd8, &qdd8, &theta),
+        )
+    };
+    let fast = run();
+    symdyn::allow_avx2(false);
+    let portable = run();
+    symdyn::allow_avx2(true);
+    // Debug prints each f64 exactly (shortest round trip, −0 included): equal text, equal bits.
+    assert_eq!(format!("{fast:?}"), format!("{portable:?}"));
+}
+
 macro_rules! robot_tests {
     ($module:ident, $ty:ty, $n:literal, $p:literal) => {
         mod $module {
@@ -603,6 +642,10 @@ macro_rules! robot_tests {
             #[test]
             fn forward_dynamics_derivatives_match_differences() {
                 super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
+            }
+            #[test]
+            fn portable_variants_give_the_same_bits() {
+                super::portable_variants_give_the_same_bits::<R, $n, $p>();
             }
             /// The θ-baked variants equal the θ-argument forms at the nominal θ, to rounding:
             /// folding θ into the constants reassociates a product or two per term.

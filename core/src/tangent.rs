@@ -21,6 +21,11 @@ pub trait Tangent:
     /// # Safety
     /// The CPU must run the type's instructions (AVX for [`Avx4`]).
     unsafe fn units() -> [Self; 4];
+    /// `x` in every lane.
+    ///
+    /// # Safety
+    /// As for [`units`](Self::units).
+    unsafe fn splat(x: f64) -> Self;
     fn to_array(self) -> [f64; 4];
 }
 
@@ -28,6 +33,11 @@ impl Tangent for Lanes<4> {
     #[inline(always)]
     unsafe fn units() -> [Self; 4] {
         Lanes::units::<4>()
+    }
+
+    #[inline(always)]
+    unsafe fn splat(x: f64) -> Self {
+        Lanes::from(x)
     }
 
     #[inline(always)]
@@ -95,6 +105,11 @@ mod avx {
         unsafe fn units() -> [Self; 4] {
             let e = super::Lanes::<4>::units::<4>();
             e.map(|u| unsafe { Avx4(_mm256_loadu_pd(u.to_array().as_ptr())) })
+        }
+
+        #[inline(always)]
+        unsafe fn splat(x: f64) -> Self {
+            unsafe { Avx4(_mm256_set1_pd(x)) }
         }
 
         #[inline(always)]

@@ -182,23 +182,39 @@ impl<const M: usize, const K: usize, const N: usize> PutLanes<[[[f64; M]; K]; N]
     }
 }
 
-/// Whether this CPU runs AVX2 (with the OS saving its registers), detected once: the batched
-/// forms then take their AVX2 variant, four lanes per instruction instead of two. core has no
-/// `is_x86_feature_detected!`, so this reads CPUID and XCR0 itself.
+/// Whether the generated functions take their AVX2 variants (four lanes an instruction instead
+/// of two): the CPU runs AVX2 with the OS saving its registers, detected once, unless
+/// [`allow_avx2`]`(false)` said otherwise. core has no `is_x86_feature_detected!`, so this reads
+/// CPUID and XCR0 itself.
 #[cfg(target_arch = "x86_64")]
 #[inline]
 pub fn has_avx2() -> bool {
-    use core::sync::atomic::{AtomicU8, Ordering};
-    // 0: not yet known, 1: no, 2: yes.
-    static KNOWN: AtomicU8 = AtomicU8::new(0);
-    match KNOWN.load(Ordering::Relaxed) {
+    use core::sync::atomic::Ordering;
+    match AVX2.load(Ordering::Relaxed) {
         0 => {
             let yes = detect_avx2();
-            KNOWN.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
+            AVX2.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
             yes
         }
         v => v == 2,
     }
+}
+
+/// Whether the generated functions may take their AVX2 variants: 0 not yet known, 1 no, 2 yes.
+#[cfg(target_arch = "x86_64")]
+static AVX2: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0);
+
+/// Lets the generated functions take their AVX2 variants where the CPU has AVX2 (the default),
+/// or keeps them to the portable ones. Both compute the same bits; turning AVX2 off is for
+/// testing and timing the portable variants.
+pub fn allow_avx2(allowed: bool) {
+    #[cfg(target_arch = "x86_64")]
+    AVX2.store(
+        if allowed && detect_avx2() { 2 } else { 1 },
+        core::sync::atomic::Ordering::Relaxed,
+    );
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = allowed;
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -91,6 +91,9 @@ pub enum Lanes {
     X8,
     /// `[f64; 8]` outputs: the lanes of each result.
     Arrays,
+    /// Tangent outputs (the body's type `T`), for code that goes on computing with them; a
+    /// constant leaf is splatted.
+    Tangent,
 }
 
 pub(super) fn strip_neg(graph: &Graph, id: Id) -> Id {
@@ -203,6 +206,10 @@ impl Emitter<'_> {
                     Lanes::One => e,
                     Lanes::X8 => quote!(#rt::Lanes::from(#e)),
                     Lanes::Arrays => quote!(#rt::Lanes::from(#e).to_array()),
+                    Lanes::Tangent if self.graph.const_value(*id).is_some() => {
+                        quote!(unsafe { <T as #rt::Tangent>::splat(#e) })
+                    }
+                    Lanes::Tangent => e,
                 }
             }
             Out::LaneRow { ids, lanes, len } => {

@@ -289,6 +289,14 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         quote!((#matrix, #matrix)),
         id_derivs,
     );
+    let fd_derivs_fn = dispatched(
+        rt,
+        quote!(forward_dynamics_derivatives),
+        quote!(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]),
+        quote!(q, qd, tau, theta),
+        quote!((#matrix, #matrix, #matrix)),
+        solve::forward_dynamics_derivatives_body(d, rt),
+    );
     let all_fn = dispatched(
         rt,
         quote!(all_terms),
@@ -309,6 +317,7 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
         fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
         #id_derivs_fn
+        #fd_derivs_fn
         #all_fn
     }
 }

@@ -118,7 +118,7 @@ impl Schedule<'_> {
         let rt = self.rt;
         let value = match lanes {
             Lanes::Arrays => quote!(#rt::Lanes::from(#value).to_array()),
-            Lanes::One | Lanes::X8 => value,
+            Lanes::One | Lanes::X8 | Lanes::Tangent => value,
         };
         let index = path.iter().map(|&i| Literal::usize_unsuffixed(i));
         self.lets.push(quote!(out #([#index])* = #value;));
@@ -179,22 +179,8 @@ fn tangent_nodes(graph: &Graph, order: &[Id]) -> Vec<bool> {
     }
 }
 
-/// The lane count of an output's all-direction rows, if it has any.
-fn lane_width(out: &Out) -> Option<usize> {
-    match out {
-        Out::LaneRow { lanes, .. } => Some(*lanes),
-        Out::Array(items) | Out::Tuple(items) => items.iter().find_map(lane_width),
-        Out::Scalar(_) | Out::Pose(..) => None,
-    }
-}
-
 /// `let dir = e_0 .. e_{n-1};` when the function takes derivatives in all directions at once.
-fn direction_seeds(
-    graph: &Graph,
-    order: &[Id],
-    out: &Out,
-    rt: &TokenStream,
-) -> Option<TokenStream> {
+fn direction_seeds(graph: &Graph, order: &[Id], rt: &TokenStream) -> Option<TokenStream> {
     let n = order
         .iter()
         .filter_map(|&id| match graph.node(id) {
@@ -202,7 +188,7 @@ fn direction_seeds(
             _ => None,
         })
         .max()?;
-    let lanes = lane_width(out).expect("direction seeds reach only lane-row outputs");
+    let lanes = crate::derivation::DIRECTIONS;
     assert!(n <= lanes, "{n} directions on {lanes} lanes");
     // Opaque to the optimiser: folded, the seeds' zeros and ones would make each lane a different
     // expression. `T` is the body's tangent type, which its caller chose for this CPU.
@@ -252,7 +238,7 @@ fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
         }
         _ => match lanes {
             Lanes::Arrays => quote!([0.0f64; L]),
-            Lanes::One | Lanes::X8 => quote!(0.0f64),
+            Lanes::One | Lanes::X8 | Lanes::Tangent => quote!(0.0f64),
         },
     }
 }
@@ -272,12 +258,12 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
     // Panda's τ). Used whenever a joint angle's sine or cosine is, so that every function gets
     // the same bits for them (`all_terms` equals the single functions exactly).
     let mut lets = Vec::new();
-    if let Some(seeds) = direction_seeds(graph, &order, out, rt) {
+    if let Some(seeds) = direction_seeds(graph, &order, rt) {
         lets.push(seeds);
     }
     if trig_joints(graph, &order) > 0 {
         lets.push(match lanes {
-            Lanes::One => quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);),
+            Lanes::One | Lanes::Tangent => quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);),
             Lanes::X8 | Lanes::Arrays => {
                 quote!(let (sin_q, cos_q) = #rt::Lanes::sin_cos_joints(&q);)
             }
@@ -299,7 +285,7 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
     // rather than as one literal at the end, which kept every intermediate value live to the
     // end: measured, the Panda's batched regressor went from 609 to 518 ns per state.
     let early = match lanes {
-        Lanes::X8 => None,
+        Lanes::X8 | Lanes::Tangent => None,
         Lanes::One | Lanes::Arrays => early_leaves(out),
     };
     if early.is_some() {

@@ -55,9 +55,8 @@ fn factorise(n: usize) -> TokenStream {
     out
 }
 
-/// Forward and back substitution of L D Lᵀ x = r, r_i = τ_i − h_i; returns `[x_0, ...]`, as
-/// lane arrays when `x8`.
-fn substitute(n: usize, x8: bool) -> TokenStream {
+/// Forward and back substitution of L D Lᵀ x = r, r_i = τ_i − h_i, as `let x_i`.
+fn substitute(n: usize) -> TokenStream {
     let mut out = TokenStream::new();
     for i in 0..n {
         let (yi, bi) = (format_ident!("y_{}", i), format_ident!("h_{}", i));
@@ -77,18 +76,11 @@ fn substitute(n: usize, x8: bool) -> TokenStream {
         let x = minus_sum(quote!(#yi * #di), terms.collect());
         out.extend(quote!(let #xi = #x;));
     }
-    let xs = (0..n).map(|i| format_ident!("x_{}", i));
-    out.extend(if x8 {
-        quote!([#(#xs.to_array()),*])
-    } else {
-        quote!([#(#xs),*])
-    });
     out
 }
 
-/// The body of `forward_dynamics` (or, with `x8`, of `forward_dynamics_x8` on lanes): M's lower
-/// triangle and h from one graph pass, then LDLᵀ.
-pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
+/// M's lower triangle and h from one graph pass, the LDLᵀ factors, and q̈ as `x_0 ..`.
+fn factor_and_solve(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
     let mut names = Vec::new();
@@ -102,10 +94,153 @@ pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, x8: bool) -> Toke
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
     let lanes = if x8 { Lanes::X8 } else { Lanes::One };
     let values = lanes_body(&d.graph, &Out::vector(&ids), rt, lanes);
-    let (fact, solve) = (factorise(n), substitute(n, x8));
+    let (fact, solve) = (factorise(n), substitute(n));
     quote! {
         let [#(#names),*] = { #values };
         #fact
         #solve
+    }
+}
+
+/// The body of `forward_dynamics` (or, with `x8`, of `forward_dynamics_x8` on lanes): M's lower
+/// triangle and h from one graph pass, then LDLᵀ.
+pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
+    let statements = factor_and_solve(d, rt, x8);
+    let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
+    let result = if x8 {
+        quote!([#(#xs.to_array()),*])
+    } else {
+        quote!([#(#xs),*])
+    };
+    quote! {
+        #statements
+        #result
+    }
+}
+
+/// `L D Lᵀ x = b` for one group of right-hand sides held as tangents (four columns a value),
+/// `b[i]` None where it is zero; the names of x, None where x is zero. Zero terms are skipped, so
+/// that the identity's columns cost what their sparsity allows.
+fn solve_group(tag: &str, b: &[Option<TokenStream>], out: &mut TokenStream) -> Vec<Option<Ident>> {
+    let n = b.len();
+    let mut y: Vec<Option<Ident>> = Vec::with_capacity(n);
+    for (i, bi) in b.iter().enumerate() {
+        let terms: Vec<TokenStream> = (0..i)
+            .filter_map(|k| y[k].as_ref().map(|yk| (k, yk)))
+            .map(|(k, yk)| {
+                let lik = l(i, k);
+                quote!(#yk * #lik)
+            })
+            .collect();
+        let value = match (bi, terms.is_empty()) {
+            (None, true) => None,
+            (Some(b), true) => Some(quote!(#b)),
+            (Some(b), false) => Some(quote!(#b - (#(#terms)+*))),
+            (None, false) => Some(quote!(-(#(#terms)+*))),
+        };
+        y.push(value.map(|v| {
+            let name = format_ident!("y{}_{}", tag, i);
+            out.extend(quote!(let #name = #v;));
+            name
+        }));
+    }
+    let mut x: Vec<Option<Ident>> = vec![None; n];
+    for i in (0..n).rev() {
+        let terms: Vec<TokenStream> = (i + 1..n)
+            .filter_map(|k| x[k].as_ref().map(|xk| (k, xk)))
+            .map(|(k, xk)| {
+                let lki = l(k, i);
+                quote!(#xk * #lki)
+            })
+            .collect();
+        let di = dinv(i);
+        let value = match (&y[i], terms.is_empty()) {
+            (None, true) => None,
+            (Some(yi), true) => Some(quote!(#yi * #di)),
+            (Some(yi), false) => Some(quote!(#yi * #di - (#(#terms)+*))),
+            (None, false) => Some(quote!(-(#(#terms)+*))),
+        };
+        x[i] = value.map(|v| {
+            let name = format_ident!("x{}_{}", tag, i);
+            out.extend(quote!(let #name = #v;));
+            name
+        });
+    }
+    x
+}
+
+/// An `n × n` matrix, row-major, from solved groups: entry (i, j) is lane j mod 4 of group
+/// j / 4's x_i, negated when `negate`.
+fn group_matrix(
+    groups: &[Vec<Option<Ident>>],
+    n: usize,
+    negate: bool,
+    rt: &TokenStream,
+) -> TokenStream {
+    let lanes = crate::derivation::DIRECTIONS;
+    let rows = (0..n).map(|i| {
+        let names: Vec<Ident> = (0..groups.len()).map(|g| format_ident!("g{}", g)).collect();
+        let values = groups.iter().map(|x| match &x[i] {
+            Some(v) if negate => quote!(#rt::Tangent::to_array(-#v)),
+            Some(v) => quote!(#rt::Tangent::to_array(#v)),
+            None => quote!([0.0f64; 4]),
+        });
+        let cells = (0..n).map(|j| {
+            let (g, k) = (&names[j / lanes], j % lanes);
+            quote!(#g[#k])
+        });
+        quote!({ let (#(#names,)*) = (#(#values,)*); [#(#cells),*] })
+    });
+    quote!([#(#rows),*])
+}
+
+/// The body of `forward_dynamics_derivatives`, generic over the tangent type `T`: q̈ from M, h
+/// and LDLᵀ; ∂τ/∂q and ∂τ/∂q̇ at that q̈ in all directions at once; then the same factors
+/// solve M Z = −∂τ/∂x, four columns a vector operation, and M X = I for M⁻¹.
+pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let n = d.dof;
+    let statements = factor_and_solve(d, rt, false);
+    let xs = (0..n).map(|i| format_ident!("x_{}", i));
+    let tangents = lanes_body(
+        &d.graph,
+        &Out::Tuple(vec![
+            Out::matrix(&d.tau_dq_dir),
+            Out::matrix(&d.tau_dqd_dir),
+        ]),
+        rt,
+        Lanes::Tangent,
+    );
+    let lanes = crate::derivation::DIRECTIONS;
+    let groups = n.div_ceil(lanes);
+    let mut solves = TokenStream::new();
+    let mut solved = |name: &str, rhs: &dyn Fn(usize, usize) -> Option<TokenStream>| {
+        (0..groups)
+            .map(|g| {
+                let b: Vec<_> = (0..n).map(|i| rhs(i, g)).collect();
+                solve_group(&format!("{name}{g}"), &b, &mut solves)
+            })
+            .collect::<Vec<_>>()
+    };
+    let dq = solved("q", &|i, g| Some(quote!(tau_dq[#i][#g])));
+    let dqd = solved("v", &|i, g| Some(quote!(tau_dqd[#i][#g])));
+    let inv = solved("m", &|i, g| {
+        (i / lanes == g).then(|| {
+            let k = i % lanes;
+            quote!(e[#k])
+        })
+    });
+    let (dq, dqd, inv) = (
+        group_matrix(&dq, n, true, rt),
+        group_matrix(&dqd, n, true, rt),
+        group_matrix(&inv, n, false, rt),
+    );
+    quote! {
+        #statements
+        let qdd = [#(#xs),*];
+        let (tau_dq, tau_dqd) = { #tangents };
+        // The identity's columns, opaque to the optimiser as the derivative seeds are.
+        let e = ::core::hint::black_box(unsafe { <T as #rt::Tangent>::units() });
+        #solves
+        (#dq, #dqd, #inv)
     }
 }
