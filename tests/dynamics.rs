@@ -582,6 +582,11 @@ pub fn portable_variants_give_the_same_bits<R: Robot<N, P>, const N: usize, cons
     let (q8, qd8, qdd8) = (lanes(&mut rng), lanes(&mut rng), lanes(&mut rng));
     let run = || {
         (
+            R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            R::mass_matrix(&q, &theta),
+            R::gravity(&q, &theta),
+            R::regressor(&q, &qd, &qdd),
+            R::forward_dynamics(&q, &qd, &qdd, &theta),
             R::coriolis_matrix(&q, &qd, &theta),
             R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta),
             R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta),

@@ -289,6 +289,46 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         quote!((#matrix, #matrix)),
         id_derivs,
     );
+    let tau_fn = dispatched(
+        rt,
+        quote!(inverse_dynamics),
+        state.clone(),
+        quote!(q, qd, qdd, theta),
+        quote!([f64; #n]),
+        tau,
+    );
+    let mass_fn = dispatched(
+        rt,
+        quote!(mass_matrix),
+        quote!(q: &[f64; #n], theta: &[f64; #p]),
+        quote!(q, theta),
+        matrix.clone(),
+        mass,
+    );
+    let grav_fn = dispatched(
+        rt,
+        quote!(gravity),
+        quote!(q: &[f64; #n], theta: &[f64; #p]),
+        quote!(q, theta),
+        quote!([f64; #n]),
+        grav,
+    );
+    let reg_fn = dispatched(
+        rt,
+        quote!(regressor),
+        quote!(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]),
+        quote!(q, qd, qdd),
+        quote!([[f64; #p]; #n]),
+        reg,
+    );
+    let fd_fn = dispatched(
+        rt,
+        quote!(forward_dynamics),
+        quote!(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]),
+        quote!(q, qd, tau, theta),
+        quote!([f64; #n]),
+        fd,
+    );
     let fd_derivs_fn = dispatched(
         rt,
         quote!(forward_dynamics_derivatives),
@@ -309,13 +349,13 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         },
     );
     quote! {
-        fn inverse_dynamics(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #tau }
-        fn mass_matrix(q: &[f64; #n], theta: &[f64; #p]) -> [[f64; #n]; #n] { #mass }
+        #tau_fn
+        #mass_fn
         #cor_fn
-        fn gravity(q: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #grav }
-        fn regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #p]; #n] { #reg }
+        #grav_fn
+        #reg_fn
         fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
-        fn forward_dynamics(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]) -> [f64; #n] { #fd }
+        #fd_fn
         #id_derivs_fn
         #fd_derivs_fn
         #all_fn
