@@ -2,7 +2,8 @@
 //! directions in one pass (C, ∂τ/∂q, ∂τ/∂q̇): lane j is the derivative along the group's x_j.
 //!
 //! The generated body is generic over [`Tangent`]: [`Avx4`] (one AVX register a tangent) when
-//! the CPU has AVX2, and plain [`Lanes<4>`] otherwise. `Avx4` spells its vector operations out
+//! the CPU has AVX2, and [`PortableTangent`] otherwise (two SSE2 registers on x86_64, plain
+//! [`Lanes<4>`] elsewhere). `Avx4` spells its vector operations out
 //! because in bodies of several thousand operations LLVM's SLP vectoriser gave up on plain
 //! arrays and computed most lanes one by one (measured: the Panda's ∂τ ran 1.8 µs, not faster
 //! than one scalar pass per direction).
@@ -48,6 +49,93 @@ impl Tangent for Lanes<4> {
 
 #[cfg(target_arch = "x86_64")]
 pub use avx::Avx4;
+#[cfg(target_arch = "x86_64")]
+pub use sse::Sse4;
+
+/// The tangent type of the portable variants: [`Sse4`] on x86_64 (SSE2 is part of the
+/// architecture), plain lanes elsewhere.
+#[cfg(target_arch = "x86_64")]
+pub type PortableTangent = Sse4;
+#[cfg(not(target_arch = "x86_64"))]
+pub type PortableTangent = Lanes<4>;
+
+#[cfg(target_arch = "x86_64")]
+mod sse {
+    use core::arch::x86_64::{
+        __m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd,
+        _mm_xor_pd,
+    };
+    use core::ops::{Add, Mul, Neg, Sub};
+
+    /// Four f64 lanes in two SSE2 registers, which every x86_64 CPU has. Spelt out rather than
+    /// left to the vectoriser for the reason [`Avx4`](super::Avx4) is: measured, the Panda's
+    /// portable ∂τ as plain arrays was 106 KB of machine code, most of it scalar.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Sse4(__m128d, __m128d);
+
+    // SAFETY (every block below): SSE2 is part of x86_64.
+    macro_rules! lanewise {
+        ($tr:ident, $f:ident, $op:ident) => {
+            impl $tr for Sse4 {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    unsafe { Sse4($op(self.0, o.0), $op(self.1, o.1)) }
+                }
+            }
+        };
+    }
+    lanewise!(Add, add, _mm_add_pd);
+    lanewise!(Sub, sub, _mm_sub_pd);
+
+    impl Neg for Sse4 {
+        type Output = Self;
+        /// The sign bit flipped, as f64's negation.
+        #[inline(always)]
+        fn neg(self) -> Self {
+            unsafe {
+                let sign = _mm_set1_pd(-0.0);
+                Sse4(_mm_xor_pd(self.0, sign), _mm_xor_pd(self.1, sign))
+            }
+        }
+    }
+
+    impl Mul<f64> for Sse4 {
+        type Output = Self;
+        #[inline(always)]
+        fn mul(self, o: f64) -> Self {
+            unsafe {
+                let o = _mm_set1_pd(o);
+                Sse4(_mm_mul_pd(self.0, o), _mm_mul_pd(self.1, o))
+            }
+        }
+    }
+
+    impl super::Tangent for Sse4 {
+        #[inline(always)]
+        unsafe fn units() -> [Self; 4] {
+            super::Lanes::<4>::units::<4>().map(|u| {
+                let a = u.to_array();
+                unsafe { Sse4(_mm_loadu_pd(a.as_ptr()), _mm_loadu_pd(a[2..].as_ptr())) }
+            })
+        }
+
+        #[inline(always)]
+        unsafe fn splat(x: f64) -> Self {
+            unsafe { Sse4(_mm_set1_pd(x), _mm_set1_pd(x)) }
+        }
+
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            let mut out = [0.0; 4];
+            unsafe {
+                _mm_storeu_pd(out.as_mut_ptr(), self.0);
+                _mm_storeu_pd(out[2..].as_mut_ptr(), self.1);
+            }
+            out
+        }
+    }
+}
 
 #[cfg(target_arch = "x86_64")]
 mod avx {

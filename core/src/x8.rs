@@ -156,6 +156,27 @@ pub fn lane_group<const M: usize, const N: usize>(
     core::array::from_fn(|i| core::array::from_fn(|l| v[i][offset + l]))
 }
 
+/// A batched function by its scalar form, one state (lane) at a time: `f` of the K state
+/// arguments of lane l gives lane l of every entry of the result.
+#[inline(always)]
+pub fn per_state<const K: usize, const N: usize, const R: usize, const C: usize>(
+    args: &[&[[f64; 8]; N]; K],
+    f: impl Fn([&[f64; N]; K]) -> [[f64; C]; R],
+) -> [[[f64; 8]; C]; R] {
+    let mut out = [[[0.0; 8]; C]; R];
+    for l in 0..8 {
+        let state: [[f64; N]; K] =
+            core::array::from_fn(|k| core::array::from_fn(|i| args[k][i][l]));
+        let y = f(core::array::from_fn(|k| &state[k]));
+        for (row, yr) in out.iter_mut().zip(&y) {
+            for (cell, v) in row.iter_mut().zip(yr) {
+                cell[l] = *v;
+            }
+        }
+    }
+    out
+}
+
 /// A batched result filled one group of lanes at a time.
 pub trait PutLanes<Group> {
     /// Writes `group`'s lanes at `offset..offset + M` of every entry.

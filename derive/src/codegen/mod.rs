@@ -363,8 +363,8 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
 }
 
 /// A function whose body takes derivatives in all directions at once, generic over the tangent
-/// type: [`Avx4`](symdyn_core's) when the CPU has AVX2, in a variant compiled with it, and plain
-/// four-lane arrays otherwise. The same IEEE operations run in both, so the results are the
+/// type: `Avx4` when the CPU has AVX2, in a variant compiled with it, and `PortableTangent`
+/// (SSE2 on x86_64) otherwise. The same IEEE operations run in both, so the results are the
 /// same bits.
 fn dispatched(
     rt: &TokenStream,
@@ -393,8 +393,8 @@ fn dispatched(
                 // SAFETY: the CPU has AVX2 (checked just above).
                 return unsafe { body_avx2(#args) };
             }
-            // SAFETY: plain f64 arrays run on any CPU.
-            unsafe { body::<#rt::Lanes<4>>(#args) }
+            // SAFETY: the portable tangent type runs on any CPU of the target.
+            unsafe { body::<#rt::PortableTangent>(#args) }
         }
     }
 }
@@ -412,11 +412,10 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         rows(&["q", "qd", "tau"]),
         quote!(let q = #rt::Lanes::rows(q);),
     );
-    let (tau, mass, grav, reg) = (
+    let (tau, mass, grav) = (
         x8(&Out::vector(&d.tau)),
         x8(&Out::matrix(&d.mass)),
         x8(&Out::vector(&d.gravity)),
-        x8(&Out::matrix(&d.regressor)),
     );
     let fd = solve::forward_dynamics_body(d, rt, true);
     // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
@@ -438,13 +437,14 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         b.function(name, args, shape, body)
     };
     // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
-    // arithmetic: measured per state, it runs at 0.5-0.6x the scalar regressor's throughput with
-    // AVX2 (the same as eight scalar calls), and worse in the SSE2 variant alone.
-    let regressor = Batched {
-        rt,
-        dof: n,
-        params: None,
-        group: 8,
+    // arithmetic: measured per state, its body on lanes ran at 0.5-0.6x the scalar regressor's
+    // throughput, so the batched form runs the scalar one on each state instead (1.0x, and half
+    // the Panda's generated machine code).
+    let (np, pp) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(p));
+    let regressor = quote! {
+        fn regressor_x8(q: &[[f64; 8]; #np], qd: &[[f64; 8]; #np], qdd: &[[f64; 8]; #np]) -> [[[f64; 8]; #pp]; #np] {
+            #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
+        }
     };
     [
         f(
@@ -463,12 +463,7 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
             quote!(#fd_state #fd),
             nodes(&fd_ids),
         ),
-        regressor.function(
-            "regressor_x8",
-            &["q", "qd", "qdd"],
-            &[n, p],
-            quote!(#state #reg),
-        ),
+        regressor,
     ]
     .into_iter()
     .collect()

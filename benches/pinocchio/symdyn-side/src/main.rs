@@ -98,6 +98,10 @@ macro_rules! nominal {
 }
 
 fn main() {
+    // `SYMDYN_SIDE_PORTABLE=1` times the portable variants (no AVX2), as on a CPU without it.
+    if std::env::var_os("SYMDYN_SIDE_PORTABLE").is_some() {
+        symdyn::allow_avx2(false);
+    }
     bench::<robots::Planar2r, 2, 20>();
     bench::<robots::Ur5, 6, 60>();
     bench::<robots::Panda, 7, 70>();
