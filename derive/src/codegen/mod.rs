@@ -516,8 +516,9 @@ impl Batched<'_> {
         };
         let (args8, args_l) = (params(quote!(8)), params(quote!(L)));
         let (ret8, ret_l) = (Self::ty(shape, quote!(8)), Self::ty(shape, quote!(L)));
-        // The passes unrolled (one for eight lanes, two for four), so that the code stays
-        // straight-line.
+        // One pass of eight lanes, inlined; or two of four, each a call of one non-inlined body,
+        // so that the code of a large function is not there twice (measured, the Panda's forward
+        // dynamics x8 was 86 KB of AVX2 code unrolled).
         let passes: Vec<TokenStream> = (0..8)
             .step_by(self.group)
             .map(|offset| {
@@ -526,7 +527,7 @@ impl Batched<'_> {
                     .iter()
                     .map(|a| quote!(&#rt::lane_group::<M, #n>(#a, #offset)));
                 quote! {
-                    let group = lanes::<M>(#(#group_args,)* #theta);
+                    let group = pass(#(#group_args,)* #theta);
                     #rt::PutLanes::put_lanes(&mut out, &group, #offset);
                 }
             })
@@ -536,25 +537,62 @@ impl Batched<'_> {
             let k = Literal::usize_unsuffixed(k);
             quote!([#inner; #k])
         });
+        // The argument types alone, for the pass's `Fn` bound.
+        let types_m = {
+            let ty = Self::ty(&[self.dof], quote!(M));
+            let lane_types = args.iter().map(|_| quote!(&#ty));
+            let theta_ty = self.params.map(|p| {
+                let p = Literal::usize_unsuffixed(p);
+                quote!(&[f64; #p])
+            });
+            quote!(#(#lane_types,)* #theta_ty)
+        };
+        let ret_m = Self::ty(shape, quote!(M));
+        let (args_g, ret_g) = (params(quote!(#group)), Self::ty(shape, quote!(#group)));
+        let (pass, pass_avx2) = if self.group == 8 {
+            (
+                quote!(lanes::<8>),
+                quote!(|#(#args,)* #theta| lanes::<8>(#call)),
+            )
+        } else {
+            (
+                quote!(pass_default),
+                quote!(|#(#args,)* #theta| unsafe { pass_avx2(#call) }),
+            )
+        };
+        let pass_fns = (self.group != 8).then(|| {
+            quote! {
+                #[inline(never)]
+                fn pass_default(#args_g) -> #ret_g { lanes::<#group>(#call) }
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2")]
+                #[inline(never)]
+                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group>(#call) }
+            }
+        });
         quote! {
             fn #name(#args8) -> #ret8 {
                 #[inline(always)]
                 fn lanes<const L: usize>(#args_l) -> #ret_l { #body }
+                #pass_fns
                 #[inline(always)]
-                fn groups<const M: usize>(#args8) -> #ret8 {
+                fn groups<const M: usize>(#args8, pass: impl Fn(#types_m) -> #ret_m) -> #ret8 {
                     let mut out = #zeros;
                     #(#passes)*
                     out
                 }
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2")]
-                unsafe fn groups_avx2(#args8) -> #ret8 { groups::<#group>(#call) }
+                unsafe fn groups_avx2(#args8) -> #ret8 {
+                    // SAFETY (the pass): this variant runs only where the CPU has AVX2.
+                    groups::<#group>(#call, #pass_avx2)
+                }
                 #[cfg(target_arch = "x86_64")]
                 if #rt::has_avx2() {
                     // SAFETY: the CPU has AVX2 (checked just above).
                     return unsafe { groups_avx2(#call) };
                 }
-                groups::<#group>(#call)
+                groups::<#group>(#call, #pass)
             }
         }
     }
