@@ -438,12 +438,30 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     };
     // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
     // arithmetic: measured per state, its body on lanes ran at 0.5-0.6x the scalar regressor's
-    // throughput, so the batched form runs the scalar one on each state instead (1.0x, and half
-    // the Panda's generated machine code).
+    // throughput, and eight scalar calls 1.15x faster than that on the UR5 and the Panda, with
+    // half the Panda's machine code. Small regressors still run on lanes: the 2R arm's took
+    // 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
     let (np, pp) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(p));
-    let regressor = quote! {
-        fn regressor_x8(q: &[[f64; 8]; #np], qd: &[[f64; 8]; #np], qdd: &[[f64; 8]; #np]) -> [[[f64; 8]; #pp]; #np] {
-            #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
+    let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
+    let regressor = if nodes(&reg_ids) < 400 {
+        let reg = x8(&Out::matrix(&d.regressor));
+        let b = Batched {
+            rt,
+            dof: n,
+            params: None,
+            group: 8,
+        };
+        b.function(
+            "regressor_x8",
+            &["q", "qd", "qdd"],
+            &[n, p],
+            quote!(#state #reg),
+        )
+    } else {
+        quote! {
+            fn regressor_x8(q: &[[f64; 8]; #np], qd: &[[f64; 8]; #np], qdd: &[[f64; 8]; #np]) -> [[[f64; 8]; #pp]; #np] {
+                #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
+            }
         }
     };
     [
@@ -512,13 +530,15 @@ impl Batched<'_> {
         let params = |lanes: TokenStream| {
             let ty = Self::ty(&[self.dof], lanes);
             let lane_args = args.iter().map(|a| quote!(#a: &#ty));
-            quote!(#(#lane_args,)* #theta_arg)
+            let t = theta_arg.iter();
+            quote!(#(#lane_args),* #(, #t)*)
         };
         let (args8, args_l) = (params(quote!(8)), params(quote!(L)));
         let (ret8, ret_l) = (Self::ty(shape, quote!(8)), Self::ty(shape, quote!(L)));
         // One pass of eight lanes, inlined; or two of four, each a call of one non-inlined body,
         // so that the code of a large function is not there twice (measured, the Panda's forward
         // dynamics x8 was 86 KB of AVX2 code unrolled).
+        let one_pass = self.group == 8;
         let passes: Vec<TokenStream> = (0..8)
             .step_by(self.group)
             .map(|offset| {
@@ -526,13 +546,19 @@ impl Batched<'_> {
                 let group_args = args
                     .iter()
                     .map(|a| quote!(&#rt::lane_group::<M, #n>(#a, #offset)));
+                let pass = if one_pass {
+                    quote!(lanes::<M>)
+                } else {
+                    quote!(pass)
+                };
                 quote! {
-                    let group = pass(#(#group_args,)* #theta);
+                    let group = #pass(#(#group_args,)* #theta);
                     #rt::PutLanes::put_lanes(&mut out, &group, #offset);
                 }
             })
             .collect();
-        let call = quote!(#(#args,)* #theta);
+        let th = theta.iter();
+        let call = quote!(#(#args),* #(, #th)*);
         let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
             let k = Literal::usize_unsuffixed(k);
             quote!([#inner; #k])
@@ -549,18 +575,18 @@ impl Batched<'_> {
         };
         let ret_m = Self::ty(shape, quote!(M));
         let (args_g, ret_g) = (params(quote!(#group)), Self::ty(shape, quote!(#group)));
-        let (pass, pass_avx2) = if self.group == 8 {
-            (
-                quote!(lanes::<8>),
-                quote!(|#(#args,)* #theta| lanes::<8>(#call)),
-            )
+        // One pass calls the body directly: through an `Fn` argument, the body of eight lanes
+        // was compiled outside the AVX2 variant (measured: M x8 2x slower).
+        let (pass, pass_avx2, pass_param) = if one_pass {
+            (quote!(), quote!(), quote!())
         } else {
             (
-                quote!(pass_default),
-                quote!(|#(#args,)* #theta| unsafe { pass_avx2(#call) }),
+                quote!(, pass_default),
+                quote!(, |#(#args,)* #theta| unsafe { pass_avx2(#call) }),
+                quote!(, pass: impl Fn(#types_m) -> #ret_m),
             )
         };
-        let pass_fns = (self.group != 8).then(|| {
+        let pass_fns = (!one_pass).then(|| {
             quote! {
                 #[inline(never)]
                 fn pass_default(#args_g) -> #ret_g { lanes::<#group>(#call) }
@@ -576,7 +602,7 @@ impl Batched<'_> {
                 fn lanes<const L: usize>(#args_l) -> #ret_l { #body }
                 #pass_fns
                 #[inline(always)]
-                fn groups<const M: usize>(#args8, pass: impl Fn(#types_m) -> #ret_m) -> #ret8 {
+                fn groups<const M: usize>(#args8 #pass_param) -> #ret8 {
                     let mut out = #zeros;
                     #(#passes)*
                     out
@@ -585,14 +611,14 @@ impl Batched<'_> {
                 #[target_feature(enable = "avx2")]
                 unsafe fn groups_avx2(#args8) -> #ret8 {
                     // SAFETY (the pass): this variant runs only where the CPU has AVX2.
-                    groups::<#group>(#call, #pass_avx2)
+                    groups::<#group>(#call #pass_avx2)
                 }
                 #[cfg(target_arch = "x86_64")]
                 if #rt::has_avx2() {
                     // SAFETY: the CPU has AVX2 (checked just above).
                     return unsafe { groups_avx2(#call) };
                 }
-                groups::<#group>(#call, #pass)
+                groups::<#group>(#call #pass)
             }
         }
     }
