@@ -83,10 +83,32 @@ pub fn robot_items(
     };
     let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
     let nominal = |out: &Out| function_body(&d.graph, out, rt);
+    let vn = quote!([f64; #n]);
     let (tau_nom, mass_nom, grav_nom) = (
-        nominal(&Out::vector(&d.nominal_tau)),
-        nominal(&Out::matrix(&d.nominal_mass)),
-        nominal(&Out::vector(&d.nominal_gravity)),
+        dispatched(
+            rt,
+            quote!(inverse_dynamics_nominal),
+            quote!(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]),
+            quote!(q, qd, qdd),
+            vn.clone(),
+            nominal(&Out::vector(&d.nominal_tau)),
+        ),
+        dispatched(
+            rt,
+            quote!(mass_matrix_nominal),
+            quote!(q: &[f64; #n]),
+            quote!(q),
+            quote!([[f64; #n]; #n]),
+            nominal(&Out::matrix(&d.nominal_mass)),
+        ),
+        dispatched(
+            rt,
+            quote!(gravity_nominal),
+            quote!(q: &[f64; #n]),
+            quote!(q),
+            vn,
+            nominal(&Out::vector(&d.nominal_gravity)),
+        ),
     );
     let consts = constants(model, &source, rt);
     let (scalar, batched) = (scalar_functions(d, rt), batched_functions(d, rt));
@@ -104,11 +126,11 @@ pub fn robot_items(
             /// World pose of every named frame, in `FRAMES` order.
             pub fn frame_poses(q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
             /// τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).
-            pub fn inverse_dynamics_nominal(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [f64; #n] { #tau_nom }
+            pub #tau_nom
             /// M with θ = `NOMINAL_PARAMS` baked in.
-            pub fn mass_matrix_nominal(q: &[f64; #n]) -> [[f64; #n]; #n] { #mass_nom }
+            pub #mass_nom
             /// g with θ = `NOMINAL_PARAMS` baked in.
-            pub fn gravity_nominal(q: &[f64; #n]) -> [f64; #n] { #grav_nom }
+            pub #grav_nom
         }
 
         #[allow(unused_variables, unused_parens, clippy::all)]
