@@ -36,12 +36,6 @@ impl<const L: usize> Lanes<L> {
         core::array::from_fn(|j| Lanes(core::array::from_fn(|l| if l == j { 1.0 } else { 0.0 })))
     }
 
-    /// The first N lanes (N ≤ L): one row of a Jacobian whose columns are the lanes.
-    #[inline(always)]
-    pub fn head<const N: usize>(self) -> [f64; N] {
-        core::array::from_fn(|j| self.0[j])
-    }
-
     /// Every row of a structure-of-arrays argument as lanes.
     #[inline(always)]
     pub fn rows<const N: usize>(v: &[[f64; L]; N]) -> [Self; N] {

@@ -14,8 +14,8 @@ pub enum Out {
     Tuple(Vec<Out>),
     /// `<runtime>::Pose { rotation, translation }`.
     Pose([[Id; 3]; 3], [Id; 3]),
-    /// `[f64; len]`: the first `len` of the `lanes` lanes of one node, a tangent taken in all
-    /// directions at once (lane j is the derivative along x_j).
+    /// `[f64; len]`: a row of a Jacobian whose columns come `lanes` at a time from the tangents
+    /// `ids`, each taken in all its directions at once (lane l of group k is column lanes·k + l).
     LaneRow {
         ids: Vec<Id>,
         lanes: usize,
