@@ -84,28 +84,27 @@ pub fn robot_items(
     let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
     let nominal = |out: &Out| function_body(&d.graph, out, rt);
     let vn = quote!([f64; #n]);
+    let dispatch = Dispatch {
+        rt,
+        dof: d.dof,
+        params: d.params,
+    };
     let (tau_nom, mass_nom, grav_nom) = (
-        dispatched(
-            rt,
-            quote!(inverse_dynamics_nominal),
-            quote!(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]),
-            quote!(q, qd, qdd),
+        dispatch.function(
+            "inverse_dynamics_nominal",
+            &["q", "qd", "qdd"],
             vn.clone(),
             nominal(&Out::vector(&d.nominal_tau)),
         ),
-        dispatched(
-            rt,
-            quote!(mass_matrix_nominal),
-            quote!(q: &[f64; #n]),
-            quote!(q),
+        dispatch.function(
+            "mass_matrix_nominal",
+            &["q"],
             quote!([[f64; #n]; #n]),
             nominal(&Out::matrix(&d.nominal_mass)),
         ),
-        dispatched(
-            rt,
-            quote!(gravity_nominal),
-            quote!(q: &[f64; #n]),
-            quote!(q),
+        dispatch.function(
+            "gravity_nominal",
+            &["q"],
             vn,
             nominal(&Out::vector(&d.nominal_gravity)),
         ),
@@ -294,76 +293,52 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         Out::vector(&d.tau),
     ]));
     let matrix = quote!([[f64; #n]; #n]);
-    let state = quote!(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n], theta: &[f64; #p]);
-    let cor_fn = dispatched(
+    let dispatch = Dispatch {
         rt,
-        quote!(coriolis_matrix),
-        quote!(q: &[f64; #n], qd: &[f64; #n], theta: &[f64; #p]),
-        quote!(q, qd, theta),
+        dof: d.dof,
+        params: d.params,
+    };
+    let cor_fn = dispatch.function(
+        "coriolis_matrix",
+        &["q", "qd", "theta"],
         matrix.clone(),
         cor,
     );
-    let id_derivs_fn = dispatched(
-        rt,
-        quote!(inverse_dynamics_derivatives),
-        state.clone(),
-        quote!(q, qd, qdd, theta),
+    let id_derivs_fn = dispatch.function(
+        "inverse_dynamics_derivatives",
+        &["q", "qd", "qdd", "theta"],
         quote!((#matrix, #matrix)),
         id_derivs,
     );
-    let tau_fn = dispatched(
-        rt,
-        quote!(inverse_dynamics),
-        state.clone(),
-        quote!(q, qd, qdd, theta),
+    let tau_fn = dispatch.function(
+        "inverse_dynamics",
+        &["q", "qd", "qdd", "theta"],
         quote!([f64; #n]),
         tau,
     );
-    let mass_fn = dispatched(
-        rt,
-        quote!(mass_matrix),
-        quote!(q: &[f64; #n], theta: &[f64; #p]),
-        quote!(q, theta),
-        matrix.clone(),
-        mass,
-    );
-    let grav_fn = dispatched(
-        rt,
-        quote!(gravity),
-        quote!(q: &[f64; #n], theta: &[f64; #p]),
-        quote!(q, theta),
-        quote!([f64; #n]),
-        grav,
-    );
-    let reg_fn = dispatched(
-        rt,
-        quote!(regressor),
-        quote!(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]),
-        quote!(q, qd, qdd),
+    let mass_fn = dispatch.function("mass_matrix", &["q", "theta"], matrix.clone(), mass);
+    let grav_fn = dispatch.function("gravity", &["q", "theta"], quote!([f64; #n]), grav);
+    let reg_fn = dispatch.function(
+        "regressor",
+        &["q", "qd", "qdd"],
         quote!([[f64; #p]; #n]),
         reg,
     );
-    let fd_fn = dispatched(
-        rt,
-        quote!(forward_dynamics),
-        quote!(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]),
-        quote!(q, qd, tau, theta),
+    let fd_fn = dispatch.function(
+        "forward_dynamics",
+        &["q", "qd", "tau", "theta"],
         quote!([f64; #n]),
         fd,
     );
-    let fd_derivs_fn = dispatched(
-        rt,
-        quote!(forward_dynamics_derivatives),
-        quote!(q: &[f64; #n], qd: &[f64; #n], tau: &[f64; #n], theta: &[f64; #p]),
-        quote!(q, qd, tau, theta),
+    let fd_derivs_fn = dispatch.function(
+        "forward_dynamics_derivatives",
+        &["q", "qd", "tau", "theta"],
         quote!((#matrix, #matrix, #matrix)),
         solve::forward_dynamics_derivatives_body(d, rt),
     );
-    let all_fn = dispatched(
-        rt,
-        quote!(all_terms),
-        state,
-        quote!(q, qd, qdd, theta),
+    let all_fn = dispatch.function(
+        "all_terms",
+        &["q", "qd", "qdd", "theta"],
         quote!(#rt::AllTerms<#n>),
         quote! {
             let (mass, coriolis, gravity, tau) = { #all };
@@ -384,39 +359,61 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     }
 }
 
-/// A function whose body takes derivatives in all directions at once, generic over the tangent
-/// type: `Avx4` when the CPU has AVX2, in a variant compiled with it, and `PortableTangent`
-/// (SSE2 on x86_64) otherwise. The same IEEE operations run in both, so the results are the
-/// same bits.
-fn dispatched(
-    rt: &TokenStream,
-    name: TokenStream,
-    params: TokenStream,
-    args: TokenStream,
-    ret: TokenStream,
-    body: TokenStream,
-) -> TokenStream {
-    quote! {
-        fn #name(#params) -> #ret {
-            /// # Safety
-            /// The CPU runs `T`'s instructions.
-            #[inline(always)]
-            unsafe fn body<T: #rt::Tangent>(#params) -> #ret {
-                #body
+/// Functions whose body is compiled twice: with AVX2, taken when the CPU has it, and a portable
+/// variant. The body is generic over the tangent type `T` of the derivatives it takes in all
+/// directions at once (`Avx4`, or `PortableTangent`: SSE2 on x86_64); the others ignore `T` and
+/// gain the AVX2 sin/cos block and packed arithmetic. The same IEEE operations run in both
+/// variants, so the results are the same bits.
+struct Dispatch<'a> {
+    rt: &'a TokenStream,
+    dof: usize,
+    params: usize,
+}
+
+impl Dispatch<'_> {
+    /// `fn name(args) -> ret`: each argument `&[f64; N]`, `theta` `&[f64; P]`.
+    fn function(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+    ) -> TokenStream {
+        let rt = self.rt;
+        let (n, p) = (
+            Literal::usize_unsuffixed(self.dof),
+            Literal::usize_unsuffixed(self.params),
+        );
+        let name = format_ident!("{}", name);
+        let names: Vec<_> = args.iter().map(|a| format_ident!("{}", a)).collect();
+        let params = names.iter().map(|a| match a.to_string().as_str() {
+            "theta" => quote!(#a: &[f64; #p]),
+            _ => quote!(#a: &[f64; #n]),
+        });
+        let params = quote!(#(#params),*);
+        let args = quote!(#(#names),*);
+        quote! {
+            fn #name(#params) -> #ret {
+                /// # Safety
+                /// The CPU runs `T`'s instructions.
+                #[inline(always)]
+                unsafe fn body<T: #rt::Tangent>(#params) -> #ret {
+                    #body
+                }
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2")]
+                unsafe fn body_avx2(#params) -> #ret {
+                    // SAFETY: this variant runs only where the CPU has AVX2.
+                    unsafe { body::<#rt::Avx4>(#args) }
+                }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx2() {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    return unsafe { body_avx2(#args) };
+                }
+                // SAFETY: the portable tangent type runs on any CPU of the target.
+                unsafe { body::<#rt::PortableTangent>(#args) }
             }
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            unsafe fn body_avx2(#params) -> #ret {
-                // SAFETY: this variant runs only where the CPU has AVX2.
-                unsafe { body::<#rt::Avx4>(#args) }
-            }
-            #[cfg(target_arch = "x86_64")]
-            if #rt::has_avx2() {
-                // SAFETY: the CPU has AVX2 (checked just above).
-                return unsafe { body_avx2(#args) };
-            }
-            // SAFETY: the portable tangent type runs on any CPU of the target.
-            unsafe { body::<#rt::PortableTangent>(#args) }
         }
     }
 }
