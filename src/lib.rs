@@ -14,14 +14,14 @@
 
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
-#[cfg(target_arch = "x86_64")]
-pub use symdyn_core::Avx4;
 pub use symdyn_core::{
     allow_avx2, coulomb_sign, has_avx2, kernel_cos, kernel_sin, lane_group, per_state,
-    sin_cos_joints, spd_inverse, AllTerms, BodyInfo, FrameInfo, JointKind, JointLimits, Lanes,
-    PortableTangent, Pose, PutLanes, Robot, Tangent, FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES,
-    PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
+    sin_cos_joints, spd_inverse, AllTerms, Arith, BodyInfo, FrameInfo, JointKind, JointLimits,
+    Lanes, MulAdd, PortableTangent, Pose, PutLanes, Robot, Split, Tangent,
+    FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
+#[cfg(target_arch = "x86_64")]
+pub use symdyn_core::{Avx4, Fused};
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};
 pub use symdyn_macros::robot;

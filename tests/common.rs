@@ -4,6 +4,20 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::params;
 
+/// The AVX2 and the portable variants of the generated functions round fused multiply-adds
+/// differently, and `symdyn::allow_avx2` switches between them for the whole process. A test
+/// that compares two computations bit for bit holds [`same_variant`]; the one test that
+/// switches holds [`switch_variants`], so neither sees the other's variant mid-way.
+static VARIANT: std::sync::RwLock<()> = std::sync::RwLock::new(());
+
+pub fn same_variant() -> std::sync::RwLockReadGuard<'static, ()> {
+    VARIANT.read().unwrap_or_else(|e| e.into_inner())
+}
+
+pub fn switch_variants() -> std::sync::RwLockWriteGuard<'static, ()> {
+    VARIANT.write().unwrap_or_else(|e| e.into_inner())
+}
+
 pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)
 }

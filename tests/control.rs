@@ -566,6 +566,8 @@ impl Controller<2, 20> for Recorder {
 /// the standard error of a standard deviation is 1/√(2n) ≈ 1.6 %); and a seeded run repeats.
 #[test]
 fn realistic_plant_delays_clips_quantises_and_adds_noise() {
+    // It runs the same simulation twice and compares the bits.
+    let _variant = crate::common::same_variant();
     let mut s = scenario("paper_realistic.toml");
     s.payload.clear();
     s.duration = 2.0;

@@ -492,6 +492,7 @@ pub fn forward_dynamics_derivatives_match_differences<
 /// all_terms computes every node as the single functions do, in the same order of operations,
 /// so its results are the same to the bit.
 pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let _variant = same_variant();
     let mut rng = rng(34);
     for _ in 0..SAMPLES {
         let (q, qd, qdd) = (
@@ -513,6 +514,7 @@ pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, cons
 /// the same sin/cos kernel. Forward dynamics of the batched τ returns q̈ within the solve's
 /// rounding, cond(M) ≲ 1e4 times 1e-16 of q̈'s scale: 1e-9.
 pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let _variant = same_variant();
     let mut rng = rng(35);
     let theta = physical_params::<P>(&mut rng);
     let states: Vec<[[f64; N]; 3]> = (0..8)
@@ -560,14 +562,16 @@ pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
     }
 }
 
-/// Serialises the tests that switch the AVX2 variants off, which is process-wide.
-static AVX2_SWITCH: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-/// The portable variants (plain arrays, SSE2) compute the same bits as the AVX2 ones, which are
-/// the ones every other test runs on a machine with AVX2: the same IEEE operations in the same
-/// order, whatever the register width.
-pub fn portable_variants_give_the_same_bits<R: Robot<N, P>, const N: usize, const P: usize>() {
-    let _guard = AVX2_SWITCH.lock().unwrap_or_else(|e| e.into_inner());
+/// The portable variants (SSE2 and plain arrays) agree with the AVX2 ones, which every other
+/// test runs on a machine with AVX2. They run the same operations in the same order except that
+/// the AVX2 ones fuse each a·b + c, which rounds once instead of twice: a difference of at most
+/// half an ulp of an intermediate per fused operation. Along a path of a few hundred operations
+/// on intermediates within 10× of the output's largest entry that stays below 1e-13 of it; 1e-12
+/// allows for the longest (the Panda's ∂τ). Forward dynamics and its derivatives divide by M,
+/// which multiplies that by cond(M) ≲ 1e4 here: 1e-8. With AVX2 off, the batched forms still
+/// equal the scalar ones to the bit.
+pub fn portable_variants_agree<R: Robot<N, P>, const N: usize, const P: usize>() {
+    let _switch = switch_variants();
     let mut rng = rng(37);
     let theta = physical_params::<P>(&mut rng);
     let (q, qd, qdd) = (
@@ -580,28 +584,73 @@ pub fn portable_variants_give_the_same_bits<R: Robot<N, P>, const N: usize, cons
         std::array::from_fn(|i| std::array::from_fn(|l| v[l][i]))
     };
     let (q8, qd8, qdd8) = (lanes(&mut rng), lanes(&mut rng), lanes(&mut rng));
-    let run = || {
-        (
-            R::inverse_dynamics(&q, &qd, &qdd, &theta),
-            R::mass_matrix(&q, &theta),
-            R::gravity(&q, &theta),
-            R::regressor(&q, &qd, &qdd),
-            R::forward_dynamics(&q, &qd, &qdd, &theta),
-            R::coriolis_matrix(&q, &qd, &theta),
-            R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta),
-            R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta),
-            R::all_terms(&q, &qd, &qdd, &theta),
-            R::inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta),
-            R::mass_matrix_x8(&q8, &theta),
-            R::forward_dynamics_x8(&q8, &qd8, &qdd8, &theta),
-        )
+    let rows = |m: &[[f64; N]; N]| flat(m);
+    let x8 = |v: &[[f64; 8]; N]| v.iter().flatten().copied().collect::<Vec<f64>>();
+    let run = || -> Vec<(&'static str, Vec<f64>, f64)> {
+        let (dq, dqd) = R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let (fq, fqd, minv) = R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let all = R::all_terms(&q, &qd, &qdd, &theta);
+        let m8 = R::mass_matrix_x8(&q8, &theta);
+        vec![
+            (
+                "τ",
+                R::inverse_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                1e-12,
+            ),
+            ("M", rows(&R::mass_matrix(&q, &theta)), 1e-12),
+            ("g", R::gravity(&q, &theta).to_vec(), 1e-12),
+            (
+                "Y",
+                R::regressor(&q, &qd, &qdd)
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .collect(),
+                1e-12,
+            ),
+            (
+                "FD",
+                R::forward_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                1e-8,
+            ),
+            ("C", rows(&R::coriolis_matrix(&q, &qd, &theta)), 1e-12),
+            ("∂τ/∂q", rows(&dq), 1e-12),
+            ("∂τ/∂q̇", rows(&dqd), 1e-12),
+            ("∂q̈/∂q", rows(&fq), 1e-8),
+            ("∂q̈/∂q̇", rows(&fqd), 1e-8),
+            ("M⁻¹", rows(&minv), 1e-8),
+            ("all_terms M", rows(&all.mass), 1e-12),
+            ("all_terms τ", all.tau.to_vec(), 1e-12),
+            (
+                "τ x8",
+                x8(&R::inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta)),
+                1e-12,
+            ),
+            (
+                "M x8",
+                m8.iter().flatten().flatten().copied().collect(),
+                1e-12,
+            ),
+            (
+                "FD x8",
+                x8(&R::forward_dynamics_x8(&q8, &qd8, &qdd8, &theta)),
+                1e-8,
+            ),
+        ]
     };
     let fast = run();
     symdyn::allow_avx2(false);
     let portable = run();
+    let lane0 = |v: &[[f64; 8]; N]| v.map(|x| x[0]);
+    let (tau8, tau0) = (
+        R::inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta),
+        R::inverse_dynamics(&lane0(&q8), &lane0(&qd8), &lane0(&qdd8), &theta),
+    );
     symdyn::allow_avx2(true);
-    // Debug prints each f64 exactly (shortest round trip, −0 included): equal text, equal bits.
-    assert_eq!(format!("{fast:?}"), format!("{portable:?}"));
+    assert_eq!(lane0(&tau8), tau0, "portable τ x8 lane 0 vs portable τ");
+    for ((what, a, tol), (_, b, _)) in fast.iter().zip(&portable) {
+        assert_close(what, a, b, *tol, None);
+    }
 }
 
 macro_rules! robot_tests {
@@ -649,8 +698,8 @@ macro_rules! robot_tests {
                 super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
             }
             #[test]
-            fn portable_variants_give_the_same_bits() {
-                super::portable_variants_give_the_same_bits::<R, $n, $p>();
+            fn portable_variants_agree() {
+                super::portable_variants_agree::<R, $n, $p>();
             }
             /// The θ-baked variants equal the θ-argument forms at the nominal θ, to rounding:
             /// folding θ into the constants reassociates a product or two per term.

@@ -73,6 +73,7 @@ fn mimic_joints_follow_their_joint() {
 /// τ = M q̈ + C q̇ + g by far more than rounding.
 #[test]
 fn nalgebra_views_are_not_transposed() {
+    let _variant = crate::common::same_variant();
     let mut rng = rng(11);
     let q = vector::<2>(&mut rng, 2.0);
     let qd = vector::<2>(&mut rng, 2.0);

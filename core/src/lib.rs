@@ -7,10 +7,14 @@
 
 #![no_std]
 
+mod fused;
 mod tangent;
 mod trig;
 mod x8;
 
+#[cfg(target_arch = "x86_64")]
+pub use fused::Fused;
+pub use fused::{Arith, MulAdd, Split};
 #[cfg(target_arch = "x86_64")]
 pub use tangent::Avx4;
 #[cfg(target_arch = "x86_64")]

@@ -10,12 +10,22 @@
 
 use core::ops::{Add, Mul, Neg, Sub};
 
+use crate::fused::{Arith, MulAdd, Split};
 use crate::x8::Lanes;
 
 /// A value of four lanes with the arithmetic of tangents: sums, differences, negation and
 /// products with f64 (tangents are linear in the seeds, so never with each other).
+///
+/// A tangent type is also its variant's [`Arith`]: [`Avx4`] fuses a·b + c, the portable ones do
+/// not.
 pub trait Tangent:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Neg<Output = Self> + Mul<f64, Output = Self>
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Neg<Output = Self>
+    + Mul<f64, Output = Self>
+    + Arith
+    + MulAdd<f64, Self, Output = Self>
 {
     /// The seeds e_0 .. e_3.
     ///
@@ -47,6 +57,13 @@ impl Tangent for Lanes<4> {
     }
 }
 
+impl Arith for Lanes<4> {
+    #[inline(always)]
+    fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+        Split::mul_add(a, b, c)
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 pub use avx::Avx4;
 #[cfg(target_arch = "x86_64")]
@@ -66,6 +83,9 @@ mod sse {
         _mm_xor_pd,
     };
     use core::ops::{Add, Mul, Neg, Sub};
+
+    use super::Tangent as _;
+    use crate::fused::{Arith, MulAdd, Split};
 
     /// Four f64 lanes in two SSE2 registers, which every x86_64 CPU has. Spelt out rather than
     /// left to the vectoriser for the reason [`Avx4`](super::Avx4) is: measured, the Panda's
@@ -111,6 +131,28 @@ mod sse {
         }
     }
 
+    impl Arith for Sse4 {
+        #[inline(always)]
+        fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+            Split::mul_add(a, b, c)
+        }
+    }
+
+    impl MulAdd<f64, Sse4> for Sse4 {
+        type Output = Sse4;
+        /// Lane by lane (never on a hot path: the portable variants split).
+        #[inline(always)]
+        fn fused(self, b: f64, c: Sse4) -> Sse4 {
+            let (x, y) = (self.to_array(), c.to_array());
+            let r: [f64; 4] = core::array::from_fn(|i| crate::fused::fma(x[i], b, y[i]));
+            unsafe { Sse4(_mm_loadu_pd(r.as_ptr()), _mm_loadu_pd(r[2..].as_ptr())) }
+        }
+        #[inline(always)]
+        fn split(self, b: f64, c: Sse4) -> Sse4 {
+            self * b + c
+        }
+    }
+
     impl super::Tangent for Sse4 {
         #[inline(always)]
         unsafe fn units() -> [Self; 4] {
@@ -140,21 +182,24 @@ mod sse {
 #[cfg(target_arch = "x86_64")]
 mod avx {
     use core::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
-        _mm256_sub_pd, _mm256_xor_pd,
+        __m256d, _mm256_add_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
+        _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd,
     };
     use core::ops::{Add, Mul, Neg, Sub};
 
+    use crate::fused::{Arith, Fused, MulAdd};
+
     /// Four f64 lanes in one AVX register. A value exists only once [`Tangent::units`] (unsafe:
     /// the caller has checked the CPU) has made the seeds, so every operation on one runs on a
-    /// CPU with AVX.
+    /// CPU with AVX2 and FMA. It is the AVX2 variants' [`Arith`]: it fuses a·b + c.
     ///
     /// [`Tangent::units`]: super::Tangent::units
     #[derive(Clone, Copy, Debug)]
     #[repr(transparent)]
     pub struct Avx4(__m256d);
 
-    // SAFETY (every block below): an Avx4 exists only on a CPU with AVX (see the type's doc).
+    // SAFETY (every block below): an Avx4 exists only on a CPU with AVX2 and FMA (see the type's
+    // doc).
     impl Add for Avx4 {
         type Output = Self;
         #[inline(always)]
@@ -185,6 +230,25 @@ mod avx {
         #[inline(always)]
         fn mul(self, o: f64) -> Self {
             unsafe { Avx4(_mm256_mul_pd(self.0, _mm256_set1_pd(o))) }
+        }
+    }
+
+    impl Arith for Avx4 {
+        #[inline(always)]
+        fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+            Fused::mul_add(a, b, c)
+        }
+    }
+
+    impl MulAdd<f64, Avx4> for Avx4 {
+        type Output = Avx4;
+        #[inline(always)]
+        fn fused(self, b: f64, c: Avx4) -> Avx4 {
+            unsafe { Avx4(_mm256_fmadd_pd(self.0, _mm256_set1_pd(b), c.0)) }
+        }
+        #[inline(always)]
+        fn split(self, b: f64, c: Avx4) -> Avx4 {
+            self * b + c
         }
     }
 

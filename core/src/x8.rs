@@ -82,6 +82,14 @@ impl<const L: usize> Lanes<L> {
         (s, c)
     }
 
+    /// a·b + c, each lane rounded once. Call it only where the CPU has FMA.
+    #[inline(always)]
+    pub(crate) fn fma(a: Self, b: Self, c: Self) -> Self {
+        Lanes(core::array::from_fn(|i| {
+            crate::fused::fma(a.0[i], b.0[i], c.0[i])
+        }))
+    }
+
     #[inline(always)]
     fn map2(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         Lanes(core::array::from_fn(|l| f(self.0[l], o.0[l])))
@@ -198,7 +206,8 @@ impl<const M: usize, const K: usize, const N: usize> PutLanes<[[[f64; M]; K]; N]
 }
 
 /// Whether the generated functions take their AVX2 variants (four lanes an instruction instead
-/// of two): the CPU runs AVX2 with the OS saving its registers, detected once, unless
+/// of two, and a·b + c fused): the CPU runs AVX2 and FMA with the OS saving its registers,
+/// detected once, unless
 /// [`allow_avx2`]`(false)` said otherwise. core has no `is_x86_feature_detected!`, so this reads
 /// CPUID and XCR0 itself.
 #[cfg(target_arch = "x86_64")]
@@ -220,8 +229,9 @@ pub fn has_avx2() -> bool {
 static AVX2: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0);
 
 /// Lets the generated functions take their AVX2 variants where the CPU has AVX2 (the default),
-/// or keeps them to the portable ones. Both compute the same bits; turning AVX2 off is for
-/// testing and timing the portable variants.
+/// or keeps them to the portable ones. The two differ only in the rounding of fused
+/// multiply-adds (within a few ulp of the result); turning AVX2 off is for testing and timing
+/// the portable variants.
 pub fn allow_avx2(allowed: bool) {
     #[cfg(target_arch = "x86_64")]
     AVX2.store(
@@ -240,7 +250,9 @@ fn detect_avx2() -> bool {
     unsafe {
         let leaf1 = __cpuid(1);
         let (osxsave, avx) = (leaf1.ecx >> 27 & 1 == 1, leaf1.ecx >> 28 & 1 == 1);
-        if !(osxsave && avx) || __cpuid(0).eax < 7 {
+        // The AVX2 variants fuse a·b + c (every AVX2 CPU made so far has FMA; checked anyway).
+        let fma = leaf1.ecx >> 12 & 1 == 1;
+        if !(osxsave && avx && fma) || __cpuid(0).eax < 7 {
             return false;
         }
         // The OS saves the SSE (bit 1) and AVX (bit 2) register state.

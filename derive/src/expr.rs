@@ -14,6 +14,11 @@ impl Id {
     pub fn index(self) -> usize {
         self.0 as usize
     }
+
+    /// The node at position `index` of a graph's node list.
+    pub fn from_index(index: usize) -> Id {
+        Id(u32::try_from(index).expect("graphs hold fewer than 2^32 nodes"))
+    }
 }
 
 /// An input of the generated functions.

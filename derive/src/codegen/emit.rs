@@ -78,6 +78,9 @@ pub(super) struct Emitter<'g> {
     pub(super) lanes: Lanes,
     /// Which nodes are tangents (empty when the function has none).
     pub(super) tangents: &'g [bool],
+    /// The products (by node) whose one use is a sum, which then renders as
+    /// `T::mul_add(a, b, c)`, for a body with `T: Arith` in scope; empty when not fusing.
+    pub(super) fusable: &'g [bool],
 }
 
 /// The number type of a function's outputs. The same straight-line body computes f64 or, with
@@ -160,6 +163,13 @@ impl Emitter<'_> {
                 let x = self.operand(x, ATOM);
                 (quote!(-#x), UNARY)
             }
+            Node::Add(a, b) if self.product(a).is_some() || self.product(b).is_some() => {
+                let (m, c) = match self.product(a) {
+                    Some(m) => (m, b),
+                    None => (self.product(b).expect("checked"), a),
+                };
+                (self.mul_add(m, c), ATOM)
+            }
             Node::Add(a, b) => {
                 let (na, nb) = (g.node(a), g.node(b));
                 match (na, nb) {
@@ -194,6 +204,30 @@ impl Emitter<'_> {
                 (quote!(#l * #r), MUL)
             }
         }
+    }
+
+    /// `(x, y, negated)` when `id` is a fusable product x·y, or its negation.
+    fn product(&self, id: Id) -> Option<(Id, Id, bool)> {
+        let m = strip_neg(self.graph, id);
+        match self.graph.node(m) {
+            Node::Mul(x, y) if self.fusable.get(m.index()) == Some(&true) => Some((x, y, m != id)),
+            _ => None,
+        }
+    }
+
+    /// `T::mul_add(x, y, c)` for ±x·y + c. A tangent factor goes first, as in a product; a
+    /// negation goes on the other factor.
+    fn mul_add(&self, (x, y, negated): (Id, Id, bool), c: Id) -> TokenStream {
+        let is_tangent = |v: Id| self.tangents.get(v.index()) == Some(&true);
+        let (x, y) = if !is_tangent(x) && is_tangent(y) {
+            (y, x)
+        } else {
+            (x, y)
+        };
+        // Arguments need no parentheses, but a negated one does.
+        let (x, y, c) = (self.render(x).0, self.operand(y, ATOM), self.render(c).0);
+        let y = if negated { quote!(-#y) } else { y };
+        quote!(T::mul_add(#x, #y, #c))
     }
 
     pub(super) fn out(&self, out: &Out) -> TokenStream {

@@ -14,7 +14,8 @@ use crate::expr::{Id, Node};
 use crate::model::{JointKind, Model};
 pub use emit::Lanes;
 pub use emit::Out;
-pub use schedule::{function_body, lanes_body};
+use schedule::arith_body;
+pub use schedule::function_body;
 
 /// CamelCase type name of a robot: `planar_2r` → `Planar2r`.
 pub fn type_name(robot: &str) -> String {
@@ -82,7 +83,7 @@ pub fn robot_items(
         )
     };
     let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
-    let nominal = |out: &Out| function_body(&d.graph, out, rt);
+    let nominal = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
     let vn = quote!([f64; #n]);
     let dispatch = Dispatch {
         rt,
@@ -272,7 +273,7 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
-    let body = |out: &Out| function_body(&d.graph, out, rt);
+    let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
     let tau = body(&Out::vector(&d.tau));
     let mass = body(&Out::matrix(&d.mass));
     // Jacobian-shaped outputs take every direction at once, on lanes (one per column).
@@ -280,7 +281,7 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let cor = body(&Out::lane_rows(&d.coriolis_dir, lanes));
     let grav = body(&Out::vector(&d.gravity));
     let reg = body(&Out::matrix(&d.regressor));
-    let reg_sl = body(&Out::matrix(&d.regressor_sl));
+    let reg_sl = function_body(&d.graph, &Out::matrix(&d.regressor_sl), rt);
     let fd = solve::forward_dynamics_body(d, rt, false);
     let id_derivs = body(&Out::Tuple(vec![
         Out::lane_rows(&d.tau_dq_dir, lanes),
@@ -401,7 +402,7 @@ impl Dispatch<'_> {
                     #body
                 }
                 #[cfg(target_arch = "x86_64")]
-                #[target_feature(enable = "avx2")]
+                #[target_feature(enable = "avx2,fma")]
                 unsafe fn body_avx2(#params) -> #ret {
                     // SAFETY: this variant runs only where the CPU has AVX2.
                     unsafe { body::<#rt::Avx4>(#args) }
@@ -421,7 +422,7 @@ impl Dispatch<'_> {
 /// The batched forms: the same bodies on lanes, the state arguments rebound to lane rows.
 fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let (n, p) = (d.dof, d.params);
-    let x8 = |out: &Out| lanes_body(&d.graph, out, rt, Lanes::Arrays);
+    let x8 = |out: &Out| arith_body(&d.graph, out, rt, Lanes::Arrays);
     let rows = |names: &[&str]| {
         let names: Vec<_> = names.iter().map(|s| format_ident!("{}", s)).collect();
         quote!(let (#(#names),*) = (#(#rt::Lanes::rows(#names)),*);)
@@ -566,7 +567,7 @@ impl Batched<'_> {
                     .iter()
                     .map(|a| quote!(&#rt::lane_group::<M, #n>(#a, #offset)));
                 let pass = if one_pass {
-                    quote!(lanes::<M>)
+                    quote!(lanes::<M, T>)
                 } else {
                     quote!(pass)
                 };
@@ -608,36 +609,36 @@ impl Batched<'_> {
         let pass_fns = (!one_pass).then(|| {
             quote! {
                 #[inline(never)]
-                fn pass_default(#args_g) -> #ret_g { lanes::<#group>(#call) }
+                fn pass_default(#args_g) -> #ret_g { lanes::<#group, #rt::Split>(#call) }
                 #[cfg(target_arch = "x86_64")]
-                #[target_feature(enable = "avx2")]
+                #[target_feature(enable = "avx2,fma")]
                 #[inline(never)]
-                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group>(#call) }
+                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::Fused>(#call) }
             }
         });
         quote! {
             fn #name(#args8) -> #ret8 {
                 #[inline(always)]
-                fn lanes<const L: usize>(#args_l) -> #ret_l { #body }
+                fn lanes<const L: usize, T: #rt::Arith>(#args_l) -> #ret_l { #body }
                 #pass_fns
                 #[inline(always)]
-                fn groups<const M: usize>(#args8 #pass_param) -> #ret8 {
+                fn groups<const M: usize, T: #rt::Arith>(#args8 #pass_param) -> #ret8 {
                     let mut out = #zeros;
                     #(#passes)*
                     out
                 }
                 #[cfg(target_arch = "x86_64")]
-                #[target_feature(enable = "avx2")]
+                #[target_feature(enable = "avx2,fma")]
                 unsafe fn groups_avx2(#args8) -> #ret8 {
-                    // SAFETY (the pass): this variant runs only where the CPU has AVX2.
-                    groups::<#group>(#call #pass_avx2)
+                    // SAFETY (the pass): this variant runs only where the CPU has AVX2 and FMA.
+                    groups::<#group, #rt::Fused>(#call #pass_avx2)
                 }
                 #[cfg(target_arch = "x86_64")]
                 if #rt::has_avx2() {
                     // SAFETY: the CPU has AVX2 (checked just above).
                     return unsafe { groups_avx2(#call) };
                 }
-                groups::<#group>(#call #pass)
+                groups::<#group, #rt::Split>(#call #pass)
             }
         }
     }

@@ -18,6 +18,8 @@ struct Schedule<'g> {
     counter: usize,
     /// Which nodes are tangents (depend on a direction seed); empty without seeds.
     tangents: Vec<bool>,
+    /// The products a sum fuses with (see [`Emitter::fusable`]); empty when not fusing.
+    fusable: Vec<bool>,
 }
 
 /// How many times each node is used by the others and by the outputs. A negation is rendered
@@ -94,6 +96,7 @@ impl Schedule<'_> {
             names: std::mem::take(&mut self.names),
             lanes: Lanes::One,
             tangents: &self.tangents,
+            fusable: &self.fusable,
         };
         let value = expr.render(id).0;
         self.names = expr.names;
@@ -144,6 +147,32 @@ impl Schedule<'_> {
             _ => self.bind(id),
         }
     }
+}
+
+/// The products whose one use in the whole graph is a sum, which then computes a·b + c as one
+/// fused operation. Decided on the whole graph, not per function, so that every function
+/// containing the sum (τ alone, all_terms, a batched form) fuses it alike and gets the same bits.
+fn fusable_products(graph: &Graph) -> Vec<bool> {
+    let mut uses = vec![0u32; graph.len()];
+    let mut by_sum = vec![false; graph.len()];
+    for k in 0..graph.len() {
+        let id = Id::from_index(k);
+        let node = graph.node(id);
+        if matches!(node, Node::Neg(_)) {
+            continue; // a use of −x is a use of x (negations render in place)
+        }
+        for o in graph.operands(id) {
+            let o = strip_neg(graph, o).index();
+            uses[o] += 1;
+            by_sum[o] = matches!(node, Node::Add(..));
+        }
+    }
+    (0..graph.len())
+        .map(|k| {
+            let mul = matches!(graph.node(Id::from_index(k)), Node::Mul(..));
+            mul && uses[k] == 1 && by_sum[k]
+        })
+        .collect()
 }
 
 /// How many joint angles the function takes a sine or cosine of.
@@ -245,11 +274,16 @@ fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
 
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    lanes_body(graph, out, rt, Lanes::One)
+    body(graph, out, rt, Lanes::One, false)
 }
 
-/// [`function_body`] with outputs of the given lane type.
-pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
+/// [`function_body`] with outputs of the given lane type, for a variant body with a type `T: Arith` in scope, which computes each a·b + c
+/// whose product is used nowhere else as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
+pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
+    body(graph, out, rt, lanes, true)
+}
+
+fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) -> TokenStream {
     let mut roots = Vec::new();
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
@@ -280,6 +314,11 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
         lets,
         counter: 0,
         tangents,
+        fusable: if fuse {
+            fusable_products(graph)
+        } else {
+            Vec::new()
+        },
     };
     // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
     // rather than as one literal at the end, which kept every intermediate value live to the
@@ -315,6 +354,7 @@ pub fn lanes_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> T
         names: s.names,
         lanes,
         tangents: &s.tangents,
+        fusable: &s.fusable,
     }
     .out(out);
     quote! {

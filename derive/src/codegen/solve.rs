@@ -6,7 +6,7 @@ use quote::{format_ident, quote};
 
 use super::emit::Lanes;
 use super::emit::Out;
-use super::schedule::lanes_body;
+use super::schedule::arith_body;
 use crate::derivation::Derivation;
 
 fn m(i: usize, j: usize) -> Ident {
@@ -93,7 +93,7 @@ fn factor_and_solve(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
     ids.extend(&d.bias);
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
     let lanes = if x8 { Lanes::X8 } else { Lanes::One };
-    let values = lanes_body(&d.graph, &Out::vector(&ids), rt, lanes);
+    let values = arith_body(&d.graph, &Out::vector(&ids), rt, lanes);
     let (fact, solve) = (factorise(n), substitute(n));
     quote! {
         let [#(#names),*] = { #values };
@@ -201,7 +201,7 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
     let n = d.dof;
     let statements = factor_and_solve(d, rt, false);
     let xs = (0..n).map(|i| format_ident!("x_{}", i));
-    let tangents = lanes_body(
+    let tangents = arith_body(
         &d.graph,
         &Out::Tuple(vec![
             Out::matrix(&d.tau_dq_dir),

@@ -1,0 +1,101 @@
+//! a·b + c in the generated bodies: fused into one rounding (an FMA instruction) in the AVX2
+//! variants, whose CPUs all have FMA, and a product then a sum in the portable ones.
+//!
+//! The choice is a type, [`Arith`], so that one generic body serves both variants and the
+//! batched forms fuse exactly the operations the scalar ones do (equal bits lane by lane).
+//! Measured on the UR5 and the Panda: τ 1.10-1.14×, g 1.10-1.12×, Y 1.15-1.27× faster.
+
+use crate::x8::Lanes;
+
+/// How a body computes a·b + c: [`Fused`] or [`Split`]. The tangent types are one too (their
+/// variant's choice), so a body generic over `T: Tangent` calls `T::mul_add`.
+pub trait Arith: Copy {
+    /// a·b + c.
+    fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output;
+}
+
+/// One rounding, by FMA instructions. It exists only in code compiled with FMA (the AVX2
+/// variants, for a CPU whose FMA [`has_avx2`](crate::has_avx2) checked).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub struct Fused;
+
+/// A product then a sum, as f64 arithmetic (the portable variants).
+#[derive(Clone, Copy, Debug)]
+pub struct Split;
+
+#[cfg(target_arch = "x86_64")]
+impl Arith for Fused {
+    #[inline(always)]
+    fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+        a.fused(b, c)
+    }
+}
+
+impl Arith for Split {
+    #[inline(always)]
+    fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+        a.split(b, c)
+    }
+}
+
+/// `self · b + c` for the operand types of a generated body: f64, [`Lanes`] and tangents.
+pub trait MulAdd<B, C> {
+    type Output;
+    /// With one rounding. Call it only where the CPU has FMA.
+    fn fused(self, b: B, c: C) -> Self::Output;
+    fn split(self, b: B, c: C) -> Self::Output;
+}
+
+/// a·b + c rounded once.
+#[inline(always)]
+pub(crate) fn fma(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_fmadd_sd, _mm_set_sd};
+        // SAFETY: reached only from `fused`, whose callers run on a CPU with FMA.
+        unsafe { _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c))) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        a * b + c
+    }
+}
+
+impl MulAdd<f64, f64> for f64 {
+    type Output = f64;
+    #[inline(always)]
+    fn fused(self, b: f64, c: f64) -> f64 {
+        fma(self, b, c)
+    }
+    #[inline(always)]
+    fn split(self, b: f64, c: f64) -> f64 {
+        self * b + c
+    }
+}
+
+/// Lanes mixed with f64 (a θ or constant operand): the f64 is splatted, which leaves every
+/// lane's result the scalar one.
+macro_rules! lanes_mul_add {
+    ($a:ty, $b:ty, $c:ty) => {
+        impl<const L: usize> MulAdd<$b, $c> for $a {
+            type Output = Lanes<L>;
+            #[inline(always)]
+            fn fused(self, b: $b, c: $c) -> Lanes<L> {
+                Lanes::fma(Lanes::from(self), Lanes::from(b), Lanes::from(c))
+            }
+            #[inline(always)]
+            fn split(self, b: $b, c: $c) -> Lanes<L> {
+                self * b + c
+            }
+        }
+    };
+}
+
+lanes_mul_add!(Lanes<L>, Lanes<L>, Lanes<L>);
+lanes_mul_add!(Lanes<L>, Lanes<L>, f64);
+lanes_mul_add!(Lanes<L>, f64, Lanes<L>);
+lanes_mul_add!(Lanes<L>, f64, f64);
+lanes_mul_add!(f64, Lanes<L>, Lanes<L>);
+lanes_mul_add!(f64, Lanes<L>, f64);
+lanes_mul_add!(f64, f64, Lanes<L>);
