@@ -5,6 +5,7 @@
 //! batched forms fuse exactly the operations the scalar ones do (equal bits lane by lane).
 //! Measured on the UR5 and the Panda: τ 1.10-1.14×, g 1.10-1.12×, Y 1.15-1.27× faster.
 
+use crate::trig::KernelTrig;
 use crate::x8::Lanes;
 
 /// How a body computes a·b + c: [`Fused`] or [`Split`]. The tangent types are one too (their
@@ -12,6 +13,33 @@ use crate::x8::Lanes;
 pub trait Arith: Copy {
     /// a·b + c.
     fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output;
+
+    /// sin and cos of all joint angles in one pass, by the kernel of
+    /// [`sin_cos_joints`](crate::sin_cos_joints) with these multiply-adds.
+    #[inline(always)]
+    fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+        crate::trig::sin_cos_joints_by::<Self, N>(x)
+    }
+
+    /// The same for the lanes of the batched forms: each lane is the scalar value's bits.
+    #[inline(always)]
+    fn sin_cos_lanes<const L: usize, const N: usize>(
+        q: &[Lanes<L>; N],
+    ) -> ([Lanes<L>; N], [Lanes<L>; N]) {
+        Lanes::sin_cos_joints_by::<Self, N>(q)
+    }
+
+    /// sin x of an angle that is not a joint coordinate, by the same kernel.
+    #[inline(always)]
+    fn kernel_sin<K: KernelTrig>(x: K) -> K {
+        x.kernel_sin_cos::<Self>().0
+    }
+
+    /// cos x by the same kernel.
+    #[inline(always)]
+    fn kernel_cos<K: KernelTrig>(x: K) -> K {
+        x.kernel_sin_cos::<Self>().1
+    }
 }
 
 /// One rounding, by FMA instructions. It exists only in code compiled with FMA (the AVX2

@@ -11,6 +11,8 @@
 // The coefficients are fdlibm's, to the digits it prints them with.
 #![allow(clippy::excessive_precision)]
 
+use crate::fused::{Arith, Split};
+
 /// Largest |x| the three-part reduction serves: k = round(2x/π) < 2^17, so k·PIO2_1 (33 bits) is
 /// exact and the reduced angle's absolute error stays below 1e-20.
 const REDUCTION_LIMIT: f64 = 1e5;
@@ -39,19 +41,35 @@ const C4: f64 = -2.755_731_435_139_066_330_35e-7;
 const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
-/// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free.
+/// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free. `A` fuses the
+/// multiply-adds or not: the reduction's products are exact either way, so only the
+/// polynomials round differently, and fused they lose 4 of 8 cycles of latency a step. The
+/// polynomials go by Estrin's scheme (three levels, not Horner's six) for the same reason: they
+/// stand at the head of every generated function's dependency chain.
 #[inline(always)]
-pub(crate) fn lane(x: f64) -> (f64, f64) {
-    let y = x * FRAC_2_PI + ROUND_MAGIC;
+pub(crate) fn lane<A: Arith>(x: f64) -> (f64, f64) {
+    let y = A::mul_add(x, FRAC_2_PI, ROUND_MAGIC);
     let quadrant = y.to_bits();
     let k = y - ROUND_MAGIC;
-    let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+    let r = A::mul_add(
+        -k,
+        PIO2_3,
+        A::mul_add(-k, PIO2_2, A::mul_add(-k, PIO2_1, x)),
+    );
     let z = r * r;
-    let sin_r = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+    let z2 = z * z;
+    let estrin = |c: [f64; 6]| {
+        let (a, b, d) = (
+            A::mul_add(z, c[1], c[0]),
+            A::mul_add(z, c[3], c[2]),
+            A::mul_add(z, c[5], c[4]),
+        );
+        A::mul_add(z2, A::mul_add(z2, d, b), a)
+    };
+    let sin_r = A::mul_add(r * z, estrin([S1, S2, S3, S4, S5, S6]), r);
     let hz = 0.5 * z;
     let w = 1.0 - hz;
-    let poly = z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
-    let cos_r = w + (((1.0 - w) - hz) + poly);
+    let cos_r = w + A::mul_add(z2, estrin([C1, C2, C3, C4, C5, C6]), (1.0 - w) - hz);
     // Quadrant k mod 4: odd swaps sin and cos; sin is negated in quadrants 2 and 3, cos in 1
     // and 2. Bit selects and sign flips, so that the lanes stay branch-free.
     let swap = 0u64.wrapping_sub(quadrant & 1);
@@ -66,9 +84,16 @@ pub(crate) fn lane(x: f64) -> (f64, f64) {
     )
 }
 
-/// (sin x_j, cos x_j) for every element, as two arrays.
+/// (sin x_j, cos x_j) for every element, as two arrays. The generated functions call
+/// [`Arith::sin_cos_joints`], which fuses the polynomials' multiply-adds in their AVX2 variants;
+/// this is the portable form.
 #[inline(always)]
 pub fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    sin_cos_joints_by::<Split, N>(x)
+}
+
+#[inline(always)]
+pub(crate) fn sin_cos_joints_by<A: Arith, const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
     // Blocks of eight lanes, the tail padded with zeros (which the compiler folds away):
@@ -79,7 +104,7 @@ pub fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
             core::array::from_fn(|l| if base + l < N { x[base + l] } else { 0.0 });
         let (mut bs, mut bc) = ([0.0; 8], [0.0; 8]);
         for l in 0..8 {
-            (bs[l], bc[l]) = lane(block[l]);
+            (bs[l], bc[l]) = lane::<A>(block[l]);
         }
         let len = 8.min(N - base);
         s[base..base + len].copy_from_slice(&bs[..len]);
@@ -96,13 +121,14 @@ pub fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
 /// Values the generated code takes sines and cosines of: f64, and the eight lanes of
 /// [`X8`](crate::X8), both through the same kernel.
 pub trait KernelTrig: Copy {
-    fn kernel_sin_cos(self) -> (Self, Self);
+    /// sin and cos, with `A`'s multiply-adds.
+    fn kernel_sin_cos<A: Arith>(self) -> (Self, Self);
 }
 
 impl KernelTrig for f64 {
     #[inline(always)]
-    fn kernel_sin_cos(self) -> (f64, f64) {
-        let ([s], [c]) = sin_cos_joints(&[self]);
+    fn kernel_sin_cos<A: Arith>(self) -> (f64, f64) {
+        let ([s], [c]) = sin_cos_joints_by::<A, 1>(&[self]);
         (s, c)
     }
 }
@@ -111,13 +137,13 @@ impl KernelTrig for f64 {
 /// (a mimic joint's multiple of one): the same bits as the joint angles' would be.
 #[inline(always)]
 pub fn kernel_sin<T: KernelTrig>(x: T) -> T {
-    x.kernel_sin_cos().0
+    x.kernel_sin_cos::<Split>().0
 }
 
 /// cos x by the kernel of [`sin_cos_joints`].
 #[inline(always)]
 pub fn kernel_cos<T: KernelTrig>(x: T) -> T {
-    x.kernel_sin_cos().1
+    x.kernel_sin_cos::<Split>().1
 }
 
 /// Whether every element is within the kernel's range (false for NaN and ±∞).
@@ -152,13 +178,31 @@ mod tests {
         ((got - want).abs() - 1e-24).max(0.0) / ulp
     }
 
+    /// The kernel as the AVX2 variants run it: fused multiply-adds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn fused(x: &[f64; 8]) -> ([f64; 8], [f64; 8]) {
+        sin_cos_joints_by::<crate::Fused, 8>(x)
+    }
+
+    /// The worst error over `xs`, of the portable kernel and (where the CPU has FMA) the fused.
     fn worst(xs: impl Iterator<Item = f64>) -> f64 {
         let xs: Vec<f64> = xs.collect();
+        let portable = worst_of(&xs, sin_cos_joints);
+        #[cfg(target_arch = "x86_64")]
+        if crate::has_avx2() {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above).
+            return portable.max(worst_of(&xs, |x| unsafe { fused(x) }));
+        }
+        portable
+    }
+
+    fn worst_of(xs: &[f64], kernel: impl Fn(&[f64; 8]) -> ([f64; 8], [f64; 8])) -> f64 {
         let mut worst = 0.0f64;
         for chunk in xs.chunks(8) {
             let mut lanes = [0.0; 8];
             lanes[..chunk.len()].copy_from_slice(chunk);
-            let (s, c) = sin_cos_joints(&lanes);
+            let (s, c) = kernel(&lanes);
             for (j, &x) in chunk.iter().enumerate() {
                 worst = worst.max(ulps(s[j], x.sin())).max(ulps(c[j], x.cos()));
             }
@@ -181,8 +225,8 @@ mod tests {
     /// serves, including the doubles nearest to multiples of π/2, where cancellation is worst.
     #[test]
     fn within_two_ulp_of_libm() {
-        assert!(worst(uniform(200_000, -0.8, 0.8, 1)) <= 2.0);
-        assert!(worst(uniform(200_000, -10.0, 10.0, 2)) <= 2.0);
+        assert!(worst(uniform(200_000, -0.8, 0.8, 1)) <= 1.0);
+        assert!(worst(uniform(200_000, -10.0, 10.0, 2)) <= 1.0);
         assert!(worst(uniform(200_000, -1e5, 1e5, 3)) <= 2.0);
         let near = (-60_000i64..60_000).step_by(7).flat_map(|k| {
             let x = k as f64 * core::f64::consts::FRAC_PI_2;

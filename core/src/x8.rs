@@ -46,8 +46,7 @@ impl<const L: usize> Lanes<L> {
     /// that each lane equals the scalar functions' value to the bit.
     #[inline(always)]
     pub fn sin_cos(self) -> (Self, Self) {
-        let ([s], [c]) = Self::sin_cos_joints(&[self]);
-        (s, c)
+        crate::trig::KernelTrig::kernel_sin_cos::<crate::Split>(self)
     }
 
     #[inline(always)]
@@ -63,11 +62,19 @@ impl<const L: usize> Lanes<L> {
     /// sin and cos of all joints' lanes in one pass.
     #[inline(always)]
     pub fn sin_cos_joints<const N: usize>(q: &[Self; N]) -> ([Self; N], [Self; N]) {
+        Self::sin_cos_joints_by::<crate::Split, N>(q)
+    }
+
+    /// [`sin_cos_joints`](Self::sin_cos_joints) with `A`'s multiply-adds.
+    #[inline(always)]
+    pub(crate) fn sin_cos_joints_by<A: crate::Arith, const N: usize>(
+        q: &[Self; N],
+    ) -> ([Self; N], [Self; N]) {
         let mut s = [Lanes([0.0; L]); N];
         let mut c = [Lanes([0.0; L]); N];
         for j in 0..N {
             for l in 0..L {
-                (s[j].0[l], c[j].0[l]) = trig::lane(q[j].0[l]);
+                (s[j].0[l], c[j].0[l]) = trig::lane::<A>(q[j].0[l]);
             }
         }
         // A lane (state) with an angle out of the kernel's range is libm's throughout, as the
@@ -98,8 +105,9 @@ impl<const L: usize> Lanes<L> {
 
 impl<const L: usize> crate::trig::KernelTrig for Lanes<L> {
     #[inline(always)]
-    fn kernel_sin_cos(self) -> (Self, Self) {
-        self.sin_cos()
+    fn kernel_sin_cos<A: crate::Arith>(self) -> (Self, Self) {
+        let ([s], [c]) = Self::sin_cos_joints_by::<A, 1>(&[self]);
+        (s, c)
     }
 }
 

@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 use syn::visit::Visit;
 
-/// Operations in one function: each binary `*` and each binary `+`/`-` on f64 counts once;
+/// Operations in one function: each binary `*` and each binary `+`/`-` on f64 counts once, and
+/// a multiply-add (`T::mul_add`) as one of each;
 /// `trig` counts the calls that compute sines and cosines: one `sin_cos_joints` for all joint
 /// angles, and each `kernel_sin`/`kernel_cos` (or libm `sin`/`cos`/`sin_cos`) of any other angle.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -41,11 +42,16 @@ impl<'ast> Visit<'ast> for Counter {
     fn visit_expr_call(&mut self, call: &'ast syn::ExprCall) {
         if let syn::Expr::Path(p) = &*call.func {
             let last = p.path.segments.last().map(|s| s.ident.to_string());
-            if matches!(
-                last.as_deref(),
-                Some("sin_cos_joints" | "kernel_sin" | "kernel_cos")
-            ) {
-                self.0.trig += 1;
+            match last.as_deref() {
+                Some("sin_cos_joints" | "sin_cos_lanes" | "kernel_sin" | "kernel_cos") => {
+                    self.0.trig += 1
+                }
+                // a·b + c, fused in the AVX2 variants: still one product and one sum.
+                Some("mul_add") => {
+                    self.0.mul += 1;
+                    self.0.add += 1;
+                }
+                _ => {}
             }
         }
         syn::visit::visit_expr_call(self, call);

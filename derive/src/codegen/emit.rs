@@ -138,6 +138,11 @@ impl Emitter<'_> {
             return (quote!(#name), ATOM);
         }
         let g = self.graph;
+        // A variant body's sin/cos kernel fuses as its arithmetic does (`T: Arith`).
+        let kernel = match self.fusable.is_empty() {
+            true => self.rt.clone(),
+            false => quote!(T),
+        };
         match g.node(id) {
             Node::Const(bits) => {
                 let x = f64::from_bits(bits);
@@ -152,12 +157,12 @@ impl Emitter<'_> {
             // The runtime's kernel rather than libm's, for the same bits as the joint angles'
             // one-pass sin/cos (and in every lane of the batched forms).
             Node::Sin(x) => {
-                let (x, rt) = (self.operand(x, ATOM), self.rt);
-                (quote!(#rt::kernel_sin(#x)), ATOM)
+                let x = self.render(x).0;
+                (quote!(#kernel::kernel_sin(#x)), ATOM)
             }
             Node::Cos(x) => {
-                let (x, rt) = (self.operand(x, ATOM), self.rt);
-                (quote!(#rt::kernel_cos(#x)), ATOM)
+                let x = self.render(x).0;
+                (quote!(#kernel::kernel_cos(#x)), ATOM)
             }
             Node::Neg(x) => {
                 let x = self.operand(x, ATOM);

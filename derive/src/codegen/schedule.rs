@@ -296,10 +296,18 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) ->
         lets.push(seeds);
     }
     if trig_joints(graph, &order) > 0 {
-        lets.push(match lanes {
-            Lanes::One | Lanes::Tangent => quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);),
-            Lanes::X8 | Lanes::Arrays => {
+        lets.push(match (lanes, fuse) {
+            (Lanes::One | Lanes::Tangent, false) => {
+                quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);)
+            }
+            (Lanes::One | Lanes::Tangent, true) => {
+                quote!(let (sin_q, cos_q) = T::sin_cos_joints(q);)
+            }
+            (Lanes::X8 | Lanes::Arrays, false) => {
                 quote!(let (sin_q, cos_q) = #rt::Lanes::sin_cos_joints(&q);)
+            }
+            (Lanes::X8 | Lanes::Arrays, true) => {
+                quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)
             }
         });
     }
