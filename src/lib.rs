@@ -15,9 +15,9 @@
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
 pub use symdyn_core::{
-    allow_avx2, coulomb_sign, has_avx2, kernel_cos, kernel_sin, lane_group, per_state,
-    sin_cos_joints, spd_inverse, AllTerms, Arith, BodyInfo, FrameInfo, JointKind, JointLimits,
-    Lanes, MulAdd, PortableTangent, Pose, PutLanes, Robot, Split, Tangent,
+    allow_avx2, allow_avx512, coulomb_sign, has_avx2, has_avx512, kernel_cos, kernel_sin,
+    lane_group, per_state, sin_cos_joints, spd_inverse, AllTerms, Arith, BodyInfo, FrameInfo,
+    JointKind, JointLimits, Lanes, MulAdd, PortableTangent, Pose, PutLanes, Robot, Split, Tangent,
     FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
 #[cfg(target_arch = "x86_64")]

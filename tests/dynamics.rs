@@ -562,8 +562,8 @@ pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
     }
 }
 
-/// The portable variants (SSE2 and plain arrays) agree with the AVX2 ones, which every other
-/// test runs on a machine with AVX2. They run the same operations in the same order except that
+/// The portable variants (SSE2 and plain arrays) agree with the AVX2 ones, and the AVX-512 ones
+/// (which every other test runs on a machine with AVX-512) equal the AVX2 ones to the bit. They run the same operations in the same order except that
 /// the AVX2 ones fuse each a·b + c, which rounds once instead of twice: a difference of at most
 /// half an ulp of an intermediate per fused operation. Along a path of a few hundred operations
 /// on intermediates within 10× of the output's largest entry that stays below 1e-13 of it; 1e-12
@@ -639,6 +639,13 @@ pub fn portable_variants_agree<R: Robot<N, P>, const N: usize, const P: usize>()
         ]
     };
     let fast = run();
+    // The AVX-512 variants (where the CPU has them, else these are the AVX2 ones again) run the
+    // AVX2 ones' operations: the same bits.
+    symdyn::allow_avx512(false);
+    let avx2 = run();
+    symdyn::allow_avx512(true);
+    let bits = |r: &[(&str, Vec<f64>, f64)]| format!("{r:?}");
+    assert_eq!(bits(&fast), bits(&avx2), "AVX-512 against AVX2 variants");
     symdyn::allow_avx2(false);
     let portable = run();
     let lane0 = |v: &[[f64; 8]; N]| v.map(|x| x[0]);

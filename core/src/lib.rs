@@ -21,7 +21,9 @@ pub use tangent::Avx4;
 pub use tangent::Sse4;
 pub use tangent::{PortableTangent, Tangent};
 pub use trig::{kernel_cos, kernel_sin, sin_cos_joints, KernelTrig};
-pub use x8::{allow_avx2, has_avx2, lane_group, per_state, Lanes, PutLanes, X8};
+pub use x8::{
+    allow_avx2, allow_avx512, has_avx2, has_avx512, lane_group, per_state, Lanes, PutLanes, X8,
+};
 
 /// Parameters per moving body.
 pub const PARAMS_PER_BODY: usize = 10;

@@ -250,6 +250,65 @@ pub fn allow_avx2(allowed: bool) {
     let _ = allowed;
 }
 
+/// Whether the generated functions take their AVX-512 variants: the CPU has AVX2 and FMA (see
+/// [`has_avx2`]) and AVX-512 F and VL with the OS saving their registers. They compute what the
+/// AVX2 variants do, to the bit; the twice as many registers spill less, and the batched forms
+/// run eight lanes an instruction.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn has_avx512() -> bool {
+    has_avx2() && {
+        use core::sync::atomic::Ordering;
+        match AVX512.load(Ordering::Relaxed) {
+            0 => {
+                let yes = detect_avx512();
+                AVX512.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
+                yes
+            }
+            v => v == 2,
+        }
+    }
+}
+
+/// Never off x86_64.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+pub fn has_avx512() -> bool {
+    false
+}
+
+/// As [`AVX2`], for AVX-512.
+#[cfg(target_arch = "x86_64")]
+static AVX512: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0);
+
+/// Lets the generated functions take their AVX-512 variants where the CPU has AVX-512 (the
+/// default), or keeps them to the AVX2 ones (which compute the same bits), for testing and
+/// timing.
+pub fn allow_avx512(allowed: bool) {
+    #[cfg(target_arch = "x86_64")]
+    AVX512.store(
+        if allowed && detect_avx512() { 2 } else { 1 },
+        core::sync::atomic::Ordering::Relaxed,
+    );
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = allowed;
+}
+
+#[cfg(target_arch = "x86_64")]
+fn detect_avx512() -> bool {
+    use core::arch::x86_64::__cpuid_count;
+    if !detect_avx2() {
+        return false;
+    }
+    // SAFETY: CPUID leaf 7 exists (detect_avx2 checked), and XGETBV is enabled (OSXSAVE).
+    unsafe {
+        let ebx = __cpuid_count(7, 0).ebx;
+        let (f, vl) = (ebx >> 16 & 1 == 1, ebx >> 31 & 1 == 1);
+        // The OS saves the opmask (bit 5) and both halves of the 32 ZMM registers (6, 7).
+        f && vl && xgetbv0() & 0b1110_0110 == 0b1110_0110
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 fn detect_avx2() -> bool {
     use core::arch::x86_64::{__cpuid, __cpuid_count};

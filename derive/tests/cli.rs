@@ -128,13 +128,12 @@ fn emit_is_deterministic_and_marked_generated() {
             && (l.contains("for ") || l.contains("while ") || l.contains("loop {"))
     });
     assert_eq!(loops.count(), 0, "generated code has loops");
-    // The one branch allowed: a batched function choosing its AVX2 variant on a CPU that has
-    // it (never on data).
+    // The one branch allowed: a function choosing its AVX2 or AVX-512 variant on a CPU that
+    // has it (never on data).
     let branches: Vec<&str> = a.lines().filter(|l| l.contains("if ")).collect();
     assert!(
-        branches
-            .iter()
-            .all(|l| l.trim().starts_with("if ::") && l.trim().ends_with("::has_avx2() {")),
+        branches.iter().all(|l| l.trim().starts_with("if ::")
+            && (l.trim().ends_with("::has_avx2() {") || l.trim().ends_with("::has_avx512() {"))),
         "generated code branches: {branches:?}"
     );
     assert!(

@@ -453,37 +453,35 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
             dof: n,
             params: Some(p),
             group: if nodes > 1000 { 4 } else { 8 },
+            fallback: None,
         };
         b.function(name, args, shape, body)
     };
     // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
-    // arithmetic: measured per state, its body on lanes ran at 0.5-0.6x the scalar regressor's
-    // throughput, and eight scalar calls 1.15x faster than that on the UR5 and the Panda, with
-    // half the Panda's machine code. Small regressors still run on lanes: the 2R arm's took
-    // 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
-    let (np, pp) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(p));
+    // arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the scalar
+    // regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and the
+    // Panda, with half the Panda's machine code. With AVX-512 (eight lanes a register, 32 of
+    // them) the lane body is faster again: UR5 229 against 291 ns per state. Small regressors
+    // run on lanes everywhere: the 2R arm's took 10 ns per state so, and 55 ns by eight scalar
+    // calls, whose copying then dominates.
     let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
-    let regressor = if nodes(&reg_ids) < 400 {
-        let reg = x8(&Out::matrix(&d.regressor));
-        let b = Batched {
-            rt,
-            dof: n,
-            params: None,
-            group: 8,
-        };
-        b.function(
-            "regressor_x8",
-            &["q", "qd", "qdd"],
-            &[n, p],
-            quote!(#state #reg),
-        )
-    } else {
-        quote! {
-            fn regressor_x8(q: &[[f64; 8]; #np], qd: &[[f64; 8]; #np], qdd: &[[f64; 8]; #np]) -> [[[f64; 8]; #pp]; #np] {
-                #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
-            }
-        }
+    let per_state = quote! {
+        #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
     };
+    let reg = x8(&Out::matrix(&d.regressor));
+    let regressor = Batched {
+        rt,
+        dof: n,
+        params: None,
+        group: 8,
+        fallback: (nodes(&reg_ids) >= 400).then_some(per_state),
+    }
+    .function(
+        "regressor_x8",
+        &["q", "qd", "qdd"],
+        &[n, p],
+        quote!(#state #reg),
+    );
     [
         f(
             "inverse_dynamics_x8",
@@ -515,6 +513,8 @@ struct Batched<'a> {
     params: Option<usize>,
     /// Lanes per pass of the body (8 or 4), in the AVX2 variant and the default one alike.
     group: usize,
+    /// What the AVX2 and default variants run instead of the body on lanes, if not that.
+    fallback: Option<TokenStream>,
 }
 
 impl Batched<'_> {
@@ -616,10 +616,36 @@ impl Batched<'_> {
                 unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::Fused>(#call) }
             }
         });
+        // With AVX-512 the body runs once on eight lanes, one register a value, whatever its
+        // size: measured, τ x8 1.2-1.5x, M x8 1.5-1.9x, g x8 2.1x faster than on AVX2, and the
+        // Panda's forward dynamics x8 2.3x (no spills with 32 registers).
+        let avx512 = quote! {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn all_avx512(#args8) -> #ret8 {
+                lanes::<8, #rt::Fused>(#call)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if #rt::has_avx512() {
+                // SAFETY: the CPU has AVX-512 (checked just above).
+                return unsafe { all_avx512(#call) };
+            }
+        };
+        if let Some(fallback) = &self.fallback {
+            return quote! {
+                fn #name(#args8) -> #ret8 {
+                    #[inline(always)]
+                    fn lanes<const L: usize, T: #rt::Arith>(#args_l) -> #ret_l { #body }
+                    #avx512
+                    #fallback
+                }
+            };
+        }
         quote! {
             fn #name(#args8) -> #ret8 {
                 #[inline(always)]
                 fn lanes<const L: usize, T: #rt::Arith>(#args_l) -> #ret_l { #body }
+                #avx512
                 #pass_fns
                 #[inline(always)]
                 fn groups<const M: usize, T: #rt::Arith>(#args8 #pass_param) -> #ret8 {
