@@ -14,6 +14,8 @@ use syn::visit::Visit;
 pub struct OpCount {
     pub mul: usize,
     pub add: usize,
+    /// How many of the products and sums are one fused multiply-add in the AVX2 variants.
+    pub fma: usize,
     pub trig: usize,
 }
 
@@ -50,6 +52,7 @@ impl<'ast> Visit<'ast> for Counter {
                 Some("mul_add") => {
                     self.0.mul += 1;
                     self.0.add += 1;
+                    self.0.fma += 1;
                 }
                 _ => {}
             }

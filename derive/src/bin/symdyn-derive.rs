@@ -151,9 +151,15 @@ fn stats_cmd(model: &Model, json: bool) -> Result<(), String> {
         model.param_count(),
         d.graph.len()
     );
-    println!("{:<18} {:>8} {:>8} {:>6}", "function", "mul", "add", "trig");
+    println!(
+        "{:<18} {:>8} {:>8} {:>8} {:>6}",
+        "function", "mul", "add", "fma", "trig"
+    );
     for (name, c) in &functions {
-        println!("{name:<18} {:>8} {:>8} {:>6}", c.mul, c.add, c.trig);
+        println!(
+            "{name:<18} {:>8} {:>8} {:>8} {:>6}",
+            c.mul, c.add, c.fma, c.trig
+        );
     }
     Ok(())
 }

@@ -230,8 +230,14 @@ impl Emitter<'_> {
             (x, y)
         };
         // Arguments need no parentheses, but a negated one does.
-        let (x, y, c) = (self.render(x).0, self.operand(y, ATOM), self.render(c).0);
-        let y = if negated { quote!(-#y) } else { y };
+        let (x, c) = (self.render(x).0, self.render(c).0);
+        let y = match negated {
+            true => {
+                let y = self.operand(y, ATOM);
+                quote!(-#y)
+            }
+            false => self.render(y).0,
+        };
         quote!(T::mul_add(#x, #y, #c))
     }
 

@@ -20,6 +20,8 @@ struct Schedule<'g> {
     tangents: Vec<bool>,
     /// The products a sum fuses with (see [`Emitter::fusable`]); empty when not fusing.
     fusable: Vec<bool>,
+    /// Which nodes are outputs of the function.
+    root: Vec<bool>,
 }
 
 /// How many times each node is used by the others and by the outputs. A negation is rendered
@@ -134,6 +136,13 @@ impl Schedule<'_> {
         let bind = match node {
             Node::Const(_) | Node::Var(_) | Node::Neg(_) => false,
             Node::Sin(_) | Node::Cos(_) => true,
+            // A product every use of which fuses it is never needed on its own, unless it is
+            // an output itself.
+            Node::Mul(..)
+                if self.fusable.get(id.index()) == Some(&true) && !self.root[id.index()] =>
+            {
+                false
+            }
             _ => self.uses[id.index()] > 1 || d > MAX_INLINE_DEPTH,
         };
         if !bind || self.names[id.index()].is_some() {
@@ -149,12 +158,13 @@ impl Schedule<'_> {
     }
 }
 
-/// The products whose one use in the whole graph is a sum, which then computes a·b + c as one
-/// fused operation. Decided on the whole graph, not per function, so that every function
-/// containing the sum (τ alone, all_terms, a batched form) fuses it alike and gets the same bits.
+/// The products every use of which in the whole graph is a sum, which then computes a·b + c as
+/// one fused operation: k sums of a shared product take k fused operations, not one product and
+/// k sums. Decided on the whole graph, not per function, so that every function containing the
+/// sum (τ alone, all_terms, a batched form) fuses it alike and gets the same bits.
 fn fusable_products(graph: &Graph) -> Vec<bool> {
     let mut uses = vec![0u32; graph.len()];
-    let mut by_sum = vec![false; graph.len()];
+    let mut by_sum = vec![true; graph.len()];
     for k in 0..graph.len() {
         let id = Id::from_index(k);
         let node = graph.node(id);
@@ -164,13 +174,13 @@ fn fusable_products(graph: &Graph) -> Vec<bool> {
         for o in graph.operands(id) {
             let o = strip_neg(graph, o).index();
             uses[o] += 1;
-            by_sum[o] = matches!(node, Node::Add(..));
+            by_sum[o] &= matches!(node, Node::Add(..));
         }
     }
     (0..graph.len())
         .map(|k| {
             let mul = matches!(graph.node(Id::from_index(k)), Node::Mul(..));
-            mul && uses[k] == 1 && by_sum[k]
+            mul && uses[k] >= 1 && by_sum[k]
         })
         .collect()
 }
@@ -288,6 +298,10 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) ->
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
     let uses = count_uses(graph, &order, &roots);
+    let mut root = vec![false; graph.len()];
+    roots
+        .iter()
+        .for_each(|&r| root[strip_neg(graph, r).index()] = true);
     // One vectorised call for all angles (measured: 7 libm `sin_cos` calls took 60 ns of the
     // Panda's τ). Used whenever a joint angle's sine or cosine is, so that every function gets
     // the same bits for them (`all_terms` equals the single functions exactly).
@@ -327,6 +341,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) ->
         } else {
             Vec::new()
         },
+        root,
     };
     // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
     // rather than as one literal at the end, which kept every intermediate value live to the
