@@ -360,11 +360,11 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     }
 }
 
-/// Functions whose body is compiled twice: with AVX2, taken when the CPU has it, and a portable
-/// variant. The body is generic over the tangent type `T` of the derivatives it takes in all
-/// directions at once (`Avx4`, or `PortableTangent`: SSE2 on x86_64); the others ignore `T` and
-/// gain the AVX2 sin/cos block and packed arithmetic. The same IEEE operations run in both
-/// variants, so the results are the same bits.
+/// Functions whose body is compiled twice: with AVX2 and FMA, taken when the CPU has them, and a
+/// portable variant. The body is generic over the tangent type `T` of the derivatives it takes
+/// in all directions at once (`Avx4`, or `PortableTangent`: SSE2 on x86_64), which is also its
+/// `Arith`: the AVX2 variant fuses each a·b + c (see `fusable_products`), the portable one does
+/// not. The two agree to rounding; the same variant always gives the same bits.
 struct Dispatch<'a> {
     rt: &'a TokenStream,
     dof: usize,
@@ -461,8 +461,9 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     // arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the scalar
     // regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and the
     // Panda, with half the Panda's machine code. With AVX-512 (eight lanes a register, 32 of
-    // them) the lane body is faster again: UR5 229 against 291 ns per state. Small regressors
-    // run on lanes everywhere: the 2R arm's took 10 ns per state so, and 55 ns by eight scalar
+    // them) the lane body was faster again (UR5 229 against 291 ns per state, Panda 384 against
+    // 483), but not kept: it cost 16 s of the generated crate's cold build. Small regressors run
+    // on lanes everywhere: the 2R arm's took 10 ns per state so, and 55 ns by eight scalar
     // calls, whose copying then dominates.
     let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
     let per_state = quote! {
@@ -513,7 +514,7 @@ struct Batched<'a> {
     params: Option<usize>,
     /// Lanes per pass of the body (8 or 4), in the AVX2 variant and the default one alike.
     group: usize,
-    /// What the AVX2 and default variants run instead of the body on lanes, if not that.
+    /// What the function runs instead of the body on lanes, if not that.
     fallback: Option<TokenStream>,
 }
 
@@ -526,11 +527,11 @@ impl Batched<'_> {
         })
     }
 
-    /// The function `name(args, theta) -> shape` whose body is written for `L` lanes, run on
-    /// groups of `self.group` lanes, in a variant compiled with AVX2 when the CPU has it and
-    /// in the default (SSE2) one otherwise. Either way the same IEEE operations run in the same
-    /// order (Rust never contracts to FMA), so the results are the same bits, and equal the
-    /// scalar function's lane by lane.
+    /// The function `name(args, theta) -> shape` whose body is written for `L` lanes: on all
+    /// eight at once in a variant compiled with AVX-512 when the CPU has it, else on groups of
+    /// `self.group` lanes in one compiled with AVX2 and FMA, or in the default (SSE2) one. The
+    /// body is generic over `T: Arith`, the same choice of fused multiply-adds as the scalar
+    /// function's variant, so that each lane equals the scalar result to the bit.
     fn function(
         &self,
         name: &str,
@@ -634,9 +635,6 @@ impl Batched<'_> {
         if let Some(fallback) = &self.fallback {
             return quote! {
                 fn #name(#args8) -> #ret8 {
-                    #[inline(always)]
-                    fn lanes<const L: usize, T: #rt::Arith>(#args_l) -> #ret_l { #body }
-                    #avx512
                     #fallback
                 }
             };
