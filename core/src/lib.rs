@@ -11,6 +11,8 @@ mod fused;
 mod tangent;
 mod trig;
 mod x8;
+#[cfg(target_arch = "x86_64")]
+mod zmm;
 
 #[cfg(target_arch = "x86_64")]
 pub use fused::Fused;
@@ -24,6 +26,8 @@ pub use trig::{kernel_cos, kernel_sin, sin_cos_joints, KernelTrig};
 pub use x8::{
     allow_avx2, allow_avx512, has_avx2, has_avx512, lane_group, per_state, Lanes, PutLanes, X8,
 };
+#[cfg(target_arch = "x86_64")]
+pub use zmm::{Zmm8, ZmmValue};
 
 /// Parameters per moving body.
 pub const PARAMS_PER_BODY: usize = 10;

@@ -15,31 +15,31 @@ use crate::fused::{Arith, Split};
 
 /// Largest |x| the three-part reduction serves: k = round(2x/π) < 2^17, so k·PIO2_1 (33 bits) is
 /// exact and the reduced angle's absolute error stays below 1e-20.
-const REDUCTION_LIMIT: f64 = 1e5;
+pub(crate) const REDUCTION_LIMIT: f64 = 1e5;
 
 /// 1.5 · 2^52: adding it rounds to an integer (ties to even) and puts k mod 2^51 in the low
 /// mantissa bits.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
-const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
+pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+pub(crate) const FRAC_2_PI: f64 = core::f64::consts::FRAC_2_PI;
 // π/2 = PIO2_1 + PIO2_2 + PIO2_3 + ~8.5e-32 (fdlibm's pio2_1, pio2_2, pio2_3). Each has 33
 // significant bits, so that k · PIO2_i is exact for k < 2^20.
-const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
-const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
-const PIO2_3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000);
+pub(crate) const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+pub(crate) const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
+pub(crate) const PIO2_3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000);
 
 // fdlibm __kernel_sin and __kernel_cos.
-const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+pub(crate) const S1: f64 = -1.666_666_666_666_663_243_48e-1;
+pub(crate) const S2: f64 = 8.333_333_333_322_489_461_24e-3;
+pub(crate) const S3: f64 = -1.984_126_982_985_794_931_34e-4;
+pub(crate) const S4: f64 = 2.755_731_370_707_006_767_89e-6;
+pub(crate) const S5: f64 = -2.505_076_025_340_686_341_95e-8;
+pub(crate) const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+pub(crate) const C1: f64 = 4.166_666_666_666_660_190_37e-2;
+pub(crate) const C2: f64 = -1.388_888_888_887_410_957_49e-3;
+pub(crate) const C3: f64 = 2.480_158_728_947_672_941_78e-5;
+pub(crate) const C4: f64 = -2.755_731_435_139_066_330_35e-7;
+pub(crate) const C5: f64 = 2.087_572_321_298_174_827_90e-9;
+pub(crate) const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
 /// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free. `A` fuses the
 /// multiply-adds or not: the reduction's products are exact either way, so only the

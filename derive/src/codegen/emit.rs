@@ -81,6 +81,8 @@ pub(super) struct Emitter<'g> {
     /// The products (by node) whose one use is a sum, which then renders as
     /// `T::mul_add(a, b, c)`, for a body with `T: Arith` in scope; empty when not fusing.
     pub(super) fusable: &'g [bool],
+    /// Whether lane values are `Zmm8` registers (the batched AVX-512 variant), not `Lanes`.
+    pub(super) zmm: bool,
 }
 
 /// The number type of a function's outputs. The same straight-line body computes f64 or, with
@@ -97,6 +99,15 @@ pub enum Lanes {
     /// Tangent outputs (the body's type `T`), for code that goes on computing with them; a
     /// constant leaf is splatted.
     Tangent,
+}
+
+/// An f64 or lane expression as a lane value (an f64 is splatted).
+pub(super) fn lane_value(rt: &TokenStream, e: TokenStream, zmm: bool) -> TokenStream {
+    match zmm {
+        // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
+        true => quote!(unsafe { #rt::Zmm8::lane(#e) }),
+        false => quote!(#rt::Lanes::from(#e)),
+    }
 }
 
 pub(super) fn strip_neg(graph: &Graph, id: Id) -> Id {
@@ -249,8 +260,11 @@ impl Emitter<'_> {
                 // A leaf may be an f64 (a θ-only or constant entry): X8::from splats it.
                 match self.lanes {
                     Lanes::One => e,
-                    Lanes::X8 => quote!(#rt::Lanes::from(#e)),
-                    Lanes::Arrays => quote!(#rt::Lanes::from(#e).to_array()),
+                    Lanes::X8 => lane_value(rt, e, self.zmm),
+                    Lanes::Arrays => {
+                        let v = lane_value(rt, e, self.zmm);
+                        quote!(#v.to_array())
+                    }
                     Lanes::Tangent if self.graph.const_value(*id).is_some() => {
                         quote!(unsafe { <T as #rt::Tangent>::splat(#e) })
                     }

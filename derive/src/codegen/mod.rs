@@ -282,7 +282,7 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let grav = body(&Out::vector(&d.gravity));
     let reg = body(&Out::matrix(&d.regressor));
     let reg_sl = function_body(&d.graph, &Out::matrix(&d.regressor_sl), rt);
-    let fd = solve::forward_dynamics_body(d, rt, false);
+    let fd = solve::forward_dynamics_body(d, rt, solve::Form::Scalar);
     let id_derivs = body(&Out::Tuple(vec![
         Out::lane_rows(&d.tau_dq_dir, lanes),
         Out::lane_rows(&d.tau_dqd_dir, lanes),
@@ -422,22 +422,41 @@ impl Dispatch<'_> {
 /// The batched forms: the same bodies on lanes, the state arguments rebound to lane rows.
 fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let (n, p) = (d.dof, d.params);
-    let x8 = |out: &Out| arith_body(&d.graph, out, rt, Lanes::Arrays);
+    // Each body twice: on `Lanes<L>` (AVX2 and default variants) and on `Zmm8` (AVX-512).
+    let x8 = |out: &Out| {
+        (
+            arith_body(&d.graph, out, rt, Lanes::Arrays),
+            schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays),
+        )
+    };
     let rows = |names: &[&str]| {
         let names: Vec<_> = names.iter().map(|s| format_ident!("{}", s)).collect();
-        quote!(let (#(#names),*) = (#(#rt::Lanes::rows(#names)),*);)
+        (
+            quote!(let (#(#names,)*) = (#(#rt::Lanes::rows(#names),)*);),
+            // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
+            quote!(let (#(#names,)*) = (#(unsafe { #rt::Zmm8::rows(#names) },)*);),
+        )
     };
     let (state, fd_state, q) = (
         rows(&["q", "qd", "qdd"]),
         rows(&["q", "qd", "tau"]),
-        quote!(let q = #rt::Lanes::rows(q);),
+        rows(&["q"]),
     );
+    let with = |(rl, rz): &(TokenStream, TokenStream), (bl, bz): (TokenStream, TokenStream)| {
+        (quote!(#rl #bl), quote!(#rz #bz))
+    };
     let (tau, mass, grav) = (
-        x8(&Out::vector(&d.tau)),
-        x8(&Out::matrix(&d.mass)),
-        x8(&Out::vector(&d.gravity)),
+        with(&state, x8(&Out::vector(&d.tau))),
+        with(&q, x8(&Out::matrix(&d.mass))),
+        with(&q, x8(&Out::vector(&d.gravity))),
     );
-    let fd = solve::forward_dynamics_body(d, rt, true);
+    let fd = with(
+        &fd_state,
+        (
+            solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
+            solve::forward_dynamics_body(d, rt, solve::Form::Zmm8),
+        ),
+    );
     // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
     // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
     // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
@@ -447,7 +466,11 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
             .count()
     };
     let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
-    let f = |name: &str, args: &[&str], shape: &[usize], body: TokenStream, nodes: usize| {
+    let f = |name: &str,
+             args: &[&str],
+             shape: &[usize],
+             body: (TokenStream, TokenStream),
+             nodes: usize| {
         let b = Batched {
             rt,
             dof: n,
@@ -469,7 +492,7 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let per_state = quote! {
         #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
     };
-    let reg = x8(&Out::matrix(&d.regressor));
+    let reg = with(&state, x8(&Out::matrix(&d.regressor)));
     let regressor = Batched {
         rt,
         dof: n,
@@ -477,27 +500,16 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         group: 8,
         fallback: (nodes(&reg_ids) >= 400).then_some(per_state),
     }
-    .function(
-        "regressor_x8",
-        &["q", "qd", "qdd"],
-        &[n, p],
-        quote!(#state #reg),
-    );
+    .function("regressor_x8", &["q", "qd", "qdd"], &[n, p], reg);
     [
-        f(
-            "inverse_dynamics_x8",
-            &["q", "qd", "qdd"],
-            &[n],
-            quote!(#state #tau),
-            0,
-        ),
-        f("mass_matrix_x8", &["q"], &[n, n], quote!(#q #mass), 0),
-        f("gravity_x8", &["q"], &[n], quote!(#q #grav), 0),
+        f("inverse_dynamics_x8", &["q", "qd", "qdd"], &[n], tau, 0),
+        f("mass_matrix_x8", &["q"], &[n, n], mass, 0),
+        f("gravity_x8", &["q"], &[n], grav, 0),
         f(
             "forward_dynamics_x8",
             &["q", "qd", "tau"],
             &[n],
-            quote!(#fd_state #fd),
+            fd,
             nodes(&fd_ids),
         ),
         regressor,
@@ -537,7 +549,7 @@ impl Batched<'_> {
         name: &str,
         args: &[&str],
         shape: &[usize],
-        body: TokenStream,
+        (body, body_zmm): (TokenStream, TokenStream),
     ) -> TokenStream {
         let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
         let group = Literal::usize_unsuffixed(self.group);
@@ -624,7 +636,11 @@ impl Batched<'_> {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
             unsafe fn all_avx512(#args8) -> #ret8 {
-                lanes::<8, #rt::Fused>(#call)
+                // The lane count of `zeros` in the body.
+                const L: usize = 8;
+                type T = #rt::Fused;
+                use #rt::Arith as _;
+                #body_zmm
             }
             #[cfg(target_arch = "x86_64")]
             if #rt::has_avx512() {

@@ -22,6 +22,8 @@ struct Schedule<'g> {
     fusable: Vec<bool>,
     /// Which nodes are outputs of the function.
     root: Vec<bool>,
+    /// Whether lane values are `Zmm8` registers.
+    zmm: bool,
 }
 
 /// How many times each node is used by the others and by the outputs. A negation is rendered
@@ -99,6 +101,7 @@ impl Schedule<'_> {
             lanes: Lanes::One,
             tangents: &self.tangents,
             fusable: &self.fusable,
+            zmm: self.zmm,
         };
         let value = expr.render(id).0;
         self.names = expr.names;
@@ -122,7 +125,10 @@ impl Schedule<'_> {
         let value = self.render(id);
         let rt = self.rt;
         let value = match lanes {
-            Lanes::Arrays => quote!(#rt::Lanes::from(#value).to_array()),
+            Lanes::Arrays => {
+                let v = super::emit::lane_value(rt, value, self.zmm);
+                quote!(#v.to_array())
+            }
             Lanes::One | Lanes::X8 | Lanes::Tangent => value,
         };
         let index = path.iter().map(|&i| Literal::usize_unsuffixed(i));
@@ -284,16 +290,28 @@ fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
 
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    body(graph, out, rt, Lanes::One, false)
+    body(graph, out, rt, Lanes::One, false, false)
 }
 
 /// [`function_body`] with outputs of the given lane type, for a variant body with a type `T: Arith` in scope, which computes each a·b + c
 /// whose product is used nowhere else as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
 pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, true)
+    body(graph, out, rt, lanes, true, false)
 }
 
-fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) -> TokenStream {
+/// [`arith_body`] on `Zmm8` registers rather than `Lanes` (the batched AVX-512 variant).
+pub(super) fn zmm_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
+    body(graph, out, rt, lanes, true, true)
+}
+
+fn body(
+    graph: &Graph,
+    out: &Out,
+    rt: &TokenStream,
+    lanes: Lanes,
+    fuse: bool,
+    zmm: bool,
+) -> TokenStream {
     let mut roots = Vec::new();
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
@@ -320,6 +338,9 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) ->
             (Lanes::X8 | Lanes::Arrays, false) => {
                 quote!(let (sin_q, cos_q) = #rt::Lanes::sin_cos_joints(&q);)
             }
+            (Lanes::X8 | Lanes::Arrays, true) if zmm => {
+                quote!(let (sin_q, cos_q) = #rt::Zmm8::sin_cos_joints(&q);)
+            }
             (Lanes::X8 | Lanes::Arrays, true) => {
                 quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)
             }
@@ -342,6 +363,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) ->
             Vec::new()
         },
         root,
+        zmm,
     };
     // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
     // rather than as one literal at the end, which kept every intermediate value live to the
@@ -378,6 +400,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, fuse: bool) ->
         lanes,
         tangents: &s.tangents,
         fusable: &s.fusable,
+        zmm,
     }
     .out(out);
     quote! {

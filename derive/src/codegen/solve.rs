@@ -6,7 +6,7 @@ use quote::{format_ident, quote};
 
 use super::emit::Lanes;
 use super::emit::Out;
-use super::schedule::arith_body;
+use super::schedule::{arith_body, zmm_body};
 use crate::derivation::Derivation;
 
 fn m(i: usize, j: usize) -> Ident {
@@ -80,7 +80,7 @@ fn substitute(n: usize) -> TokenStream {
 }
 
 /// M's lower triangle and h from one graph pass, the LDLᵀ factors, and q̈ as `x_0 ..`.
-fn factor_and_solve(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
+fn factor_and_solve(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
     let mut names = Vec::new();
@@ -92,8 +92,12 @@ fn factor_and_solve(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
     }
     ids.extend(&d.bias);
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
-    let lanes = if x8 { Lanes::X8 } else { Lanes::One };
-    let values = arith_body(&d.graph, &Out::vector(&ids), rt, lanes);
+    let out = Out::vector(&ids);
+    let values = match form {
+        Form::Scalar => arith_body(&d.graph, &out, rt, Lanes::One),
+        Form::Lanes => arith_body(&d.graph, &out, rt, Lanes::X8),
+        Form::Zmm8 => zmm_body(&d.graph, &out, rt, Lanes::X8),
+    };
     let (fact, solve) = (factorise(n), substitute(n));
     quote! {
         let [#(#names),*] = { #values };
@@ -102,15 +106,24 @@ fn factor_and_solve(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
     }
 }
 
-/// The body of `forward_dynamics` (or, with `x8`, of `forward_dynamics_x8` on lanes): M's lower
-/// triangle and h from one graph pass, then LDLᵀ.
-pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, x8: bool) -> TokenStream {
-    let statements = factor_and_solve(d, rt, x8);
+/// Which form of a function a body is written for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    Scalar,
+    /// The batched forms on `Lanes<L>`.
+    Lanes,
+    /// The batched forms' AVX-512 variant, on `Zmm8` registers.
+    Zmm8,
+}
+
+/// The body of `forward_dynamics` (or of `forward_dynamics_x8` on lanes): M's lower triangle
+/// and h from one graph pass, then LDLᵀ.
+pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
+    let statements = factor_and_solve(d, rt, form);
     let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
-    let result = if x8 {
-        quote!([#(#xs.to_array()),*])
-    } else {
-        quote!([#(#xs),*])
+    let result = match form {
+        Form::Scalar => quote!([#(#xs),*]),
+        Form::Lanes | Form::Zmm8 => quote!([#(#xs.to_array()),*]),
     };
     quote! {
         #statements
@@ -199,7 +212,7 @@ fn group_matrix(
 /// solve M Z = −∂τ/∂x, four columns a vector operation, and M X = I for M⁻¹.
 pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let n = d.dof;
-    let statements = factor_and_solve(d, rt, false);
+    let statements = factor_and_solve(d, rt, Form::Scalar);
     let xs = (0..n).map(|i| format_ident!("x_{}", i));
     let tangents = arith_body(
         &d.graph,
