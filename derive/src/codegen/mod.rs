@@ -483,11 +483,10 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
     // arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the scalar
     // regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and the
-    // Panda, with half the Panda's machine code. With AVX-512 (eight lanes a register, 32 of
-    // them) the lane body was faster again (UR5 229 against 291 ns per state, Panda 384 against
-    // 483), but not kept: it cost 16 s of the generated crate's cold build. Small regressors run
-    // on lanes everywhere: the 2R arm's took 10 ns per state so, and 55 ns by eight scalar
-    // calls, whose copying then dominates.
+    // Panda, with half the Panda's machine code; that stays the AVX2 and default variants'
+    // form. On `Zmm8` registers (AVX-512) the lane body is what it should be: UR5 40 against 291
+    // ns per state, Panda 61 against 481. Small regressors run on lanes everywhere: the 2R arm's
+    // took 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
     let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
     let per_state = quote! {
         #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
@@ -651,6 +650,7 @@ impl Batched<'_> {
         if let Some(fallback) = &self.fallback {
             return quote! {
                 fn #name(#args8) -> #ret8 {
+                    #avx512
                     #fallback
                 }
             };
