@@ -102,6 +102,11 @@ fn main() {
     if std::env::var_os("SYMDYN_SIDE_PORTABLE").is_some() {
         symdyn::allow_avx2(false);
     }
+    // `SYMDYN_SIDE_NO_AVX512=1` times the AVX2 variants of the batched forms, as on a CPU with
+    // AVX2 but not AVX-512.
+    if std::env::var_os("SYMDYN_SIDE_NO_AVX512").is_some() {
+        symdyn::allow_avx512(false);
+    }
     bench::<robots::Planar2r, 2, 20>();
     bench::<robots::Ur5, 6, 60>();
     bench::<robots::Panda, 7, 70>();
