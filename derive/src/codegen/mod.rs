@@ -635,7 +635,8 @@ impl Batched<'_> {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
             unsafe fn all_avx512(#args8) -> #ret8 {
-                // The lane count of `zeros` in the body.
+                // The lane count of the zeros an output starts as (not every body has them).
+                #[allow(dead_code)]
                 const L: usize = 8;
                 type T = #rt::Fused;
                 use #rt::Arith as _;
