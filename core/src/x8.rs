@@ -1,9 +1,10 @@
-//! Lanes of f64, for the batched (`_x8`) forms of the generated functions: a plain array whose
-//! element-wise arithmetic the compiler vectorises, mixed freely with f64 (θ and constants stay
-//! scalars), and the shared sin/cos kernel. A batched function takes eight states and runs its
-//! body on as many lanes as one register holds (two with SSE2, four in its AVX2 variant), once
-//! per group: measured, eight lanes at once kept four times the values live and spilled the
-//! larger functions (the Panda's batched regressor ran slower per state than the scalar one).
+//! Lanes of f64, for the batched (`_x8`) forms of the generated functions in their AVX2 and
+//! portable variants: a plain array whose element-wise arithmetic the compiler vectorises, mixed
+//! freely with f64 (θ and constants stay scalars), and the shared sin/cos kernel. A batched
+//! function takes eight states and runs its body on eight lanes at once, or for a large body on
+//! two groups of four (measured: eight kept twice the values live and spilled the Panda's
+//! forward dynamics). The AVX-512 variant runs on [`Zmm8`](crate::Zmm8) registers instead.
+//! Also here: which variant the generated functions take ([`has_avx2`], [`has_avx512`]).
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
