@@ -216,26 +216,13 @@ impl<const M: usize, const K: usize, const N: usize> PutLanes<[[[f64; M]; K]; N]
 
 /// Whether the generated functions take their AVX2 variants (four lanes an instruction instead
 /// of two, and a·b + c fused): the CPU runs AVX2 and FMA with the OS saving its registers,
-/// detected once, unless
-/// [`allow_avx2`]`(false)` said otherwise. core has no `is_x86_feature_detected!`, so this reads
-/// CPUID and XCR0 itself.
+/// detected once, unless [`allow_avx2`]`(false)` said otherwise. core has no
+/// `is_x86_feature_detected!`, so this reads CPUID and XCR0 itself.
 #[cfg(target_arch = "x86_64")]
 #[inline]
 pub fn has_avx2() -> bool {
-    use core::sync::atomic::Ordering;
-    match AVX2.load(Ordering::Relaxed) {
-        0 => {
-            let yes = detect_avx2();
-            AVX2.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
-            yes
-        }
-        v => v == 2,
-    }
+    AVX2.get(detect_avx2)
 }
-
-/// Whether the generated functions may take their AVX2 variants: 0 not yet known, 1 no, 2 yes.
-#[cfg(target_arch = "x86_64")]
-static AVX2: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0);
 
 /// Lets the generated functions take their AVX2 variants where the CPU has AVX2 (the default),
 /// or keeps them to the portable ones. The two differ only in the rounding of fused
@@ -243,10 +230,7 @@ static AVX2: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0)
 /// the portable variants.
 pub fn allow_avx2(allowed: bool) {
     #[cfg(target_arch = "x86_64")]
-    AVX2.store(
-        if allowed && detect_avx2() { 2 } else { 1 },
-        core::sync::atomic::Ordering::Relaxed,
-    );
+    AVX2.set(allowed, detect_avx2);
     #[cfg(not(target_arch = "x86_64"))]
     let _ = allowed;
 }
@@ -258,17 +242,7 @@ pub fn allow_avx2(allowed: bool) {
 #[cfg(target_arch = "x86_64")]
 #[inline]
 pub fn has_avx512() -> bool {
-    has_avx2() && {
-        use core::sync::atomic::Ordering;
-        match AVX512.load(Ordering::Relaxed) {
-            0 => {
-                let yes = detect_avx512();
-                AVX512.store(if yes { 2 } else { 1 }, Ordering::Relaxed);
-                yes
-            }
-            v => v == 2,
-        }
-    }
+    has_avx2() && AVX512.get(detect_avx512)
 }
 
 /// Never off x86_64.
@@ -278,21 +252,47 @@ pub fn has_avx512() -> bool {
     false
 }
 
-/// As [`AVX2`], for AVX-512.
-#[cfg(target_arch = "x86_64")]
-static AVX512: core::sync::atomic::AtomicU8 = core::sync::atomic::AtomicU8::new(0);
-
 /// Lets the generated functions take their AVX-512 variants where the CPU has AVX-512 (the
 /// default), or keeps them to the AVX2 ones (which compute the same bits), for testing and
 /// timing.
 pub fn allow_avx512(allowed: bool) {
     #[cfg(target_arch = "x86_64")]
-    AVX512.store(
-        if allowed && detect_avx512() { 2 } else { 1 },
-        core::sync::atomic::Ordering::Relaxed,
-    );
+    AVX512.set(allowed, detect_avx512);
     #[cfg(not(target_arch = "x86_64"))]
     let _ = allowed;
+}
+
+/// Whether the generated functions may take one kind of variant: 0 not yet known, 1 no, 2 yes.
+#[cfg(target_arch = "x86_64")]
+struct Switch(core::sync::atomic::AtomicU8);
+
+#[cfg(target_arch = "x86_64")]
+static AVX2: Switch = Switch(core::sync::atomic::AtomicU8::new(0));
+#[cfg(target_arch = "x86_64")]
+static AVX512: Switch = Switch(core::sync::atomic::AtomicU8::new(0));
+
+#[cfg(target_arch = "x86_64")]
+impl Switch {
+    /// The switch, detected on first use.
+    #[inline]
+    fn get(&self, detect: fn() -> bool) -> bool {
+        match self.0.load(core::sync::atomic::Ordering::Relaxed) {
+            0 => {
+                self.set(true, detect);
+                self.0.load(core::sync::atomic::Ordering::Relaxed) == 2
+            }
+            v => v == 2,
+        }
+    }
+
+    /// On where the CPU allows and `allowed` says so, else off.
+    fn set(&self, allowed: bool, detect: fn() -> bool) {
+        let on = allowed && detect();
+        self.0.store(
+            if on { 2 } else { 1 },
+            core::sync::atomic::Ordering::Relaxed,
+        );
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
