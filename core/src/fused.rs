@@ -3,7 +3,7 @@
 //!
 //! The choice is a type, [`Arith`], so that one generic body serves both variants and the
 //! batched forms fuse exactly the operations the scalar ones do (equal bits lane by lane).
-//! Measured on the UR5 and the Panda: τ 1.10-1.14×, g 1.10-1.12×, Y 1.15-1.27× faster.
+//! Measured on the UR5 and the Panda: τ 1.14×, g 1.10-1.2×, C and ∂τ 1.13-1.18× faster.
 
 use crate::trig::KernelTrig;
 use crate::x8::Lanes;

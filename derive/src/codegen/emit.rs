@@ -78,7 +78,7 @@ pub(super) struct Emitter<'g> {
     pub(super) lanes: Lanes,
     /// Which nodes are tangents (empty when the function has none).
     pub(super) tangents: &'g [bool],
-    /// The products (by node) whose one use is a sum, which then renders as
+    /// The products (by node) every use of which is a sum, which then renders as
     /// `T::mul_add(a, b, c)`, for a body with `T: Arith` in scope; empty when not fusing.
     pub(super) fusable: &'g [bool],
     /// Whether lane values are `Zmm8` registers (the batched AVX-512 variant), not `Lanes`.

@@ -294,7 +294,7 @@ pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream 
 }
 
 /// [`function_body`] with outputs of the given lane type, for a variant body with a type `T: Arith` in scope, which computes each a·b + c
-/// whose product is used nowhere else as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
+/// whose product has no use but sums as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
 pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
     body(graph, out, rt, lanes, true, false)
 }
