@@ -14,11 +14,12 @@ pub(super) fn mass_matrix(
     graph: &mut Graph,
     model: &Model,
     transforms: &[(M3, V3)],
+    q: &[Id],
 ) -> Vec<Vec<Id>> {
     let theta: Vec<Id> = (0..model.param_count())
         .map(|k| graph.var(Var::Theta(k as u16)))
         .collect();
-    let mass_body = body_mass_matrix(&mut Ctx { g: graph }, model, transforms, &theta);
+    let mass_body = body_mass_matrix(&mut Ctx { g: graph }, model, transforms, q, &theta);
     project_matrix(graph, model, &mass_body)
 }
 
@@ -28,10 +29,10 @@ fn composite_bodies(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
+    q: &[Id],
     theta: &[Id],
 ) -> (Vec<Id>, Vec<V3>, Vec<M3>) {
     let n = model.bodies.len();
-    let zero = cx.g.zero();
     let mut mc: Vec<Id> = (0..n).map(|i| theta[i * PARAMS_PER_BODY]).collect();
     let mut hc: Vec<V3> = (0..n)
         .map(|i| [1, 2, 3].map(|k| theta[i * PARAMS_PER_BODY + k]))
@@ -49,16 +50,7 @@ fn composite_bodies(
         let (r, pos) = transforms[c];
         // First moment about the child origin, in the parent frame, and the rotated inertia.
         let hr = cx.mat_vec(&r, hc[c]);
-        let ri = cx.mat_mul(&r, &ic[c]);
-        let mut irot = [[zero; 3]; 3];
-        for a in 0..3 {
-            for b in a..3 {
-                let row = [r[b][0], r[b][1], r[b][2]];
-                let v = cx.dot(ri[a], row);
-                irot[a][b] = v;
-                irot[b][a] = v;
-            }
-        }
+        let irot = rotate_inertia(cx, &model.bodies[c], q[c], &r, &ic[c]);
         // Shift from the child origin (at pos) to the parent origin:
         // I_O = I − m [p]×[p]× − [p]×[h]× − [h]×[p]×, h the first moment about the child origin.
         let m = mc[c];
@@ -100,11 +92,12 @@ fn body_mass_matrix(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
+    q: &[Id],
     theta: &[Id],
 ) -> Vec<Vec<Id>> {
     let n = model.bodies.len();
     let zero = cx.g.zero();
-    let (mc, hc, ic) = composite_bodies(cx, model, transforms, theta);
+    let (mc, hc, ic) = composite_bodies(cx, model, transforms, q, theta);
     let mut mass = vec![vec![zero; n]; n];
     for i in 0..n {
         let body = &model.bodies[i];
@@ -133,4 +126,79 @@ fn body_mass_matrix(
         }
     }
     mass
+}
+
+/// R I Rᵀ for body `body`'s joint rotation R = R₀ R_q(q). About a coordinate axis ±e_k and with
+/// R₀ a signed permutation (constant folding makes it free), R_q I R_qᵀ is written in the
+/// double angle: with d = I_aa − I_bb, S = sin² q and P = ± sin q cos q,
+/// I'_aa = I_aa − u, I'_bb = I_bb + u with u = S d + 2P I_ab, I'_ab = P d + (1 − 2S) I_ab,
+/// and (I'_ak, I'_bk) the plane rotation of (I_ak, I_bk): 8 products instead of 18.
+fn rotate_inertia(cx: &mut Ctx, body: &crate::model::Body, q: Id, r: &M3, inertia: &M3) -> M3 {
+    let coordinate_axis = body.axis.iter().position(|&x| x.abs() == 1.0);
+    let permutation = body
+        .origin
+        .rotation
+        .iter()
+        .flatten()
+        .filter(|&&x| x != 0.0)
+        .count()
+        == 3;
+    match (body.kind, coordinate_axis) {
+        (JointKind::Revolute, Some(k)) if permutation => {
+            let sign = body.axis[k];
+            let local = rotate_about_axis(cx, k, sign, q, inertia);
+            let r0 = cx.mconst(body.origin.rotation);
+            conjugate(cx, &r0, &local)
+        }
+        _ => conjugate(cx, r, inertia),
+    }
+}
+
+/// R_q I R_qᵀ for the rotation by q about sign · e_k, in the double angle (see `rotate_inertia`).
+fn rotate_about_axis(cx: &mut Ctx, k: usize, sign: f64, q: Id, i: &M3) -> M3 {
+    // (a, b, k) is a right-handed cyclic order, in which R_q's plane block is [[c, −s], [s, c]].
+    let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+    let s = cx.g.sin(q);
+    let c = cx.g.cos(q);
+    let sgn = cx.c(sign);
+    let s = cx.g.mul(sgn, s);
+    let ss = cx.g.mul(s, s);
+    let p = cx.g.mul(s, c);
+    let two = cx.c(2.0);
+    let p2 = cx.g.mul(two, p);
+    let one = cx.c(1.0);
+    let ss2 = cx.g.mul(two, ss);
+    let c2 = cx.g.sub(one, ss2);
+    let d = cx.g.sub(i[a][a], i[b][b]);
+    let sd = cx.g.mul(ss, d);
+    let pab = cx.g.mul(p2, i[a][b]);
+    let u = cx.g.add(sd, pab);
+    let mut out = *i;
+    out[a][a] = cx.g.sub(i[a][a], u);
+    out[b][b] = cx.g.add(i[b][b], u);
+    let pd = cx.g.mul(p, d);
+    let cab = cx.g.mul(c2, i[a][b]);
+    out[a][b] = cx.g.add(pd, cab);
+    out[b][a] = out[a][b];
+    let (cak, sbk) = (cx.g.mul(c, i[a][k]), cx.g.mul(s, i[b][k]));
+    let (sak, cbk) = (cx.g.mul(s, i[a][k]), cx.g.mul(c, i[b][k]));
+    out[a][k] = cx.g.sub(cak, sbk);
+    out[b][k] = cx.g.add(sak, cbk);
+    out[k][a] = out[a][k];
+    out[k][b] = out[b][k];
+    out
+}
+
+/// R I Rᵀ for a symmetric I, computing the upper triangle once.
+fn conjugate(cx: &mut Ctx, r: &M3, inertia: &M3) -> M3 {
+    let ri = cx.mat_mul(r, inertia);
+    let mut out = *inertia;
+    for a in 0..3 {
+        for b in a..3 {
+            let v = cx.dot(ri[a], r[b]);
+            out[a][b] = v;
+            out[b][a] = v;
+        }
+    }
+    out
 }

@@ -77,9 +77,9 @@ pub fn derive(model: &Model) -> Derivation {
     let gravity = graph.substitute(&tau, |v| {
         matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
     });
-    let mass = composite::mass_matrix(&mut graph, model, &transforms);
+    let mass = composite::mass_matrix(&mut graph, model, &transforms, &q);
     let coriolis = christoffel(&mut graph, &tau, dof);
-    let regressor = regressor::regressor(&mut graph, model, &transforms, &inertia_coeffs, &tau);
+    let regressor = regressor::regressor(&mut graph, model, &transforms, &motion, &inertia_coeffs);
     let regressor_sl = regressor::regressor_sl(&mut graph, &tau, dof, p);
     // Created last, so that the functions above keep their nodes and their emitted code.
     let bias = graph.substitute(&tau, |v| matches!(v, Var::Qdd(_)).then_some(zero));

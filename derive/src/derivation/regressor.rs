@@ -1,6 +1,7 @@
 //! The regressors: τ and M a + C v + g are linear in θ, so their θ-gradients are Y and Y_sl.
 
-use super::ctx::Ctx;
+use super::ctx::{velocity_matrix, Ctx};
+use super::kinematics::Motion;
 use super::newton_euler::project;
 use super::{M3, V3};
 use crate::expr::{Graph, Id, Var};
@@ -24,26 +25,27 @@ pub(super) fn theta_jacobian(
     y
 }
 
-fn inertia_column(j: usize) -> bool {
-    j % PARAMS_PER_BODY >= 4
-}
-
-/// Y with τ = Y θ. The mass and first-moment columns are θ-derivatives of τ. The inertia
-/// columns directly: body k's moment n_k = Σ_j I_j c_j reaches revolute joint i (an ancestor)
-/// as u_ik · n_k with u_ik = R_{i←k}ᵀ k_i, so Y_{i,(k,I_j)} = u_ik · c_j. This costs one
-/// rotation per (i, k) pair instead of one per column and pair.
+/// Y with τ = Y θ, one body-joint pair at a time. Body k's wrench (f, n) about its origin
+/// reaches joint i (an ancestor, or k itself) as τ_i = u_ik · n + w_ik · f, with
+/// (u, w) = (k_i, 0) for a revolute joint i, (0, k_i) for a prismatic one, and, a step from
+/// the parent p of k, u_ik = Rᵀ u_ip and w_ik = Rᵀ (w_ip + u_ip × p_k). Since f = m a + K h and
+/// n = Σ_j I_j c_j + h × a, the pair's ten entries are w·a, Kᵀw + a × u and u·c_j: two
+/// rotations per pair, where differentiating τ carried each mass and first-moment column up
+/// the tree with a rotation per column and step (UR5: 631 products down to 469, Panda: 1137
+/// to 952; 161 → 134 ns and 220 → 207 ns).
 pub(super) fn regressor(
     graph: &mut Graph,
     model: &Model,
     transforms: &[(M3, V3)],
+    motion: &Motion,
     inertia_coeffs: &[[V3; 6]],
-    tau: &[Id],
 ) -> Vec<Vec<Id>> {
     let p = model.param_count();
-    let mut regressor = theta_jacobian(graph, tau, p, |j| !inertia_column(j));
     let mut cx = Ctx { g: graph };
-    let body_rows = inertia_rows(&mut cx, model, transforms, inertia_coeffs);
-    for col in (0..p).filter(|&j| inertia_column(j)) {
+    let body_rows = body_rows(&mut cx, model, transforms, motion, inertia_coeffs);
+    let zero = cx.g.zero();
+    let mut regressor = vec![vec![zero; p]; model.dof()];
+    for col in 0..p {
         let column: Vec<Id> = body_rows.iter().map(|r| r[col]).collect();
         for (i, id) in project(cx.g, model, &column).into_iter().enumerate() {
             regressor[i][col] = id;
@@ -52,37 +54,64 @@ pub(super) fn regressor(
     regressor
 }
 
-/// The inertia columns of each body joint's row (the others left zero).
-fn inertia_rows(
+/// The regressor rows of the body joints (columns of bodies that are not descendants left zero).
+fn body_rows(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
+    motion: &Motion,
     inertia_coeffs: &[[V3; 6]],
 ) -> Vec<Vec<Id>> {
     let n = model.bodies.len();
     let zero = cx.g.zero();
-    let mut body_rows = vec![vec![zero; model.param_count()]; n];
-    for i in 0..n {
-        if model.bodies[i].kind != JointKind::Revolute {
-            continue;
-        }
-        let mut u: Vec<Option<V3>> = vec![None; n];
-        u[i] = Some(cx.vconst(model.bodies[i].axis));
+    let z3 = [zero; 3];
+    let mut rows = vec![vec![zero; model.param_count()]; n];
+    for (i, row) in rows.iter_mut().enumerate() {
+        let axis = cx.vconst(model.bodies[i].axis);
+        let mut uw: Vec<Option<(V3, V3)>> = vec![None; n];
+        uw[i] = Some(match model.bodies[i].kind {
+            JointKind::Revolute => (axis, z3),
+            JointKind::Prismatic => (z3, axis),
+        });
         for k in i + 1..n {
-            if let Some(up) = model.bodies[k].parent.and_then(|pk| u[pk]) {
-                u[k] = Some(cx.mat_t_vec(&transforms[k].0, up));
+            if let Some((u, w)) = model.bodies[k].parent.and_then(|pk| uw[pk]) {
+                let (r, pos) = transforms[k];
+                let u_x_p = cx.cross(u, pos);
+                let wp = cx.vadd(w, u_x_p);
+                uw[k] = Some((cx.mat_t_vec(&r, u), cx.mat_t_vec(&r, wp)));
             }
         }
-        for (k, uk) in u.iter().enumerate() {
-            let Some(uk) = uk else { continue };
-            for (j, c) in inertia_coeffs[k].iter().enumerate() {
-                body_rows[i][k * PARAMS_PER_BODY + 4 + j] = cx.dot(*uk, *c);
-            }
+        for (k, pair) in uw.iter().enumerate() {
+            let Some((u, w)) = *pair else { continue };
+            let entries = pair_entries(cx, motion, &inertia_coeffs[k], k, u, w);
+            row[k * PARAMS_PER_BODY..(k + 1) * PARAMS_PER_BODY].copy_from_slice(&entries);
         }
     }
-    body_rows
+    rows
 }
 
+/// The ten entries of joint (u, w) and body k: ∂(u·n + w·f)/∂θ_k.
+fn pair_entries(
+    cx: &mut Ctx,
+    motion: &Motion,
+    coeffs: &[V3; 6],
+    k: usize,
+    u: V3,
+    w: V3,
+) -> [Id; PARAMS_PER_BODY] {
+    let a = motion.acc[k];
+    // The same K as the wrench's, shared through hash-consing.
+    let (kv, _) = velocity_matrix(cx.g, motion.omega[k], motion.omega_dot[k]);
+    let kt_w = cx.mat_t_vec(&kv, w);
+    let a_x_u = cx.cross(a, u);
+    let h = cx.vadd(kt_w, a_x_u);
+    let mut out = [cx.dot(w, a); PARAMS_PER_BODY];
+    out[1..4].copy_from_slice(&h);
+    for (j, c) in coeffs.iter().enumerate() {
+        out[4 + j] = cx.dot(u, *c);
+    }
+    out
+}
 /// Y_sl with M a + C v + g = Y_sl θ: M a + g = τ(q, 0, a) and C v = ½ Σ_j ∂τ/∂q̇_j v_j, the
 /// derivative of τ along v in q̇.
 pub(super) fn regressor_sl(graph: &mut Graph, tau: &[Id], dof: usize, p: usize) -> Vec<Vec<Id>> {
