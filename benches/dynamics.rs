@@ -34,8 +34,11 @@ fn batches<const N: usize>(xs: &[State<N>]) -> Vec<[[[f64; 8]; N]; 3]> {
 
 type Group<'a> = BenchmarkGroup<'a, criterion::measurement::WallTime>;
 
-/// Times `f` over every state. The whole result goes through `black_box`: were one entry
-/// taken, the compiler would drop the code of the others.
+/// Times `f` over every state. A reference to the whole result goes through `black_box`: were
+/// one entry taken, the compiler would drop the code of the others, and were the value moved
+/// in, each call would pay a copy of its output (a memcpy whose wide loads wait on the
+/// function's scalar stores: it made the UR5's M 1.6x slower) that a caller keeping the result
+/// where the function wrote it does not.
 fn per_state<const N: usize, T>(
     g: &mut Group,
     name: &str,
@@ -45,7 +48,8 @@ fn per_state<const N: usize, T>(
     g.bench_function(name, |b| {
         b.iter(|| {
             for x in xs {
-                black_box(f(black_box(x)));
+                let r = f(black_box(x));
+                black_box(&r);
             }
         })
     });
@@ -60,7 +64,8 @@ fn per_batch<const N: usize, T>(
     g.bench_function(name, |b| {
         b.iter(|| {
             for x in xs {
-                black_box(f(black_box(x)));
+                let r = f(black_box(x));
+                black_box(&r);
             }
         })
     });

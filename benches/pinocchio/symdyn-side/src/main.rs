@@ -27,14 +27,19 @@ fn repetitions() -> usize {
     }
 }
 
-/// The whole result goes through `black_box`: were one entry taken, the compiler would drop
-/// the code of the others.
+/// A reference to the whole result goes through `black_box`: were one entry taken, the
+/// compiler would drop the code of the others.
 fn time_ns<T>(mut f: impl FnMut(usize) -> T) -> f64 {
     let mut best = f64::INFINITY;
     for _ in 0..repetitions() {
         let t0 = Instant::now();
         for k in 0..S {
-            black_box(f(black_box(k)));
+            // A reference, not the value: moving the result into `black_box` copied it, a
+            // memcpy whose wide loads wait on the function's scalar stores (the UR5's M took
+            // 73 ns with it, 46 without). A caller that keeps the result where the function
+            // wrote it does not pay that, nor does Pinocchio writing into its `Data`.
+            let r = f(black_box(k));
+            black_box(&r);
         }
         best = best.min(t0.elapsed().as_nanos() as f64 / S as f64);
     }
@@ -78,11 +83,11 @@ fn bench<R: Robot<N, P>, const N: usize, const P: usize>() {
             }
         })
     };
-    if want("inverse_dynamics_x8") { report("inverse_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::inverse_dynamics_x8(q, v, a, &t)); })); }
-    if want("mass_matrix_x8") { report("mass_matrix_x8", per_batch(&|(q, _, _)| { black_box(R::mass_matrix_x8(q, &t)); })); }
-    if want("gravity_x8") { report("gravity_x8", per_batch(&|(q, _, _)| { black_box(R::gravity_x8(q, &t)); })); }
-    if want("regressor_x8") { report("regressor_x8", per_batch(&|(q, v, a)| { black_box(R::regressor_x8(q, v, a)); })); }
-    if want("forward_dynamics_x8") { report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(R::forward_dynamics_x8(q, v, a, &t)); })); }
+    if want("inverse_dynamics_x8") { report("inverse_dynamics_x8", per_batch(&|(q, v, a)| { black_box(&R::inverse_dynamics_x8(q, v, a, &t)); })); }
+    if want("mass_matrix_x8") { report("mass_matrix_x8", per_batch(&|(q, _, _)| { black_box(&R::mass_matrix_x8(q, &t)); })); }
+    if want("gravity_x8") { report("gravity_x8", per_batch(&|(q, _, _)| { black_box(&R::gravity_x8(q, &t)); })); }
+    if want("regressor_x8") { report("regressor_x8", per_batch(&|(q, v, a)| { black_box(&R::regressor_x8(q, v, a)); })); }
+    if want("forward_dynamics_x8") { report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(&R::forward_dynamics_x8(q, v, a, &t)); })); }
 }
 
 /// The θ-baked variants (inherent functions of each type, so one macro arm per robot).
