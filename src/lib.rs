@@ -21,7 +21,7 @@ pub use symdyn_core::{
     FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
 #[cfg(target_arch = "x86_64")]
-pub use symdyn_core::{Avx4, Fused, Zmm8, ZmmValue};
+pub use symdyn_core::{Avx4, Fused, Wide, Zmm8, ZmmValue};
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};
 pub use symdyn_macros::robot;

@@ -60,6 +60,34 @@ impl Arith for Fused {
     }
 }
 
+/// The arithmetic of the AVX-512 variants of the scalar functions: [`Fused`]'s, with the sin/cos
+/// kernel called out of line on 256-bit vectors. Inlined into an AVX-512 body, the compiler
+/// runs the kernel's eight-lane block in one 512-bit register, and the core's 512-bit mode then
+/// slowed the whole function (the UR5's τ: 69 → 112 ns).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub struct Wide;
+
+#[cfg(target_arch = "x86_64")]
+impl Arith for Wide {
+    #[inline(always)]
+    fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+        a.fused(b, c)
+    }
+
+    #[inline(always)]
+    fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+        #[inline(never)]
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn kernel<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+            crate::trig::sin_cos_joints_by::<Fused, N>(x)
+        }
+        // SAFETY: `Wide` is the arithmetic of variants that run only where the CPU has AVX-512,
+        // and with it AVX2 and FMA.
+        unsafe { kernel(x) }
+    }
+}
+
 impl Arith for Split {
     #[inline(always)]
     fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {

@@ -16,6 +16,8 @@ mod zmm;
 
 #[cfg(target_arch = "x86_64")]
 pub use fused::Fused;
+#[cfg(target_arch = "x86_64")]
+pub use fused::Wide;
 pub use fused::{Arith, MulAdd, Split};
 #[cfg(target_arch = "x86_64")]
 pub use tangent::Avx4;

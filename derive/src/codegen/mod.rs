@@ -91,7 +91,7 @@ pub fn robot_items(
         params: d.params,
     };
     let (tau_nom, mass_nom, grav_nom) = (
-        dispatch.function(
+        dispatch.wide_function(
             "inverse_dynamics_nominal",
             &["q", "qd", "qdd"],
             vn.clone(),
@@ -103,7 +103,7 @@ pub fn robot_items(
             quote!([[f64; #n]; #n]),
             nominal(&Out::matrix(&d.nominal_mass)),
         ),
-        dispatch.function(
+        dispatch.wide_function(
             "gravity_nominal",
             &["q"],
             vn,
@@ -311,21 +311,21 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         quote!((#matrix, #matrix)),
         id_derivs,
     );
-    let tau_fn = dispatch.function(
+    let tau_fn = dispatch.wide_function(
         "inverse_dynamics",
         &["q", "qd", "qdd", "theta"],
         quote!([f64; #n]),
         tau,
     );
     let mass_fn = dispatch.function("mass_matrix", &["q", "theta"], matrix.clone(), mass);
-    let grav_fn = dispatch.function("gravity", &["q", "theta"], quote!([f64; #n]), grav);
+    let grav_fn = dispatch.wide_function("gravity", &["q", "theta"], quote!([f64; #n]), grav);
     let reg_fn = dispatch.function(
         "regressor",
         &["q", "qd", "qdd"],
         quote!([[f64; #p]; #n]),
         reg,
     );
-    let fd_fn = dispatch.function(
+    let fd_fn = dispatch.wide_function(
         "forward_dynamics",
         &["q", "qd", "tau", "theta"],
         quote!([f64; #n]),
@@ -361,7 +361,7 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
 }
 
 /// Functions whose body is compiled twice: with AVX2 and FMA, taken when the CPU has them, and a
-/// portable variant. The body is generic over the tangent type `T` of the derivatives it takes
+/// portable variant (and for some a third time, with AVX-512: see [`Dispatch::wide_function`]). The body is generic over the tangent type `T` of the derivatives it takes
 /// in all directions at once (`Avx4`, or `PortableTangent`: SSE2 on x86_64), which is also its
 /// `Arith`: the AVX2 variant fuses each a·b + c (see `fusable_products`), the portable one does
 /// not. The two agree to rounding; the same variant always gives the same bits.
@@ -380,6 +380,33 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
+        self.variants(name, args, ret, body, false)
+    }
+
+    /// [`Self::function`] with a third variant where the CPU has AVX-512: the same AVX2 code,
+    /// which the compiler then gives 32 vector registers instead of 16, so that it spills less
+    /// (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns; forward dynamics 1.04x
+    /// faster). Only for functions with a vector result: on matrices the compiler's SLP
+    /// vectoriser joins stores into 512-bit registers, and the core's 512-bit mode then cost
+    /// more than the spills saved (Panda Y 187 → 231 ns, the UR5's C 104 → 153).
+    fn wide_function(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+    ) -> TokenStream {
+        self.variants(name, args, ret, body, true)
+    }
+
+    fn variants(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+        wide: bool,
+    ) -> TokenStream {
         let rt = self.rt;
         let (n, p) = (
             Literal::usize_unsuffixed(self.dof),
@@ -393,12 +420,33 @@ impl Dispatch<'_> {
         });
         let params = quote!(#(#params),*);
         let args = quote!(#(#names),*);
+        // The wide variant's `Wide` is an `Arith` but no tangent: its functions take none.
+        let bound = if wide {
+            quote!(#rt::Arith)
+        } else {
+            quote!(#rt::Tangent)
+        };
+        let wide = wide.then(|| {
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+                unsafe fn body_avx512(#params) -> #ret {
+                    // SAFETY: this variant runs only where the CPU has AVX-512.
+                    unsafe { body::<#rt::Wide>(#args) }
+                }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx512() {
+                    // SAFETY: the CPU has AVX-512 (checked just above).
+                    return unsafe { body_avx512(#args) };
+                }
+            }
+        });
         quote! {
             fn #name(#params) -> #ret {
                 /// # Safety
                 /// The CPU runs `T`'s instructions.
                 #[inline(always)]
-                unsafe fn body<T: #rt::Tangent>(#params) -> #ret {
+                unsafe fn body<T: #bound>(#params) -> #ret {
                     #body
                 }
                 #[cfg(target_arch = "x86_64")]
@@ -407,6 +455,7 @@ impl Dispatch<'_> {
                     // SAFETY: this variant runs only where the CPU has AVX2.
                     unsafe { body::<#rt::Avx4>(#args) }
                 }
+                #wide
                 #[cfg(target_arch = "x86_64")]
                 if #rt::has_avx2() {
                     // SAFETY: the CPU has AVX2 (checked just above).
