@@ -511,7 +511,7 @@ pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, cons
 
 /// The batched forms equal the scalar ones lane by lane, to the bit: both run the same
 /// operations in the same order (the compiler may not contract or reorder floating point), and
-/// the same sin/cos kernel. Forward dynamics of the batched τ returns q̈ within the solve's
+/// the same sin/cos kernel; Y to rounding, as below. Forward dynamics of the batched τ returns q̈ within the solve's
 /// rounding, cond(M) ≲ 1e4 times 1e-16 of q̈'s scale: 1e-9.
 pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
     let _variant = same_variant();
@@ -552,7 +552,12 @@ pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
             .flatten()
             .copied()
             .collect();
-        assert_eq!(yl, ys, "Y x8");
+        // The scalar Y may take its rows on lanes (the Panda's: see the generator's
+        // `regressor_on_lanes`). It runs the same products and sums, but where a lane holds an
+        // exact zero that the per-pair form had folded away, a multiply-add can take another
+        // product as its addend: an extra rounding of an intermediate below 10x the largest
+        // entry, so 1e-14 of it (measured: 4 entries of the Panda's 490 differ, by 1 ulp).
+        assert_close("Y x8", &yl, &ys, 1e-14, Some(max_abs(&ys)));
         assert_eq!(
             lane(&fd_exact),
             R::forward_dynamics(ql, qdl, qddl, &theta),

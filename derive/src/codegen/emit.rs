@@ -21,12 +21,14 @@ pub enum Out {
         lanes: usize,
         len: usize,
     },
+    /// `f64`: lane `.1` of the tangent `.0` (a zero constant is 0).
+    Lane(Id, usize),
 }
 
 impl Out {
     pub(super) fn ids(&self, acc: &mut Vec<Id>) {
         match self {
-            Out::Scalar(id) => acc.push(*id),
+            Out::Scalar(id) | Out::Lane(id, _) => acc.push(*id),
             Out::LaneRow { ids, .. } => acc.extend(ids),
             Out::Array(items) | Out::Tuple(items) => items.iter().for_each(|o| o.ids(acc)),
             Out::Pose(r, t) => {
@@ -42,6 +44,19 @@ impl Out {
 
     pub fn matrix(rows: &[Vec<Id>]) -> Out {
         Out::Array(rows.iter().map(|r| Out::vector(r)).collect())
+    }
+
+    /// A `rows × columns` matrix whose rows come `lanes` at a time: entry (i, j) is lane
+    /// i mod `lanes` of the tangent `groups[i / lanes][j]`.
+    pub fn lane_columns(groups: &[Vec<Id>], lanes: usize, rows: usize) -> Out {
+        Out::Array(
+            (0..rows)
+                .map(|i| {
+                    let row = groups[i / lanes].iter();
+                    Out::Array(row.map(|&id| Out::Lane(id, i % lanes)).collect())
+                })
+                .collect(),
+        )
     }
 
     /// An `n × n` Jacobian whose row i is the all-direction tangents `rows[i]`, one a group
@@ -252,6 +267,16 @@ impl Emitter<'_> {
         quote!(T::mul_add(#x, #y, #c))
     }
 
+    /// Lane `lane` of the tangent `id`, as an f64.
+    pub(super) fn lane(&self, id: Id, lane: usize) -> TokenStream {
+        if let Some(c) = self.graph.const_value(id) {
+            let c = Literal::f64_unsuffixed(c);
+            return quote!(#c);
+        }
+        let (rt, e, l) = (self.rt, self.render(id).0, Literal::usize_unsuffixed(lane));
+        quote!(#rt::Tangent::to_array(#e)[#l])
+    }
+
     pub(super) fn out(&self, out: &Out) -> TokenStream {
         match out {
             Out::Scalar(id) => {
@@ -271,6 +296,7 @@ impl Emitter<'_> {
                     Lanes::Tangent => e,
                 }
             }
+            Out::Lane(id, lane) => self.lane(*id, *lane),
             Out::LaneRow { ids, lanes, len } => {
                 let rt = self.rt;
                 // A group with no dependence on the variables is a constant (zero).

@@ -280,7 +280,11 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let lanes = crate::derivation::DIRECTIONS;
     let cor = body(&Out::lane_rows(&d.coriolis_dir, lanes));
     let grav = body(&Out::vector(&d.gravity));
-    let reg = body(&Out::matrix(&d.regressor));
+    let reg = if regressor_on_lanes(d) {
+        body(&Out::lane_columns(&d.regressor_dir, lanes, d.dof))
+    } else {
+        body(&Out::matrix(&d.regressor))
+    };
     let reg_sl = function_body(&d.graph, &Out::matrix(&d.regressor_sl), rt);
     let fd = solve::forward_dynamics_body(d, rt, solve::Form::Scalar);
     let id_derivs = body(&Out::Tuple(vec![
@@ -780,4 +784,22 @@ const HEADER: &str =
 pub fn format_file(tokens: TokenStream) -> String {
     let file = syn::parse2::<syn::File>(tokens).expect("generated code parses as a Rust file");
     format!("{HEADER}{}", prettyplease::unparse(&file))
+}
+
+/// Whether the scalar `regressor` takes its rows on lanes, four joints a vector operation. That
+/// form needs fewer operations, but its scalar coefficients are broadcast and its entries taken
+/// out of the lanes one by one, which only pays where it saves enough. Measured, with the lane
+/// form's share of the graph's products and sums: the Panda's Y (0.52) ran 1.19x faster,
+/// 193 -> 162 ns; the UR5's (0.82) 1.13x slower, the 2R arm's (1.36) 1.16x slower.
+fn regressor_on_lanes(d: &Derivation) -> bool {
+    let ops = |rows: &[Vec<Id>]| {
+        let roots: Vec<Id> = rows.iter().flatten().copied().collect();
+        d.graph
+            .reachable(&roots)
+            .into_iter()
+            .filter(|&id| matches!(d.graph.node(id), Node::Mul(..) | Node::Add(..)))
+            .count()
+    };
+    let (lanes, scalar) = (ops(&d.regressor_dir), ops(&d.regressor));
+    lanes * 5 <= scalar * 3
 }

@@ -117,19 +117,24 @@ impl Schedule<'_> {
         self.names[id.index()] = Some(name);
     }
 
-    /// `out[i][j]... = value of id;`, for an output leaf stored as soon as it is computed.
-    fn store(&mut self, id: Id, path: &[usize], lanes: Lanes) {
+    /// `out[i][j]... = value of id;`, for an output leaf stored as soon as it is computed: the
+    /// value, or lane `lane` of it.
+    fn store(&mut self, id: Id, (path, lane): &(Vec<usize>, Option<usize>), lanes: Lanes) {
         if self.graph.node(id) == Node::Const(0.0f64.to_bits()) {
             return; // `out` starts as zeros
         }
         let value = self.render(id);
         let rt = self.rt;
-        let value = match lanes {
-            Lanes::Arrays => {
+        let value = match (lanes, lane) {
+            (_, Some(l)) => {
+                let l = Literal::usize_unsuffixed(*l);
+                quote!(#rt::Tangent::to_array(#value)[#l])
+            }
+            (Lanes::Arrays, None) => {
                 let v = super::emit::lane_value(rt, value, self.zmm);
                 quote!(#v.to_array())
             }
-            Lanes::One | Lanes::X8 | Lanes::Tangent => value,
+            (Lanes::One | Lanes::X8 | Lanes::Tangent, None) => value,
         };
         let index = path.iter().map(|&i| Literal::usize_unsuffixed(i));
         self.lets.push(quote!(out #([#index])* = #value;));
@@ -240,13 +245,20 @@ fn direction_seeds(graph: &Graph, order: &[Id], rt: &TokenStream) -> Option<Toke
     Some(quote!(let dir = ::core::hint::black_box(unsafe { <T as #rt::Tangent>::units() });))
 }
 
-/// Leaves worth storing early: the index path of each output leaf by its node, when the output
-/// is an array of scalars or of arrays of scalars with at least 16 leaves.
-fn early_leaves(out: &Out) -> Option<std::collections::BTreeMap<usize, Vec<Vec<usize>>>> {
-    fn walk(out: &Out, path: &mut Vec<usize>, acc: &mut Vec<(Vec<usize>, Id)>) -> bool {
+/// An output leaf's index path, and the lane it takes of a tangent if it is one.
+type Leaf = (Vec<usize>, Option<usize>);
+
+/// Leaves worth storing early, by node, when the output is an array of scalars or of arrays
+/// of scalars (or of tangent lanes) with at least 16 leaves.
+fn early_leaves(out: &Out) -> Option<std::collections::BTreeMap<usize, Vec<Leaf>>> {
+    fn walk(out: &Out, path: &mut Vec<usize>, acc: &mut Vec<(Leaf, Id)>) -> bool {
         match out {
             Out::Scalar(id) => {
-                acc.push((path.clone(), *id));
+                acc.push(((path.clone(), None), *id));
+                true
+            }
+            Out::Lane(id, lane) => {
+                acc.push(((path.clone(), Some(*lane)), *id));
                 true
             }
             Out::Array(items) => items.iter().enumerate().all(|(i, o)| {
@@ -265,9 +277,9 @@ fn early_leaves(out: &Out) -> Option<std::collections::BTreeMap<usize, Vec<Vec<u
     if leaves.len() < 16 {
         return None;
     }
-    let mut by = std::collections::BTreeMap::<usize, Vec<Vec<usize>>>::new();
-    for (path, id) in leaves {
-        by.entry(id.index()).or_default().push(path);
+    let mut by = std::collections::BTreeMap::<usize, Vec<Leaf>>::new();
+    for (leaf, id) in leaves {
+        by.entry(id.index()).or_default().push(leaf);
     }
     Some(by)
 }

@@ -33,6 +33,9 @@ pub struct Derivation {
     pub gravity: Vec<Id>,
     /// Y_ij(q, q̇, q̈) with τ = Y θ.
     pub regressor: Vec<Vec<Id>>,
+    /// Y with its rows on lanes, `[group][column]` (see `regressor_lanes`): the scalar
+    /// `regressor` function's form; the one above serves the batched form and the interpreter.
+    pub regressor_dir: Vec<Vec<Id>>,
     /// Y_ij(q, q̇, v, a) with M a + C v + g = Y θ.
     pub regressor_sl: Vec<Vec<Id>>,
     /// h_i(q, q̇; θ) = τ_i at q̈ = 0: C q̇ + g, the bias of the forward dynamics.
@@ -92,6 +95,8 @@ pub fn derive(model: &Model) -> Derivation {
         .iter()
         .map(|row| row.iter().map(|&t| graph.mul(half, t)).collect())
         .collect();
+    let regressor_dir =
+        regressor::regressor_lanes(&mut graph, model, &transforms, &motion, &inertia_coeffs);
     Derivation {
         graph,
         dof,
@@ -101,6 +106,7 @@ pub fn derive(model: &Model) -> Derivation {
         coriolis,
         gravity,
         regressor,
+        regressor_dir,
         regressor_sl,
         bias,
         tau_dq_dir,

@@ -90,6 +90,55 @@ fn body_rows(
     rows
 }
 
+/// Y again, its rows on lanes: `[group][column]`, each entry a tangent linear in the seeds
+/// `Var::Dir(l)` whose lane l is row `DIRECTIONS · group + l`. (u, w) of every joint of a group
+/// at once is the body velocity with the group's joint rates as seeds: u_k = Rᵀ u_p + k_k d_k,
+/// w_k = Rᵀ (w_p + u_p × p_k) (prismatic: the seed in w), so that one vector operation serves
+/// four pairs where [`regressor`] takes them one by one. Mimic joints follow their coordinate's
+/// seed times their multiplier, which is the projection Jᵀ.
+pub(super) fn regressor_lanes(
+    graph: &mut Graph,
+    model: &Model,
+    transforms: &[(M3, V3)],
+    motion: &Motion,
+    inertia_coeffs: &[[V3; 6]],
+) -> Vec<Vec<Id>> {
+    let lanes = super::DIRECTIONS;
+    let mut cx = Ctx { g: graph };
+    let zero = cx.g.zero();
+    let z3 = [zero; 3];
+    let n = model.bodies.len();
+    let mut groups = Vec::new();
+    for first in (0..model.dof()).step_by(lanes) {
+        let mut cols = vec![zero; model.param_count()];
+        let mut uw: Vec<(V3, V3)> = vec![(z3, z3); n];
+        for k in 0..n {
+            let body = &model.bodies[k];
+            let (u_p, w_p) = body.parent.map_or((z3, z3), |p| uw[p]);
+            let (r, pos) = transforms[k];
+            let u_x_p = cx.cross(u_p, pos);
+            let wp = cx.vadd(w_p, u_x_p);
+            let (mut u, mut w) = (cx.mat_t_vec(&r, u_p), cx.mat_t_vec(&r, wp));
+            if (first..first + lanes).contains(&body.coordinate) {
+                let dir = cx.g.var(Var::Dir((body.coordinate - first) as u16));
+                let m = cx.c(body.multiplier);
+                let seed = cx.g.mul(m, dir);
+                let axis = cx.vconst(body.axis);
+                let seeded = cx.scale(axis, seed);
+                match body.kind {
+                    JointKind::Revolute => u = cx.vadd(u, seeded),
+                    JointKind::Prismatic => w = cx.vadd(w, seeded),
+                }
+            }
+            uw[k] = (u, w);
+            let entries = pair_entries(&mut cx, motion, &inertia_coeffs[k], k, u, w);
+            cols[k * PARAMS_PER_BODY..(k + 1) * PARAMS_PER_BODY].copy_from_slice(&entries);
+        }
+        groups.push(cols);
+    }
+    groups
+}
+
 /// The ten entries of joint (u, w) and body k: ∂(u·n + w·f)/∂θ_k.
 fn pair_entries(
     cx: &mut Ctx,
