@@ -530,6 +530,7 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
             params: Some(p),
             group: if nodes > 1000 { 4 } else { 8 },
             fallback: None,
+            into: None,
         };
         b.function(name, args, shape, body)
     };
@@ -551,6 +552,11 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         params: None,
         group: 8,
         fallback: (nodes(&reg_ids) >= 400).then_some(per_state),
+        into: Some({
+            let (_, rows_zmm) = &state;
+            let b = schedule::zmm_body_into(&d.graph, &Out::matrix(&d.regressor), rt);
+            quote!(#rows_zmm #b)
+        }),
     }
     .function("regressor_x8", &["q", "qd", "qdd"], &[n, p], reg);
     [
@@ -580,6 +586,9 @@ struct Batched<'a> {
     group: usize,
     /// What the function runs instead of the body on lanes, if not that.
     fallback: Option<TokenStream>,
+    /// The AVX-512 body as statements writing through `out_ptr` (see `zmm_body_into`), if the
+    /// output starts uninitialised.
+    into: Option<TokenStream>,
 }
 
 impl Batched<'_> {
@@ -702,6 +711,42 @@ impl Batched<'_> {
             }
         };
         if let Some(fallback) = &self.fallback {
+            if let Some(into) = &self.into {
+                // Zeroed first, the output took a memset of all of it before its stores (the
+                // Panda's 31 KB). Left uninitialised, each element is written once; by a
+                // non-inlined function taking `&mut MaybeUninit`, so that the compiler hands it
+                // the caller's return slot (written inline, the array was built on the stack and
+                // copied out). Measured per state: UR5 35.6 -> 29.5 ns, Panda 53.5 -> 45.8.
+                let avx512 = quote! {
+                    #[cfg(target_arch = "x86_64")]
+                    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+                    #[inline(never)]
+                    unsafe fn write_avx512(#args8, out: &mut ::core::mem::MaybeUninit<#ret8>) {
+                        #[allow(dead_code)]
+                        const L: usize = 8;
+                        type T = #rt::Fused;
+                        use #rt::Arith as _;
+                        let out_ptr = out.as_mut_ptr().cast::<[f64; 8]>();
+                        #into
+                    }
+                    #[cfg(target_arch = "x86_64")]
+                    if #rt::has_avx512() {
+                        let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
+                        // SAFETY: the CPU has AVX-512 (checked just above); `write_avx512`
+                        // writes every element of `out`.
+                        unsafe {
+                            write_avx512(#call, &mut out);
+                            return out.assume_init();
+                        }
+                    }
+                };
+                return quote! {
+                    fn #name(#args8) -> #ret8 {
+                        #avx512
+                        #fallback
+                    }
+                };
+            }
             return quote! {
                 fn #name(#args8) -> #ret8 {
                     #avx512

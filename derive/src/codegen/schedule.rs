@@ -24,6 +24,8 @@ struct Schedule<'g> {
     root: Vec<bool>,
     /// Whether lane values are `Zmm8` registers.
     zmm: bool,
+    /// The output's shape when it is written through `out_ptr` rather than into `out`.
+    into: Option<Vec<usize>>,
 }
 
 /// How many times each node is used by the others and by the outputs. A negation is rendered
@@ -136,6 +138,13 @@ impl Schedule<'_> {
             }
             (Lanes::One | Lanes::X8 | Lanes::Tangent, None) => value,
         };
+        if let Some(shape) = &self.into {
+            let flat = Literal::usize_unsuffixed(flat_index(shape, path));
+            // SAFETY: `flat` is an index of the output array (`flat_index`).
+            self.lets
+                .push(quote!({ let v = #value; unsafe { out_ptr.add(#flat).write(v) } }));
+            return;
+        }
         let index = path.iter().map(|&i| Literal::usize_unsuffixed(i));
         self.lets.push(quote!(out #([#index])* = #value;));
     }
@@ -302,18 +311,79 @@ fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
 
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    body(graph, out, rt, Lanes::One, false, false)
+    body(graph, out, rt, Lanes::One, false, false, false)
 }
 
 /// [`function_body`] with outputs of the given lane type, for a variant body with a type `T: Arith` in scope, which computes each a·b + c
 /// whose product has no use but sums as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
 pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, true, false)
+    body(graph, out, rt, lanes, true, false, false)
 }
 
 /// [`arith_body`] on `Zmm8` registers rather than `Lanes` (the batched AVX-512 variant).
 pub(super) fn zmm_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, true, true)
+    body(graph, out, rt, lanes, true, true, false)
+}
+
+/// [`zmm_body`] as statements that write a rectangular array output of `[f64; 8]` leaves
+/// through `out_ptr: *mut [f64; 8]`, each element once (the structural zeros first, in runs),
+/// for an output that starts uninitialised.
+pub(super) fn zmm_body_into(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
+    body(graph, out, rt, Lanes::Arrays, true, true, true)
+}
+
+fn shape_of(out: &Out) -> Vec<usize> {
+    let mut shape = Vec::new();
+    let mut o = out;
+    while let Out::Array(items) = o {
+        shape.push(items.len());
+        o = &items[0];
+    }
+    shape
+}
+
+fn flat_index(shape: &[usize], path: &[usize]) -> usize {
+    assert_eq!(path.len(), shape.len(), "leaf {path:?} of {shape:?}");
+    path.iter().zip(shape).fold(0, |acc, (&i, &n)| {
+        assert!(i < n, "leaf {path:?} of {shape:?}");
+        acc * n + i
+    })
+}
+
+/// The zero leaves' runs, written through `out_ptr`; checks that the leaves cover the array
+/// exactly once.
+fn zero_runs(
+    graph: &Graph,
+    shape: &[usize],
+    leaves: &std::collections::BTreeMap<usize, Vec<Leaf>>,
+) -> Vec<TokenStream> {
+    let total: usize = shape.iter().product();
+    let (mut zero, mut written) = (vec![false; total], vec![0u32; total]);
+    for (&node, paths) in leaves {
+        for (path, _) in paths {
+            let k = flat_index(shape, path);
+            written[k] += 1;
+            zero[k] = graph.node(Id::from_index(node)) == Node::Const(0.0f64.to_bits());
+        }
+    }
+    assert!(
+        written.iter().all(|&w| w == 1),
+        "the leaves must cover {shape:?} once"
+    );
+    let mut runs = Vec::new();
+    let mut k = 0;
+    while k < total {
+        let run = zero[k..].iter().take_while(|&&z| z).count();
+        if run == 0 {
+            k += 1;
+            continue;
+        }
+        let (at, len) = (Literal::usize_unsuffixed(k), Literal::usize_unsuffixed(run));
+        // SAFETY: [k, k + run) lies in the array; [[f64; 8]; run] has [f64; 8]'s alignment.
+        runs.push(quote!(unsafe { out_ptr.add(#at).cast::<[[f64; 8]; #len]>().write([[0.0f64; 8]; #len]) };));
+        k += run;
+    }
+    runs
 }
 
 fn body(
@@ -323,6 +393,7 @@ fn body(
     lanes: Lanes,
     fuse: bool,
     zmm: bool,
+    into: bool,
 ) -> TokenStream {
     let mut roots = Vec::new();
     out.ids(&mut roots);
@@ -376,6 +447,7 @@ fn body(
         },
         root,
         zmm,
+        into: None,
     };
     // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
     // rather than as one literal at the end, which kept every intermediate value live to the
@@ -384,7 +456,11 @@ fn body(
         Lanes::X8 | Lanes::Tangent => None,
         Lanes::One | Lanes::Arrays => early_leaves(out),
     };
-    if early.is_some() {
+    if let (true, Some(leaves)) = (into, early.as_ref()) {
+        let shape = shape_of(out);
+        s.lets.extend(zero_runs(graph, &shape, leaves));
+        s.into = Some(shape);
+    } else if early.is_some() {
         let zeros = zeros(out, lanes);
         s.lets.push(quote!(let mut out = #zeros;));
     }
@@ -399,6 +475,9 @@ fn body(
     }
     if early.is_some() {
         let lets = std::mem::take(&mut s.lets);
+        if s.into.is_some() {
+            return quote!(#(#lets)*);
+        }
         return quote! {
             #(#lets)*
             out
