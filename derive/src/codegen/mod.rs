@@ -91,7 +91,7 @@ pub fn robot_items(
         params: d.params,
     };
     let (tau_nom, mass_nom, grav_nom) = (
-        dispatch.wide_function(
+        dispatch.function(
             "inverse_dynamics_nominal",
             &["q", "qd", "qdd"],
             vn.clone(),
@@ -103,7 +103,7 @@ pub fn robot_items(
             quote!([[f64; #n]; #n]),
             nominal(&Out::matrix(&d.nominal_mass)),
         ),
-        dispatch.wide_function(
+        dispatch.function(
             "gravity_nominal",
             &["q"],
             vn,
@@ -322,14 +322,14 @@ fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         tau,
     );
     let mass_fn = dispatch.function("mass_matrix", &["q", "theta"], matrix.clone(), mass);
-    let grav_fn = dispatch.wide_function("gravity", &["q", "theta"], quote!([f64; #n]), grav);
+    let grav_fn = dispatch.function("gravity", &["q", "theta"], quote!([f64; #n]), grav);
     let reg_fn = dispatch.function(
         "regressor",
         &["q", "qd", "qdd"],
         quote!([[f64; #p]; #n]),
         reg,
     );
-    let fd_fn = dispatch.wide_function(
+    let fd_fn = dispatch.function(
         "forward_dynamics",
         &["q", "qd", "tau", "theta"],
         quote!([f64; #n]),
@@ -389,10 +389,11 @@ impl Dispatch<'_> {
 
     /// [`Self::function`] with a third variant where the CPU has AVX-512: the same AVX2 code,
     /// which the compiler then gives 32 vector registers instead of 16, so that it spills less
-    /// (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns; forward dynamics 1.04x
-    /// faster). Only for functions with a vector result: on matrices the compiler's SLP
-    /// vectoriser joins stores into 512-bit registers, and the core's 512-bit mode then cost
-    /// more than the spills saved (Panda Y 187 → 231 ns, the UR5's C 104 → 153).
+    /// (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns). Only τ has it: on
+    /// matrices the compiler's SLP vectoriser joins stores into 512-bit registers, and the
+    /// core's 512-bit mode then cost more than the spills saved (Panda Y 187 → 231 ns, the
+    /// UR5's C 104 → 153); g (1.01x) and forward dynamics (1.04x) gained too little for a third
+    /// compilation of every robot's body, which took the cold build of all robots past 3 min.
     fn wide_function(
         &self,
         name: &str,
