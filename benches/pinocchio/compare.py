@@ -4,7 +4,11 @@ import json, sys
 def load(path):
     return [json.loads(l) for l in open(path) if l.strip()]
 
-ours = {(r["robot"], r["fn"]): r["ns"] for r in load(sys.argv[1])}
+# Each binary may have run several times (run.sh's RUNS): the minimum counts.
+ours = {}
+for r in load(sys.argv[1]):
+    k = (r["robot"], r["fn"])
+    ours[k] = min(ours.get(k, float("inf")), r["ns"])
 pin = {}
 for path in sys.argv[2:]:
     for r in load(path):

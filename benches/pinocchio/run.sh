@@ -36,7 +36,14 @@ for robot in planar_2r ur5 panda; do
         "$here/robots/$robot.urdf" "$work/$robot.txt"
     args+=("$robot" "$work/$robot.txt")
 done
-"$work/pin_native" "${args[@]}" > "$work/pin_native.json"
-"$work/pin_noavx512" "${args[@]}" > "$work/pin_noavx512.json"
-cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" > "$work/symdyn.json"
+# RUNS=N alternates the three binaries N times (default 1), and compare.py keeps each minimum:
+# on a shared machine one run's timings drift by up to 2x (the README's table took RUNS=12).
+: > "$work/pin_native.json"
+: > "$work/pin_noavx512.json"
+: > "$work/symdyn.json"
+for _ in $(seq "${RUNS:-1}"); do
+    "$work/pin_native" "${args[@]}" >> "$work/pin_native.json"
+    "$work/pin_noavx512" "${args[@]}" >> "$work/pin_noavx512.json"
+    cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" >> "$work/symdyn.json"
+done
 python3 "$here/compare.py" "$work/symdyn.json" "$work/pin_native.json" "$work/pin_noavx512.json"

@@ -128,6 +128,8 @@ impl Schedule<'_> {
         let value = self.render(id);
         let rt = self.rt;
         let value = match (lanes, lane) {
+            // A constant is the same in every lane (the lane forms have only zeros, skipped above).
+            (_, Some(_)) if self.graph.const_value(id).is_some() => value,
             (_, Some(l)) => {
                 let l = Literal::usize_unsuffixed(*l);
                 quote!(#rt::Tangent::to_array(#value)[#l])
