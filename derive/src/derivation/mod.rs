@@ -34,7 +34,8 @@ pub struct Derivation {
     /// Y_ij(q, q̇, q̈) with τ = Y θ.
     pub regressor: Vec<Vec<Id>>,
     /// Y with its rows on lanes, `[group][column]` (see `regressor_lanes`): the scalar
-    /// `regressor` function's form; the one above serves the batched form and the interpreter.
+    /// `regressor` function's form where it saves enough operations (the code generator's
+    /// `regressor_on_lanes`); the one above serves the rest, the batched form and the interpreter.
     pub regressor_dir: Vec<Vec<Id>>,
     /// Y_ij(q, q̇, v, a) with M a + C v + g = Y θ.
     pub regressor_sl: Vec<Vec<Id>>,

@@ -74,11 +74,8 @@ fn body_rows(
             JointKind::Prismatic => (z3, axis),
         });
         for k in i + 1..n {
-            if let Some((u, w)) = model.bodies[k].parent.and_then(|pk| uw[pk]) {
-                let (r, pos) = transforms[k];
-                let u_x_p = cx.cross(u, pos);
-                let wp = cx.vadd(w, u_x_p);
-                uw[k] = Some((cx.mat_t_vec(&r, u), cx.mat_t_vec(&r, wp)));
+            if let Some(parent) = model.bodies[k].parent.and_then(|pk| uw[pk]) {
+                uw[k] = Some(carry(cx, transforms[k], parent));
             }
         }
         for (k, pair) in uw.iter().enumerate() {
@@ -114,11 +111,8 @@ pub(super) fn regressor_lanes(
         let mut uw: Vec<(V3, V3)> = vec![(z3, z3); n];
         for k in 0..n {
             let body = &model.bodies[k];
-            let (u_p, w_p) = body.parent.map_or((z3, z3), |p| uw[p]);
-            let (r, pos) = transforms[k];
-            let u_x_p = cx.cross(u_p, pos);
-            let wp = cx.vadd(w_p, u_x_p);
-            let (mut u, mut w) = (cx.mat_t_vec(&r, u_p), cx.mat_t_vec(&r, wp));
+            let parent = body.parent.map_or((z3, z3), |p| uw[p]);
+            let (mut u, mut w) = carry(&mut cx, transforms[k], parent);
             if (first..first + lanes).contains(&body.coordinate) {
                 let dir = cx.g.var(Var::Dir((body.coordinate - first) as u16));
                 let m = cx.c(body.multiplier);
@@ -137,6 +131,13 @@ pub(super) fn regressor_lanes(
         groups.push(cols);
     }
     groups
+}
+
+/// (u, w) of a joint seen from a body's parent carried into the body: (Rᵀ u, Rᵀ (w + u × p)).
+fn carry(cx: &mut Ctx, (r, pos): (M3, V3), (u, w): (V3, V3)) -> (V3, V3) {
+    let u_x_p = cx.cross(u, pos);
+    let wp = cx.vadd(w, u_x_p);
+    (cx.mat_t_vec(&r, u), cx.mat_t_vec(&r, wp))
 }
 
 /// The ten entries of joint (u, w) and body k: ∂(u·n + w·f)/∂θ_k.
