@@ -547,13 +547,14 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
     };
     let reg = with(&state, x8(&Out::matrix(&d.regressor)));
+    let large = nodes(&reg_ids) >= 400;
     let regressor = Batched {
         rt,
         dof: n,
         params: None,
         group: 8,
-        fallback: (nodes(&reg_ids) >= 400).then_some(per_state),
-        into: Some({
+        fallback: large.then_some(per_state),
+        into: large.then(|| {
             let (_, rows_zmm) = &state;
             let b = schedule::zmm_body_into(&d.graph, &Out::matrix(&d.regressor), rt);
             quote!(#rows_zmm #b)
@@ -587,8 +588,8 @@ struct Batched<'a> {
     group: usize,
     /// What the function runs instead of the body on lanes, if not that.
     fallback: Option<TokenStream>,
-    /// The AVX-512 body as statements writing through `out_ptr` (see `zmm_body_into`), if the
-    /// output starts uninitialised.
+    /// With a fallback, the AVX-512 body as statements writing through `out_ptr` (see
+    /// `zmm_body_into`), for an output that starts uninitialised.
     into: Option<TokenStream>,
 }
 
