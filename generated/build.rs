@@ -6,24 +6,65 @@ use std::path::{Path, PathBuf};
 fn main() {
     let dir = Path::new("robots");
     println!("cargo:rerun-if-changed={}", dir.display());
-    let all = std::env::var_os("CARGO_FEATURE_ALL").is_some();
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+    let feature = |name: &str| std::env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
+    let all = feature("ALL");
+    let mut shipped: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| fail(&format!("cannot read {}: {e}", dir.display())))
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-            let feature = format!("CARGO_FEATURE_{}", stem.to_uppercase().replace('-', "_"));
-            symdyn_derive::EXTENSIONS.contains(&ext) && (all || std::env::var_os(feature).is_some())
+            symdyn_derive::EXTENSIONS.contains(&ext)
         })
         .collect();
-    paths.sort();
+    shipped.sort();
+    let stem = |p: &Path| {
+        p.file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("")
+            .to_owned()
+    };
+    let paths: Vec<&PathBuf> = shipped
+        .iter()
+        .filter(|p| all || feature(&stem(p).to_uppercase().replace('-', "_")))
+        .collect();
+    // Every function, so that the runtime and its tests find all of them; the variants are
+    // the crate's features.
+    let variants: Vec<&str> = ["avx2", "avx512", "x8"]
+        .into_iter()
+        .filter(|v| feature(&v.to_uppercase()))
+        .collect();
     let result = symdyn_derive::Builder::new()
         .robots(&paths)
         .runtime_path("::symdyn_core")
         .robot_macros(true)
+        .functions(&["all"])
+        .variants(&variants)
         .compile();
     if let Err(e) = result {
+        fail(&e.to_string());
+    }
+    // Every shipped description, compiled in or not, so that the runtime can name the feature
+    // of one that is not (or interpret its file).
+    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
+    let entries: String = shipped
+        .iter()
+        .map(|p| {
+            format!(
+                "({:?}, {:?}),",
+                stem(p),
+                Path::new(&root).join(p).display().to_string()
+            )
+        })
+        .collect();
+    let out = std::env::var_os("OUT_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_default();
+    let text = format!(
+        "/// Every description shipped in `generated/robots/`, compiled in or not: its name (also\n\
+         /// its cargo feature) and the path of its file where this crate was built.\n\
+         pub const SHIPPED: &[(&str, &str)] = &[{entries}];\n"
+    );
+    if let Err(e) = symdyn_derive::write_if_changed(&out.join("shipped.rs"), &text) {
         fail(&e.to_string());
     }
 }

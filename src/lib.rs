@@ -16,10 +16,27 @@
 pub use nalgebra;
 pub use symdyn_core::{
     allow_avx2, allow_avx512, coulomb_sign, has_avx2, has_avx512, kernel_cos, kernel_sin,
-    lane_group, per_state, sin_cos_joints, spd_inverse, AllTerms, Arith, BodyInfo, FrameInfo,
-    JointKind, JointLimits, Lanes, MulAdd, PortableTangent, Pose, PutLanes, Robot, Split, Tangent,
-    FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
+    lane_group, per_state, sig4, sin_cos_joints, spd_inverse, AllTerms, Arith, BaseRegressor,
+    BaseRegressorSl, Batched, BodyInfo, CombinedTerms, CoriolisMatrix, ForwardDynamics,
+    ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameInfo, Friction, Gravity, GravityX8,
+    InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8, JointKind, JointLimits,
+    Kinematics, Lanes, MassMatrix, MassMatrixX8, MulAdd, NativeArith, NativeTangent,
+    PortableTangent, Pose, PutLanes, Regressor, RegressorSl, RegressorX8, Robot, RobotDynamics,
+    Split, Tangent, DESCRIPTION_EXTENSIONS, FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES,
+    PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
+
+/// The robot traits, one per generated function, and the nalgebra views: `use
+/// symdyn::prelude::*` to call any generated function by its name.
+pub mod prelude {
+    pub use crate::dynamics::RobotExt;
+    pub use symdyn_core::{
+        BaseRegressor, BaseRegressorSl, Batched, CombinedTerms, CoriolisMatrix, ForwardDynamics,
+        ForwardDynamicsDerivatives, ForwardDynamicsX8, Friction, Gravity, GravityX8,
+        InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8, Kinematics, MassMatrix,
+        MassMatrixX8, Regressor, RegressorSl, RegressorX8, Robot, RobotDynamics,
+    };
+}
 #[cfg(target_arch = "x86_64")]
 pub use symdyn_core::{Avx4, Fused, Wide, Zmm8, ZmmValue};
 pub use symdyn_generated as robots;

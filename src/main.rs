@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use symdyn::dynamics::Dynamics;
+use symdyn::sig4;
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
-use symdyn_derive::sig4;
 
 #[derive(Parser)]
 #[command(
@@ -163,22 +163,27 @@ enum Command {
 /// interpreted) and `$n`, `$p` its sizes; `?`s the loading errors.
 macro_rules! with_any_robot {
     ($robot:expr, $strict:expr, $d:ident, $n:ident, $p:ident => $body:expr) => {{
+        use symdyn::simulation::run::{resolve_robot, RobotSource};
         let robot: &str = $robot;
-        if is_description(robot) {
-            let model = symdyn::simulation::run::load_description(Path::new(robot), $strict)?;
-            symdyn::with_interpreted!(&model, $d, $n, $p => $body)
-                .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
+        let file = if is_description(robot) {
+            Some(std::path::PathBuf::from(robot))
         } else {
-            symdyn::with_robot!(robot, R, $n, $p => {
+            match resolve_robot(robot).map_err(|e| anyhow::anyhow!(e))? {
+                RobotSource::File(file) => Some(file),
+                RobotSource::Generated => None,
+            }
+        };
+        match file {
+            Some(file) => {
+                let model = symdyn::simulation::run::load_description(&file, $strict)?;
+                symdyn::with_interpreted!(&model, $d, $n, $p => $body)
+                    .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
+            }
+            None => symdyn::with_robot!(robot, R, $n, $p => {
                 let $d = R::default();
                 $body
             })
-            .ok_or_else(|| {
-                anyhow::anyhow!(
-                    "no generated robot `{robot}`; the robots are {} (or give a .toml or .urdf description file)",
-                    symdyn::ROBOT_NAMES.join(", ")
-                )
-            })?
+            .ok_or_else(|| anyhow::anyhow!("no generated robot `{robot}`"))?,
         }
     }};
 }
@@ -473,7 +478,7 @@ fn is_description(robot: &str) -> bool {
     Path::new(robot)
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| symdyn_derive::EXTENSIONS.contains(&e))
+        .is_some_and(|e| symdyn::DESCRIPTION_EXTENSIONS.contains(&e))
 }
 
 /// The generated base parameters of `robot` with their formulas, and the rank of its base

@@ -95,3 +95,24 @@ pub fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64, scale: Option<f6
 pub fn flat<const N: usize>(m: &[[f64; N]; N]) -> Vec<f64> {
     m.iter().flatten().copied().collect()
 }
+
+/// Every scalar function of a generated robot: what the proofs per robot take.
+pub trait Full<const N: usize, const P: usize>:
+    symdyn::RobotDynamics<N, P>
+    + symdyn::InverseDynamicsDerivatives<N, P>
+    + symdyn::ForwardDynamicsDerivatives<N, P>
+    + symdyn::CombinedTerms<N, P>
+    + symdyn::BaseRegressorSl<N, P>
+    + symdyn::Friction<N, P>
+{
+}
+
+impl<R, const N: usize, const P: usize> Full<N, P> for R where
+    R: symdyn::RobotDynamics<N, P>
+        + symdyn::InverseDynamicsDerivatives<N, P>
+        + symdyn::ForwardDynamicsDerivatives<N, P>
+        + symdyn::CombinedTerms<N, P>
+        + symdyn::BaseRegressorSl<N, P>
+        + symdyn::Friction<N, P>
+{
+}

@@ -4,12 +4,13 @@
 use std::path::Path;
 
 use symdyn::control::Controller;
+use symdyn::dynamics::reference;
+use symdyn::prelude::*;
 use symdyn::robots::Planar2r;
 use symdyn::simulation::run::{run_scenario, Outcome};
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
 use symdyn::simulation::trajectory::Desired;
 use symdyn::simulation::{simulate, true_params, Integrator, Setup};
-use symdyn::{dynamics::reference, Robot};
 
 fn scenario(name: &str) -> Scenario {
     Scenario::load(
@@ -432,7 +433,7 @@ fn base_parameter_adaptation_tracks_and_converges() {
     let yb = Layout::new(&Planar2r, FrictionModel::None).stack(&Planar2r, &states);
     let mut y = Mat::<f64>::zeros(2 * states.len(), 20);
     for (s, (q, qd, qdd)) in states.iter().enumerate() {
-        let ys = <Planar2r as Robot<2, 20>>::regressor(q, qd, qdd);
+        let ys = <Planar2r as Regressor<2, 20>>::regressor(q, qd, qdd);
         for i in 0..2 {
             for j in 0..20 {
                 y[(2 * s + i, j)] = ys[i][j];

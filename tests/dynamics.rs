@@ -1,7 +1,8 @@
 //! The per-robot proofs that the generated dynamics are right, instantiated for every robot in
 //! `generated/robots/` by `for_each_robot!`: a new description is tested with no code change.
 
-use symdyn::{dynamics::reference, Robot};
+use symdyn::dynamics::reference;
+use symdyn::prelude::*;
 
 use crate::common::*;
 
@@ -23,7 +24,7 @@ fn add<const N: usize>(a: &[f64; N], b: &[f64; N], s: f64) -> [f64; N] {
 /// M is the Hessian of the kinetic energy in q̇ (computed from body velocities, not from M).
 /// T is quadratic in q̇, so central second differences with a large step are exact up to
 /// rounding, which is ~1e-16·T/h²: with h = 0.5 a 1e-10 relative bound is generous.
-pub fn mass_is_kinetic_hessian<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn mass_is_kinetic_hessian<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(1);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -52,7 +53,7 @@ pub fn mass_is_kinetic_hessian<R: Robot<N, P>, const N: usize, const P: usize>()
 /// g is the gradient of the potential energy. Central differences with h = 1e-5 have
 /// truncation error ~h²·U''' ≈ 1e-10·|U| and rounding ~1e-16·|U|/h ≈ 1e-11·|U|, so 1e-7 of
 /// the energy scale bounds both with margin.
-pub fn gravity_is_potential_gradient<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn gravity_is_potential_gradient<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(2);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -81,7 +82,7 @@ pub fn gravity_is_potential_gradient<R: Robot<N, P>, const N: usize, const P: us
 /// d/dt ∂L/∂q̇ − ∂L/∂q = τ along a smooth trajectory, with L = T − U from body velocities and
 /// positions. ∂L/∂q̇ by exact quadratic differences, time and q derivatives by central
 /// differences (h = 1e-4: truncation ~1e-8 relative, rounding ~1e-12/h ≈ 1e-8): bound 1e-6.
-pub fn euler_lagrange_residual_vanishes<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn euler_lagrange_residual_vanishes<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(3);
     for _ in 0..5 {
         let theta = physical_params::<P>(&mut rng);
@@ -134,7 +135,7 @@ pub fn euler_lagrange_residual_vanishes<R: Robot<N, P>, const N: usize, const P:
 
 /// M symmetric positive definite (Cholesky succeeds); Ṁ − 2C skew, Ṁ by central differences
 /// along q̇ (h = 1e-6: error ~1e-10 relative); and τ = M q̈ + C q̇ + g.
-pub fn structure<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn structure<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(4);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -178,7 +179,7 @@ pub fn structure<R: Robot<N, P>, const N: usize, const P: usize>() {
 /// Y θ = τ; Y does not depend on θ so τ is linear in θ; each column of Y is ∂τ/∂θ_j
 /// (exactly: τ is linear, so a unit step difference is exact up to rounding);
 /// Y_sl(q, q̇, q̇, q̈) = Y(q, q̇, q̈) and Y_sl θ = M a + C v + g.
-pub fn regressors<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(5);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -241,7 +242,7 @@ pub fn regressors<R: Robot<N, P>, const N: usize, const P: usize>() {
 
 /// The generated code agrees with the numeric world-frame Newton–Euler and composite-rigid-body
 /// reference to 1e-12 of the magnitudes involved (a few dozen flops of rounding each side).
-pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(6);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -325,7 +326,7 @@ pub fn matches_numeric_reference<R: Robot<N, P>, const N: usize, const P: usize>
 
 /// The generated Rust agrees with the derivation's graph interpreted by `symdyn-derive` on the
 /// robot's own description file: emission and formatting lose nothing.
-pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>() {
     // Shipped robots live in generated/robots, the macro-generated test robots in tests/robots.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let path = ["generated/robots", "tests/robots"]
@@ -392,7 +393,7 @@ pub fn matches_interpreted_graph<R: Robot<N, P>, const N: usize, const P: usize>
 
 /// Forward dynamics inverts inverse dynamics: FD(q, q̇, ID(q, q̇, q̈)) = q̈. The LDLᵀ solve loses
 /// about cond(M)·ε; the random boxes keep cond(M) below ~1e4, so 1e-9 of |q̈| is generous.
-pub fn forward_inverts_inverse<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn forward_inverts_inverse<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(31);
     for _ in 0..SAMPLES {
         let (q, qd, qdd) = (
@@ -435,7 +436,7 @@ fn central<const N: usize>(
 /// the third derivative, is ~1e-11 of τ's scale and rounding ε·|τ|/h ~1e-11, so 1e-7 of the
 /// larger of |τ| and the Jacobian's entries is a bound that a wrong column exceeds by far.
 pub fn inverse_dynamics_derivatives_match_differences<
-    R: Robot<N, P>,
+    R: Full<N, P>,
     const N: usize,
     const P: usize,
 >() {
@@ -459,7 +460,7 @@ pub fn inverse_dynamics_derivatives_match_differences<
 /// ∂q̈/∂q, ∂q̈/∂q̇ of the forward dynamics against central differences (h = 1e-5, the same
 /// error budget as above times cond(M) ≲ 1e4 from the solve: 1e-5 of the scale), and M⁻¹ M = E.
 pub fn forward_dynamics_derivatives_match_differences<
-    R: Robot<N, P>,
+    R: Full<N, P>,
     const N: usize,
     const P: usize,
 >() {
@@ -491,7 +492,7 @@ pub fn forward_dynamics_derivatives_match_differences<
 
 /// all_terms computes every node as the single functions do, in the same order of operations,
 /// so its results are the same to the bit.
-pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn all_terms_equal_the_single_functions<R: Full<N, P>, const N: usize, const P: usize>() {
     let _variant = same_variant();
     let mut rng = rng(34);
     for _ in 0..SAMPLES {
@@ -513,7 +514,7 @@ pub fn all_terms_equal_the_single_functions<R: Robot<N, P>, const N: usize, cons
 /// operations in the same order (the compiler may not contract or reorder floating point), and
 /// the same sin/cos kernel; Y to rounding, as below. Forward dynamics of the batched τ returns q̈ within the solve's
 /// rounding, cond(M) ≲ 1e4 times 1e-16 of q̈'s scale: 1e-9.
-pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn batched_equal_scalar<R: Full<N, P> + Batched<N, P>, const N: usize, const P: usize>() {
     let _variant = same_variant();
     let mut rng = rng(35);
     let theta = physical_params::<P>(&mut rng);
@@ -575,7 +576,7 @@ pub fn batched_equal_scalar<R: Robot<N, P>, const N: usize, const P: usize>() {
 /// allows for the longest (the Panda's ∂τ). Forward dynamics and its derivatives divide by M,
 /// which multiplies that by cond(M) ≲ 1e4 here: 1e-8. With AVX2 off, the batched forms still
 /// equal the scalar ones to the bit.
-pub fn portable_variants_agree<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, const P: usize>() {
     let _switch = switch_variants();
     let mut rng = rng(37);
     let theta = physical_params::<P>(&mut rng);
@@ -709,6 +710,7 @@ macro_rules! robot_tests {
             fn forward_dynamics_derivatives_match_differences() {
                 super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
             }
+            #[cfg(feature = "avx2")]
             #[test]
             fn portable_variants_agree() {
                 super::portable_variants_agree::<R, $n, $p>();
@@ -727,7 +729,8 @@ macro_rules! robot_tests {
                         vector::<$n>(&mut rng, 2.0),
                         vector::<$n>(&mut rng, 2.0),
                     );
-                    let tau = <R as Robot<$n, $p>>::inverse_dynamics(&q, &qd, &qdd, &t);
+                    let tau =
+                        <R as symdyn::InverseDynamics<$n, $p>>::inverse_dynamics(&q, &qd, &qdd, &t);
                     assert_close(
                         "τ nominal",
                         &R::inverse_dynamics_nominal(&q, &qd, &qdd),
@@ -735,7 +738,7 @@ macro_rules! robot_tests {
                         1e-12,
                         None,
                     );
-                    let m = flat(&<R as Robot<$n, $p>>::mass_matrix(&q, &t));
+                    let m = flat(&<R as symdyn::MassMatrix<$n, $p>>::mass_matrix(&q, &t));
                     assert_close(
                         "M nominal",
                         &flat(&R::mass_matrix_nominal(&q)),
@@ -743,7 +746,7 @@ macro_rules! robot_tests {
                         1e-12,
                         None,
                     );
-                    let g = <R as Robot<$n, $p>>::gravity(&q, &t);
+                    let g = <R as symdyn::Gravity<$n, $p>>::gravity(&q, &t);
                     assert_close(
                         "g nominal",
                         &R::gravity_nominal(&q),
@@ -757,6 +760,7 @@ macro_rules! robot_tests {
             fn base_parameters_are_exact() {
                 crate::identification::base_parameters_are_exact::<R, $n, $p>();
             }
+            #[cfg(feature = "x8")]
             #[test]
             fn batched_forms_equal_the_scalar_ones() {
                 super::batched_equal_scalar::<R, $n, $p>();
@@ -772,3 +776,17 @@ macro_rules! robot_tests {
 symdyn::for_each_robot!(robot_tests);
 // A robot of the tests' own, from `symdyn::robot!`, with mimic joints: every proof above.
 robot_tests!(gripper_macro, crate::own_robot::Gripper, 2, 40);
+
+/// The shipped robots' variants are features; the tests' own robot has every variant, so that
+/// the dispatch and the batched forms are proved in every build.
+mod gripper_variants {
+    type R = crate::own_robot::Gripper;
+    #[test]
+    fn portable_variants_agree() {
+        super::portable_variants_agree::<R, 2, 40>();
+    }
+    #[test]
+    fn batched_forms_equal_the_scalar_ones() {
+        super::batched_equal_scalar::<R, 2, 40>();
+    }
+}

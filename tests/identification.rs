@@ -10,7 +10,6 @@ use symdyn::identification::{
     estimate, excite, filter, identify, FrictionModel, IdentifyError, Layout, Measurements,
 };
 use symdyn::robots::{Planar2r, Puma560};
-use symdyn::Robot;
 
 use crate::common::*;
 
@@ -19,7 +18,7 @@ use crate::common::*;
 /// (faer SVD, singular values above 1e-9 of the largest: the exact zeros of a grouped
 /// column sit at 1e-15, the smallest true ones of these robots above 1e-4). The friction
 /// regressor is the joint model, row i non-zero only in joint i's four columns.
-pub fn base_parameters_are_exact<R: Robot<N, P>, const N: usize, const P: usize>() {
+pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>() {
     let mut rng = rng(41);
     for _ in 0..10 {
         let (q, qd, qdd, v) = (

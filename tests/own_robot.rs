@@ -1,11 +1,16 @@
 //! A robot brought the way a user brings one: `symdyn::robot!` on a URDF of the tests' own
 //! (`tests/robots/gripper.urdf`, two mimic joints), plus the nalgebra views' orientation.
 
-use symdyn::{Robot, RobotExt};
+use symdyn::prelude::*;
 
 use crate::common::*;
 
-symdyn::robot!(Gripper, "tests/robots/gripper.urdf");
+symdyn::robot!(
+    Gripper,
+    "tests/robots/gripper.urdf",
+    functions(all),
+    variants(avx512, x8)
+);
 
 #[test]
 fn macro_robot_counts_only_independent_joints() {

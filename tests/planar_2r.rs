@@ -5,8 +5,8 @@
 //! energy) and prints g with a leading −g (a sign slip: with q measured from the x axis and
 //! gravity along −y, raising a link costs positive torque). symdyn follows the textbook.
 
+use symdyn::prelude::*;
 use symdyn::robots::Planar2r;
-use symdyn::Robot;
 
 use crate::common::*;
 

@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use symdyn::robots::{Panda, Planar2r, Puma560, Ur5};
-use symdyn::Robot;
+use symdyn::prelude::*;
+use symdyn::robots::{Planar2r, Puma560};
 
 use crate::common::*;
 
@@ -222,21 +222,34 @@ fn urdf_unsupported_features_are_named() {
     assert!(e.contains("two.urdf") && e.contains("URDF"), "{e}");
 }
 
-/// The shipped real arms: joint counts, and the URDF order (depth first, parents first).
+/// The shipped real arms: joint counts, and the URDF order (depth first, parents first). The
+/// UR5 and the Panda are features, so their descriptions are read here, compiled in or not.
 #[test]
 fn shipped_real_arms_have_their_joints() {
+    use symdyn::dynamics::{Dynamics, Interpreted};
     assert_eq!(
         Puma560::JOINT_NAMES,
         ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]
     );
-    assert_eq!(Ur5::JOINT_NAMES.len(), 6);
-    assert_eq!(Panda::JOINT_NAMES.len(), 7);
+    let shipped = |name: &str| {
+        let (_, path) = symdyn::robots::SHIPPED
+            .iter()
+            .find(|(n, _)| *n == name)
+            .unwrap();
+        std::path::PathBuf::from(path)
+    };
+    let ur5 = Interpreted::<6, 60>::load(&shipped("ur5")).unwrap();
+    let panda = Interpreted::<7, 70>::load(&shipped("panda")).unwrap();
+    assert_eq!(ur5.joint_names().len(), 6);
+    assert_eq!(panda.joint_names().len(), 7);
     assert_eq!(
-        Ur5::BODIES.iter().map(|b| b.parent).collect::<Vec<_>>(),
+        ur5.bodies().iter().map(|b| b.parent).collect::<Vec<_>>(),
         [None, Some(0), Some(1), Some(2), Some(3), Some(4)]
     );
     // UR5 flange with every joint at zero, from the DH table: x = a2 + a3, y = −(d4 + d6), z = d1 − d5.
-    let p = Ur5::frame_pose(&[0.0; 6], Ur5::frame_index("ee").unwrap()).unwrap();
+    let p = ur5
+        .frame_pose(&[0.0; 6], ur5.frame_index("ee").unwrap())
+        .unwrap();
     assert_close(
         "UR5 flange at q = 0",
         &p.translation,

@@ -7,6 +7,8 @@
 
 #![no_std]
 
+extern crate alloc;
+
 mod fused;
 mod tangent;
 mod trig;
@@ -23,13 +25,51 @@ pub use fused::{Arith, MulAdd, Split};
 pub use tangent::Avx4;
 #[cfg(target_arch = "x86_64")]
 pub use tangent::Sse4;
-pub use tangent::{PortableTangent, Tangent};
+pub use tangent::{NativeArith, NativeTangent, PortableTangent, Tangent};
 pub use trig::{kernel_cos, kernel_sin, sin_cos_joints, KernelTrig};
 pub use x8::{
     allow_avx2, allow_avx512, has_avx2, has_avx512, lane_group, per_state, Lanes, PutLanes, X8,
 };
 #[cfg(target_arch = "x86_64")]
 pub use zmm::{Zmm8, ZmmValue};
+
+/// The file extensions of robot descriptions: symdyn TOML (and DH tables in it) and URDF.
+pub const DESCRIPTION_EXTENSIONS: [&str; 2] = ["toml", "urdf"];
+
+/// `x` to 4 significant digits, for human output: fixed point between 1e-3 and 1e4,
+/// scientific outside.
+///
+/// ```
+/// use symdyn_core::sig4;
+/// assert_eq!(sig4(0.25091858), "0.2509");
+/// assert_eq!(sig4(130.58392), "130.6");
+/// assert_eq!(sig4(1.8174921e-5), "1.817e-5");
+/// assert_eq!(sig4(-0.0070129), "-0.007013");
+/// assert_eq!(sig4(0.99999999), "1.000");
+/// assert_eq!(sig4(9999.7), "1.000e4");
+/// ```
+pub fn sig4(x: f64) -> alloc::string::String {
+    use alloc::format;
+    if x == 0.0 {
+        // Also −0, which a sum of nothing (e.g. a metric over an empty interval) can be.
+        return "0".into();
+    }
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    // The exponent after rounding to 4 digits, so that 0.99999 is 1.000, not 1.0000.
+    let sci = format!("{x:.3e}");
+    let e: i32 = sci
+        .rsplit('e')
+        .next()
+        .and_then(|e| e.parse().ok())
+        .unwrap_or(0);
+    if (-3..4).contains(&e) {
+        format!("{x:.*}", (3 - e) as usize)
+    } else {
+        sci
+    }
+}
 
 /// Parameters per moving body.
 pub const PARAMS_PER_BODY: usize = 10;
@@ -141,7 +181,13 @@ pub struct AllTerms<const N: usize> {
 }
 
 /// One generated robot with `N` independent joints and `P = 10 ×` (moving bodies) standard
-/// inertial parameters. Without mimic joints there is one body per joint and `P = 10 N`.
+/// inertial parameters: its data. Without mimic joints there is one body per joint and
+/// `P = 10 N`.
+///
+/// The functions are extension traits, one per function ([`MassMatrix`], [`Gravity`], ...), so
+/// that a robot generated with `functions(..)` implements only those it has and calling any
+/// other is a compile error. [`RobotDynamics`] bundles the default set; `use symdyn_core::*`
+/// (or `symdyn::prelude::*`) brings them all into scope.
 ///
 /// Every dynamics function is straight-line code; θ is an argument so parameters may change at
 /// run time. Joints are ordered depth first from the root, parents before children, siblings
@@ -161,116 +207,64 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
     const FRAMES: &'static [FrameInfo];
     /// What the generator warned about (e.g. inertias that break the triangle inequality).
     const WARNINGS: &'static [&'static str];
-
-    /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
-    fn inverse_dynamics(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> [f64; N];
-    /// The joint-space inertia matrix M(q), as rows.
-    fn mass_matrix(q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
-    /// The Coriolis matrix in Christoffel form, as rows: Ṁ − 2C is skew-symmetric.
-    fn coriolis_matrix(q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
-    /// The gravity torque g(q).
-    fn gravity(q: &[f64; N], theta: &[f64; P]) -> [f64; N];
-    /// Y(q, q̇, q̈) with τ = Y θ, as N rows of P.
-    fn regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N];
-    /// The Slotine–Li regressor: Y(q, q̇, v, a) θ = M a + C v + g.
-    fn regressor_sl(q: &[f64; N], qd: &[f64; N], v: &[f64; N], a: &[f64; N]) -> [[f64; P]; N];
-    /// q̈ = M⁻¹(τ − C q̇ − g): generated M and bias, then an unrolled LDLᵀ solve. Not finite
-    /// when M is not positive definite (θ that no body has).
-    fn forward_dynamics(q: &[f64; N], qd: &[f64; N], tau: &[f64; N], theta: &[f64; P]) -> [f64; N];
-    /// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈), as rows: entry (i, j) is ∂τ_i/∂q_j.
-    fn inverse_dynamics_derivatives(
-        q: &[f64; N],
-        qd: &[f64; N],
-        qdd: &[f64; N],
-        theta: &[f64; P],
-    ) -> ([[f64; N]; N], [[f64; N]; N]);
-    /// [`inverse_dynamics`](Self::inverse_dynamics) of 8 states at once, structure of arrays:
-    /// `q[i][l]` is joint i of state l; θ is shared. Each lane equals the scalar form's result
-    /// to the bit (the same operations in the same order, and the same sin/cos kernel).
-    fn inverse_dynamics_x8(
-        q: &[[f64; 8]; N],
-        qd: &[[f64; 8]; N],
-        qdd: &[[f64; 8]; N],
-        theta: &[f64; P],
-    ) -> [[f64; 8]; N];
-    /// [`mass_matrix`](Self::mass_matrix) of 8 states: entry `[i][j][l]`.
-    fn mass_matrix_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[[f64; 8]; N]; N];
-    /// [`gravity`](Self::gravity) of 8 states.
-    fn gravity_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[f64; 8]; N];
-    /// [`regressor`](Self::regressor) of 8 states: entry `[i][j][l]`.
-    fn regressor_x8(
-        q: &[[f64; 8]; N],
-        qd: &[[f64; 8]; N],
-        qdd: &[[f64; 8]; N],
-    ) -> [[[f64; 8]; P]; N];
-    /// [`forward_dynamics`](Self::forward_dynamics) of 8 states.
-    fn forward_dynamics_x8(
-        q: &[[f64; 8]; N],
-        qd: &[[f64; 8]; N],
-        tau: &[[f64; 8]; N],
-        theta: &[f64; P],
-    ) -> [[f64; 8]; N];
-    /// M, C, g and τ = M q̈ + C q̇ + g from one pass.
-    fn all_terms(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> AllTerms<N>;
-
-    /// (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) of the forward dynamics at (q, q̇, τ): with q̈ = FD(q, q̇, τ),
-    /// ∂q̈/∂x = −M⁻¹ ∂τ/∂x at that q̈ (differentiating M q̈ + h = τ).
-    fn forward_dynamics_derivatives(
-        q: &[f64; N],
-        qd: &[f64; N],
-        tau: &[f64; N],
-        theta: &[f64; P],
-    ) -> ([[f64; N]; N], [[f64; N]; N], [[f64; N]; N]) {
-        let qdd = Self::forward_dynamics(q, qd, tau, theta);
-        let (dq, dqd) = Self::inverse_dynamics_derivatives(q, qd, &qdd, theta);
-        let minv = spd_inverse(&Self::mass_matrix(q, theta));
-        let neg_product = |a: &[[f64; N]; N]| -> [[f64; N]; N] {
-            core::array::from_fn(|i| {
-                core::array::from_fn(|j| -(0..N).map(|k| minv[i][k] * a[k][j]).sum::<f64>())
-            })
-        };
-        (neg_product(&dq), neg_product(&dqd), minv)
-    }
-
-    /// A row of [`base_regressor`](Self::base_regressor): `[f64; B]`, B base parameters.
-    type BaseRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
-    /// A row of [`friction_regressor`](Self::friction_regressor): `[f64; 4 N]`.
-    type FrictionRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    /// Joint limits of the description, in q order.
+    const LIMITS: [JointLimits; N];
     /// `<joint>.fv`, `<joint>.fc`, `<joint>.fo`, `<joint>.ia` for each joint: the names of φ.
     const FRICTION_PARAM_NAMES: &'static [&'static str];
     /// φ of the description (URDF `<dynamics damping friction>`, TOML `dynamics`), 4 N values.
     const NOMINAL_FRICTION: &'static [f64];
-    /// Joint limits of the description, in q order.
-    const LIMITS: [JointLimits; N];
-    /// Names of the base parameters β: the parameter of each kept column, with `R` appended
-    /// when others are grouped into it.
-    const BASE_PARAM_NAMES: &'static [&'static str];
-    /// Each β as a combination of standard parameters, with the description's numbers, e.g.
-    /// `link2.izz + 0.4318^2·link3.m`; terms found by the rank test rather than by a grouping
-    /// rule carry `≈`.
-    const BASE_PARAM_FORMULAS: &'static [&'static str];
 
-    /// Y_f(q̇, q̈), N rows of 4 N, with τ = Y θ + Y_f φ: row i has q̇_i, sign q̇_i (0 at rest),
-    /// 1 and q̈_i in the columns of joint i's `fv`, `fc`, `fo` and `ia`, and zeros elsewhere.
-    fn friction_regressor(qd: &[f64; N], qdd: &[f64; N]) -> [Self::FrictionRow; N];
-    /// Y_base(q, q̇, q̈) with τ = Y_base β: the columns of Y that the base parameters keep.
-    fn base_regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Self::BaseRow; N];
-    /// The Slotine–Li form: Y_base(q, q̇, v, a) β = M a + C v + g.
-    fn base_regressor_sl(
-        q: &[f64; N],
-        qd: &[f64; N],
-        v: &[f64; N],
-        a: &[f64; N],
-    ) -> [Self::BaseRow; N];
-    /// β = K θ, the base parameters of standard parameters θ.
-    fn base_params(theta: &[f64; P]) -> Self::BaseRow;
-
-    /// τ_f = Y_f φ: the friction and armature torque for friction parameters `phi` (4 N).
-    fn friction_torque(qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
-        let y = Self::friction_regressor(qd, qdd);
-        core::array::from_fn(|i| y[i].as_ref().iter().zip(phi).map(|(a, b)| a * b).sum())
+    /// Index of the named frame, if any.
+    fn frame_index(name: &str) -> Option<usize> {
+        Self::FRAMES.iter().position(|f| f.name == name)
     }
+}
 
+/// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
+pub trait InverseDynamics<const N: usize, const P: usize>: Robot<N, P> {
+    /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
+    fn inverse_dynamics(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> [f64; N];
+}
+
+/// The joint-space inertia matrix.
+pub trait MassMatrix<const N: usize, const P: usize>: Robot<N, P> {
+    /// The joint-space inertia matrix M(q), as rows.
+    fn mass_matrix(q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
+}
+
+/// The Coriolis matrix in Christoffel form.
+pub trait CoriolisMatrix<const N: usize, const P: usize>: Robot<N, P> {
+    /// The Coriolis matrix in Christoffel form, as rows: Ṁ − 2C is skew-symmetric.
+    fn coriolis_matrix(q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
+}
+
+/// The gravity torque.
+pub trait Gravity<const N: usize, const P: usize>: Robot<N, P> {
+    /// The gravity torque g(q).
+    fn gravity(q: &[f64; N], theta: &[f64; P]) -> [f64; N];
+}
+
+/// The regressor of the standard parameters.
+pub trait Regressor<const N: usize, const P: usize>: Robot<N, P> {
+    /// Y(q, q̇, q̈) with τ = Y θ, as N rows of P.
+    fn regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N];
+}
+
+/// The Slotine–Li regressor.
+pub trait RegressorSl<const N: usize, const P: usize>: Robot<N, P> {
+    /// The Slotine–Li regressor: Y(q, q̇, v, a) θ = M a + C v + g.
+    fn regressor_sl(q: &[f64; N], qd: &[f64; N], v: &[f64; N], a: &[f64; N]) -> [[f64; P]; N];
+}
+
+/// The forward dynamics.
+pub trait ForwardDynamics<const N: usize, const P: usize>: Robot<N, P> {
+    /// q̈ = M⁻¹(τ − C q̇ − g): generated M and bias, then an unrolled LDLᵀ solve. Not finite
+    /// when M is not positive definite (θ that no body has).
+    fn forward_dynamics(q: &[f64; N], qd: &[f64; N], tau: &[f64; N], theta: &[f64; P]) -> [f64; N];
+}
+
+/// The world poses of the bodies and named frames (function name `poses`).
+pub trait Kinematics<const N: usize, const P: usize>: Robot<N, P> {
     /// World pose of body `body` (index into `BODIES`).
     fn body_pose(q: &[f64; N], body: usize) -> Option<Pose>;
     /// World pose of named frame `frame` (index into `FRAMES`).
@@ -282,11 +276,168 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
         let q = *q;
         (0..Self::BODIES.len()).filter_map(move |b| Self::body_pose(&q, b))
     }
+}
 
-    /// Index of the named frame, if any.
-    fn frame_index(name: &str) -> Option<usize> {
-        Self::FRAMES.iter().position(|f| f.name == name)
+/// The mission's default set of functions, implemented by every robot that has them all.
+pub trait RobotDynamics<const N: usize, const P: usize>:
+    InverseDynamics<N, P>
+    + MassMatrix<N, P>
+    + CoriolisMatrix<N, P>
+    + Gravity<N, P>
+    + Regressor<N, P>
+    + RegressorSl<N, P>
+    + ForwardDynamics<N, P>
+    + Kinematics<N, P>
+{
+}
+
+impl<R, const N: usize, const P: usize> RobotDynamics<N, P> for R where
+    R: InverseDynamics<N, P>
+        + MassMatrix<N, P>
+        + CoriolisMatrix<N, P>
+        + Gravity<N, P>
+        + Regressor<N, P>
+        + RegressorSl<N, P>
+        + ForwardDynamics<N, P>
+        + Kinematics<N, P>
+{
+}
+
+/// The derivatives of τ (opt-in: `inverse_dynamics_derivatives`).
+pub trait InverseDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P> {
+    /// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈), as rows: entry (i, j) is ∂τ_i/∂q_j.
+    fn inverse_dynamics_derivatives(
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        theta: &[f64; P],
+    ) -> ([[f64; N]; N], [[f64; N]; N]);
+}
+
+/// The derivatives of the forward dynamics (opt-in: `forward_dynamics_derivatives`).
+pub trait ForwardDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P> {
+    /// (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) of the forward dynamics at (q, q̇, τ): with q̈ = FD(q, q̇, τ),
+    /// ∂q̈/∂x = −M⁻¹ ∂τ/∂x at that q̈ (differentiating M q̈ + h = τ).
+    fn forward_dynamics_derivatives(
+        q: &[f64; N],
+        qd: &[f64; N],
+        tau: &[f64; N],
+        theta: &[f64; P],
+    ) -> ([[f64; N]; N], [[f64; N]; N], [[f64; N]; N]);
+}
+
+/// M, C, g and τ from one pass (opt-in: `all_terms`).
+pub trait CombinedTerms<const N: usize, const P: usize>: Robot<N, P> {
+    /// M, C, g and τ = M q̈ + C q̇ + g from one pass.
+    fn all_terms(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> AllTerms<N>;
+}
+
+/// The base parameters and their regressor (opt-in: `base_regressor`).
+pub trait BaseRegressor<const N: usize, const P: usize>: Robot<N, P> {
+    /// A row of [`base_regressor`](Self::base_regressor): `[f64; B]`, B base parameters.
+    type BaseRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    /// Names of the base parameters β: the parameter of each kept column, with `R` appended
+    /// when others are grouped into it.
+    const BASE_PARAM_NAMES: &'static [&'static str];
+    /// Each β as a combination of standard parameters, with the description's numbers, e.g.
+    /// `link2.izz + 0.4318^2·link3.m`; terms found by the rank test rather than by a grouping
+    /// rule carry `≈`.
+    const BASE_PARAM_FORMULAS: &'static [&'static str];
+    /// Y_base(q, q̇, q̈) with τ = Y_base β: the columns of Y that the base parameters keep.
+    fn base_regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Self::BaseRow; N];
+    /// β = K θ, the base parameters of standard parameters θ.
+    fn base_params(theta: &[f64; P]) -> Self::BaseRow;
+}
+
+/// The Slotine–Li form of the base regressor (opt-in: `base_regressor_sl`).
+pub trait BaseRegressorSl<const N: usize, const P: usize>: BaseRegressor<N, P> {
+    /// The Slotine–Li form: Y_base(q, q̇, v, a) β = M a + C v + g.
+    fn base_regressor_sl(
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> [Self::BaseRow; N];
+}
+
+/// Joint friction and armature (opt-in: `friction_regressor`).
+pub trait Friction<const N: usize, const P: usize>: Robot<N, P> {
+    /// A row of [`friction_regressor`](Self::friction_regressor): `[f64; 4 N]`.
+    type FrictionRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    /// Y_f(q̇, q̈), N rows of 4 N, with τ = Y θ + Y_f φ: row i has q̇_i, sign q̇_i (0 at rest),
+    /// 1 and q̈_i in the columns of joint i's `fv`, `fc`, `fo` and `ia`, and zeros elsewhere.
+    fn friction_regressor(qd: &[f64; N], qdd: &[f64; N]) -> [Self::FrictionRow; N];
+
+    /// τ_f = Y_f φ: the friction and armature torque for friction parameters `phi` (4 N).
+    fn friction_torque(qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
+        let y = Self::friction_regressor(qd, qdd);
+        core::array::from_fn(|i| y[i].as_ref().iter().zip(phi).map(|(a, b)| a * b).sum())
     }
+}
+
+/// [`InverseDynamics`] of 8 states at once (variant `x8`), structure of arrays: `q[i][l]` is
+/// joint i of state l; θ is shared. Each lane equals the scalar form's result to the bit (the
+/// same operations in the same order, and the same sin/cos kernel).
+pub trait InverseDynamicsX8<const N: usize, const P: usize>: Robot<N, P> {
+    /// τ of 8 states.
+    fn inverse_dynamics_x8(
+        q: &[[f64; 8]; N],
+        qd: &[[f64; 8]; N],
+        qdd: &[[f64; 8]; N],
+        theta: &[f64; P],
+    ) -> [[f64; 8]; N];
+}
+
+/// [`MassMatrix`] of 8 states (variant `x8`).
+pub trait MassMatrixX8<const N: usize, const P: usize>: Robot<N, P> {
+    /// M of 8 states: entry `[i][j][l]`.
+    fn mass_matrix_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[[f64; 8]; N]; N];
+}
+
+/// [`Gravity`] of 8 states (variant `x8`).
+pub trait GravityX8<const N: usize, const P: usize>: Robot<N, P> {
+    /// g of 8 states.
+    fn gravity_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[f64; 8]; N];
+}
+
+/// [`Regressor`] of 8 states (variant `x8`).
+pub trait RegressorX8<const N: usize, const P: usize>: Robot<N, P> {
+    /// Y of 8 states: entry `[i][j][l]`.
+    fn regressor_x8(
+        q: &[[f64; 8]; N],
+        qd: &[[f64; 8]; N],
+        qdd: &[[f64; 8]; N],
+    ) -> [[[f64; 8]; P]; N];
+}
+
+/// [`ForwardDynamics`] of 8 states (variant `x8`).
+pub trait ForwardDynamicsX8<const N: usize, const P: usize>: Robot<N, P> {
+    /// q̈ of 8 states.
+    fn forward_dynamics_x8(
+        q: &[[f64; 8]; N],
+        qd: &[[f64; 8]; N],
+        tau: &[[f64; 8]; N],
+        theta: &[f64; P],
+    ) -> [[f64; 8]; N];
+}
+
+/// Every batched form, implemented by every robot that has them all.
+pub trait Batched<const N: usize, const P: usize>:
+    InverseDynamicsX8<N, P>
+    + MassMatrixX8<N, P>
+    + GravityX8<N, P>
+    + RegressorX8<N, P>
+    + ForwardDynamicsX8<N, P>
+{
+}
+
+impl<R, const N: usize, const P: usize> Batched<N, P> for R where
+    R: InverseDynamicsX8<N, P>
+        + MassMatrixX8<N, P>
+        + GravityX8<N, P>
+        + RegressorX8<N, P>
+        + ForwardDynamicsX8<N, P>
+{
 }
 
 /// The inverse of a symmetric positive definite matrix by LDLᵀ (not finite if it is not).

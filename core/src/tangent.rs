@@ -76,6 +76,36 @@ pub type PortableTangent = Sse4;
 #[cfg(not(target_arch = "x86_64"))]
 pub type PortableTangent = Lanes<4>;
 
+/// The tangent type of code compiled once, for the compile target: [`Avx4`] where the target
+/// enables AVX2 and FMA (e.g. `-C target-cpu=native` on such a CPU), else [`PortableTangent`].
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+pub type NativeTangent = Avx4;
+#[cfg(not(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+)))]
+pub type NativeTangent = PortableTangent;
+
+/// The arithmetic of code compiled once, for the compile target: [`Fused`](crate::Fused) where
+/// the target enables FMA, else [`Split`].
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+pub type NativeArith = crate::fused::Fused;
+#[cfg(not(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+)))]
+pub type NativeArith = crate::fused::Split;
+
 #[cfg(target_arch = "x86_64")]
 mod sse {
     use core::arch::x86_64::{

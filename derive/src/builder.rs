@@ -9,6 +9,7 @@ use quote::{format_ident, quote};
 use crate::codegen::{format_file, type_name};
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::options::Options;
 
 /// One generated file: its name in the output folder and its text.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -27,7 +28,7 @@ pub struct GeneratedFile {
 /// ```
 ///
 /// writes `OUT_DIR/arm.rs` (a module `arm` with `pub struct Arm` implementing
-/// `symdyn::Robot<N, P>`, re-exported) and `OUT_DIR/robots.rs`, which includes every robot.
+/// `symdyn::Robot<N, P>` and a trait per function, re-exported) and `OUT_DIR/robots.rs`, which includes every robot.
 #[derive(Clone, Debug)]
 pub struct Builder {
     robots: Vec<PathBuf>,
@@ -35,6 +36,8 @@ pub struct Builder {
     strict: bool,
     macros: bool,
     out_dir: Option<PathBuf>,
+    functions: Option<Vec<String>>,
+    variants: Vec<String>,
 }
 
 impl Default for Builder {
@@ -51,6 +54,8 @@ impl Builder {
             strict: false,
             macros: false,
             out_dir: None,
+            functions: None,
+            variants: Vec::new(),
         }
     }
 
@@ -87,6 +92,50 @@ impl Builder {
         self
     }
 
+    /// The functions to generate, by name, for every robot (default: the default set, M, C, g,
+    /// τ, Y, Y_sl, forward dynamics and the poses; `"default"` and `"all"` name groups). A
+    /// function not generated is absent: calling it is a compile error. An unknown name is an
+    /// error of [`generate`](Self::generate) that lists the known ones.
+    ///
+    /// ```no_run
+    /// symdyn_derive::Builder::new()
+    ///     .robot("robots/arm.urdf")
+    ///     .functions(&["inverse_dynamics", "mass_matrix", "gravity"])
+    ///     .compile()
+    ///     .unwrap();
+    /// ```
+    pub fn functions<S: AsRef<str>>(mut self, names: &[S]) -> Self {
+        self.functions = Some(names.iter().map(|s| s.as_ref().to_owned()).collect());
+        self
+    }
+
+    /// The CPU variants and forms to generate, by name: `avx2` (a second compilation, taken at
+    /// run time where the CPU has AVX2 and FMA), `avx512` (a third, for τ and the batched
+    /// forms) and `x8` (the batched forms). Default: none, each function compiled once for
+    /// the compile target.
+    pub fn variants<S: AsRef<str>>(mut self, names: &[S]) -> Self {
+        self.variants = names.iter().map(|s| s.as_ref().to_owned()).collect();
+        self
+    }
+
+    /// The options the functions and variants give, or the error naming a bad one.
+    pub fn options(&self) -> Result<Options> {
+        let bad = |e: crate::options::UnknownName| {
+            Error::invalid(
+                Path::new("Builder"),
+                None,
+                "the builder",
+                e.kind,
+                e.to_string(),
+            )
+        };
+        let mut options = Options::default();
+        if let Some(names) = &self.functions {
+            options = options.with_functions(names).map_err(bad)?;
+        }
+        options.with_variants(&self.variants).map_err(bad)
+    }
+
     /// Where [`compile`](Self::compile) writes (default: `OUT_DIR`).
     pub fn out_dir(mut self, dir: impl AsRef<Path>) -> Self {
         self.out_dir = Some(dir.as_ref().to_owned());
@@ -119,11 +168,12 @@ impl Builder {
     }
 
     fn generate_models(&self, models: &[Model]) -> Result<Vec<GeneratedFile>> {
+        let options = self.options()?;
         let mut files = Vec::new();
         for m in models {
             files.push(GeneratedFile {
                 name: format!("{}.rs", m.name),
-                text: crate::generate(m, &self.runtime_path)?,
+                text: crate::generate(m, &self.runtime_path, &options)?,
             });
         }
         files.push(GeneratedFile {
@@ -146,6 +196,7 @@ impl Builder {
             // Before loading, so that a broken file is watched too.
             println!("cargo:rerun-if-changed={}", path.display());
         }
+        self.options()?;
         let models = self.models()?;
         for m in &models {
             for source in &m.sources {

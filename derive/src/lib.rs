@@ -12,21 +12,26 @@
 //! `symdyn::robot!(Arm, "robots/arm.urdf")` does the same from a macro.
 
 mod base;
+#[cfg(feature = "codegen")]
 mod builder;
+#[cfg(feature = "codegen")]
 mod codegen;
 mod derivation;
 mod error;
 pub mod eval;
 mod expr;
 mod model;
+mod options;
 mod parse;
+#[cfg(feature = "codegen")]
 pub mod stats;
 mod tape;
 
 use std::path::Path;
 
 pub use base::{base_parameters, BaseParameters, RANK_TOLERANCE, ZERO_TOLERANCE};
-pub use builder::{Builder, GeneratedFile};
+#[cfg(feature = "codegen")]
+pub use builder::{write_if_changed, Builder, GeneratedFile};
 pub use derivation::{derive, Derivation};
 pub use error::{Error, Location, Result};
 pub use expr::{Graph, Id, Node, Var};
@@ -34,6 +39,7 @@ pub use model::{
     Body, Frame, JointDynamics, JointKind, JointLimits, Model, FRICTION_PARAMS_PER_JOINT,
     FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES,
 };
+pub use options::{Function, Options, UnknownName, Variant};
 pub use parse::EXTENSIONS;
 pub use tape::Tape;
 
@@ -91,61 +97,50 @@ fn check_name(spec: &model::RobotSpec) -> Result<()> {
 
 /// CamelCase type name of a robot: `planar_2r` → `Planar2r`.
 pub fn type_name(robot: &str) -> String {
-    codegen::type_name(robot)
+    robot
+        .split(['_', '-'])
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            let mut c = s.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect()
 }
 
-/// `x` to 4 significant digits, for the human output of symdyn's command lines: fixed point
-/// between 1e-3 and 1e4, scientific outside.
-///
-/// ```
-/// use symdyn_derive::sig4;
-/// assert_eq!(sig4(0.25091858), "0.2509");
-/// assert_eq!(sig4(130.58392), "130.6");
-/// assert_eq!(sig4(1.8174921e-5), "1.817e-5");
-/// assert_eq!(sig4(-0.0070129), "-0.007013");
-/// assert_eq!(sig4(0.99999999), "1.000");
-/// assert_eq!(sig4(9999.7), "1.000e4");
-/// ```
-pub fn sig4(x: f64) -> String {
-    if x == 0.0 {
-        // Also −0, which a sum of nothing (e.g. a metric over an empty interval) can be.
-        return "0".into();
-    }
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    // The exponent after rounding to 4 digits, so that 0.99999 is 1.000, not 1.0000.
-    let sci = format!("{x:.3e}");
-    let e: i32 = sci
-        .rsplit('e')
-        .next()
-        .and_then(|e| e.parse().ok())
-        .unwrap_or(0);
-    if (-3..4).contains(&e) {
-        format!("{x:.*}", (3 - e) as usize)
-    } else {
-        sci
-    }
-}
+pub use symdyn_core::sig4;
 
 /// The runtime path generated code names by default.
 pub const DEFAULT_RUNTIME_PATH: &str = "::symdyn";
 
 /// The generated Rust of one robot as a file: a module `<name>` with the type, re-exported.
-/// `runtime_path` is the crate that defines `Robot` (e.g. `::symdyn`).
-pub fn generate(model: &Model, runtime_path: &str) -> Result<String> {
+/// `runtime_path` is the crate that defines `Robot` (e.g. `::symdyn`); `options` picks the
+/// functions and variants.
+#[cfg(feature = "codegen")]
+pub fn generate(model: &Model, runtime_path: &str, options: &Options) -> Result<String> {
     let rt = builder::runtime_tokens(runtime_path)?;
     let d = derive(model);
-    Ok(codegen::format_file(codegen::robot_module(model, &d, &rt)))
+    Ok(codegen::format_file(codegen::robot_module(
+        model, &d, &rt, options,
+    )))
 }
 
-/// The items of one robot for a macro expansion: `pub struct <ty>;` and its `Robot` impl,
+/// The items of one robot for a macro expansion: `pub struct <ty>;` and its trait impls,
 /// naming its runtime by `runtime_path`.
+#[cfg(feature = "codegen")]
 pub fn generate_items(
     model: &Model,
     ty: &proc_macro2::Ident,
     runtime_path: &str,
+    options: &Options,
 ) -> Result<proc_macro2::TokenStream> {
     let rt = builder::runtime_tokens(runtime_path)?;
-    Ok(codegen::robot_items(model, &derive(model), ty, &rt))
+    Ok(codegen::robot_items(
+        model,
+        &derive(model),
+        ty,
+        &rt,
+        options,
+    ))
 }

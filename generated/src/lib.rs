@@ -7,3 +7,4 @@
 pub use symdyn_core::{AllTerms, BodyInfo, FrameInfo, JointKind, Pose, Robot};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
+include!(concat!(env!("OUT_DIR"), "/shipped.rs"));

@@ -8,11 +8,25 @@ use quote::quote;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
 
-/// `Type, "path"` with an optional `, strict`.
+/// `Type, "path"` then, comma-separated and in any order, `strict`, `functions(..)` and
+/// `variants(..)`.
 struct Input {
     ty: Ident,
     path: LitStr,
     strict: bool,
+    functions: Option<Vec<Ident>>,
+    variants: Vec<Ident>,
+}
+
+const USAGE: &str = "expected `robot!(Type, \"path/to/description\")`, optionally followed by \
+    `, strict`, `, functions(name, ..)` and `, variants(avx2 | avx512 | x8, ..)`";
+
+/// The names in `( a, b, .. )`.
+fn names(input: ParseStream) -> syn::Result<Vec<Ident>> {
+    let content;
+    syn::parenthesized!(content in input);
+    let list = content.parse_terminated(Ident::parse, Token![,])?;
+    Ok(list.into_iter().collect())
 }
 
 impl Parse for Input {
@@ -20,22 +34,31 @@ impl Parse for Input {
         let ty: Ident = input.parse()?;
         input.parse::<Token![,]>()?;
         let path: LitStr = input.parse()?;
-        let mut strict = false;
-        if input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
-            let flag: Ident = input.parse()?;
-            if flag != "strict" {
-                return Err(syn::Error::new(
-                    flag.span(),
-                    "expected `strict` or nothing after the path",
-                ));
+        let mut parsed = Input {
+            ty,
+            path,
+            strict: false,
+            functions: None,
+            variants: Vec::new(),
+        };
+        while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
+            let option: Ident = input.parse()?;
+            match option.to_string().as_str() {
+                "strict" => parsed.strict = true,
+                "functions" => parsed.functions = Some(names(input)?),
+                "variants" => parsed.variants = names(input)?,
+                _ => {
+                    return Err(syn::Error::new(
+                        option.span(),
+                        format!("unknown option `{option}`: {USAGE}"),
+                    ))
+                }
             }
-            strict = true;
-            input.parse::<Option<Token![,]>>()?;
         }
         if !input.is_empty() {
-            return Err(input.error("expected `robot!(Type, \"path/to/description\")` or `robot!(Type, \"path\", strict)`"));
+            return Err(input.error(USAGE));
         }
-        Ok(Input { ty, path, strict })
+        Ok(parsed)
     }
 }
 
@@ -44,7 +67,15 @@ impl Parse for Input {
 /// ```ignore
 /// symdyn::robot!(Arm, "robots/arm.urdf");          // path relative to CARGO_MANIFEST_DIR
 /// symdyn::robot!(Arm, "robots/arm.urdf", strict);  // triangle-inequality warnings are errors
+/// symdyn::robot!(Arm, "robots/arm.urdf", functions(inverse_dynamics, mass_matrix, gravity));
+/// symdyn::robot!(Arm, "robots/arm.urdf", functions(default, all_terms), variants(avx2, x8));
 /// ```
+///
+/// `functions(..)` picks what is generated (default: `default`, the set M, C, g, τ, Y, Y_sl,
+/// forward dynamics and the poses; `all` is every function). Each function is a trait
+/// (`MassMatrix`, ...; `use symdyn::prelude::*`), and one not generated is absent, so calling
+/// it is a compile error. `variants(..)` adds CPU variants (`avx2`, `avx512`) and the batched
+/// forms (`x8`); without them each function is compiled once, for the compile target.
 ///
 /// The type gets `Arm::WARNINGS` (through `Robot::WARNINGS`): what the generator warned about.
 /// Every file read is `include_bytes!`-ed, so editing one rebuilds the crate. A bad description
@@ -65,10 +96,23 @@ fn expand(input: &Input) -> Result<proc_macro2::TokenStream, String> {
         .map(PathBuf::from)
         .ok_or("CARGO_MANIFEST_DIR is not set: robot! runs under cargo")?;
     let path = dir.join(input.path.value());
+    let mut options = symdyn_derive::Options::default();
+    if let Some(functions) = &input.functions {
+        let names: Vec<String> = functions.iter().map(Ident::to_string).collect();
+        options = options.with_functions(&names).map_err(|e| e.to_string())?;
+    }
+    let variants: Vec<String> = input.variants.iter().map(Ident::to_string).collect();
+    let options = options
+        .with_variants(&variants)
+        .map_err(|e| e.to_string())?;
     let model = symdyn_derive::load_with(&path, input.strict).map_err(|e| e.to_string())?;
-    let items =
-        symdyn_derive::generate_items(&model, &input.ty, symdyn_derive::DEFAULT_RUNTIME_PATH)
-            .map_err(|e| e.to_string())?;
+    let items = symdyn_derive::generate_items(
+        &model,
+        &input.ty,
+        symdyn_derive::DEFAULT_RUNTIME_PATH,
+        &options,
+    )
+    .map_err(|e| e.to_string())?;
     let watched = model
         .sources
         .iter()

@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::Context;
 use symdyn::dynamics::Dynamics;
 use symdyn::identification::{self, data, excite, filter, FrictionModel, Layout, Measurements};
-use symdyn_derive::sig4;
+use symdyn::sig4;
 
 pub struct IdentifyOptions<'a> {
     pub data: &'a Path,

@@ -1,12 +1,14 @@
 //! Robots as values ([`Dynamics`]: generated or interpreted at run time), nalgebra views of
 //! the generated dynamics, inertial parameters, and the numeric reference used as a test oracle.
 
+#[cfg(feature = "interpreted")]
 mod interpreted;
 mod model;
 mod nalgebra_views;
 pub mod params;
 pub mod reference;
 
+#[cfg(feature = "interpreted")]
 pub use interpreted::{tree, Interpreted};
 pub use model::Dynamics;
 pub use nalgebra_views::RobotExt;

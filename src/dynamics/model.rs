@@ -2,15 +2,21 @@
 //! alike on generated robots (every [`Robot`] type is one) and on descriptions interpreted at
 //! run time ([`Interpreted`](super::Interpreted)).
 
-use crate::{BodyInfo, FrameInfo, JointLimits, Pose, Robot};
+use crate::{
+    BaseRegressor, BaseRegressorSl, BodyInfo, CoriolisMatrix, FrameInfo, Friction, Gravity,
+    InverseDynamics, JointLimits, Kinematics, MassMatrix, Pose, Regressor, RegressorSl, Robot,
+    RobotDynamics,
+};
 
 /// Everything the runtime asks of a robot, through `&self`. Joint and parameter order are the
 /// generator's (see [`Robot`]); matrices are arrays of rows.
 ///
-/// Every generated robot type is a `Dynamics` through a blanket impl (`Puma560` is the value).
-/// Its methods share names with [`Robot`]'s associated functions, so code that imports both
-/// traits calls the generated functions as `<Arm as Robot<N, P>>::mass_matrix(..)` or uses
-/// method syntax (`arm.mass_matrix(..)`) for this trait.
+/// Every generated robot type with the default functions, the base regressors and friction
+/// (`functions(default, base_regressor_sl, friction_regressor)`) is a `Dynamics` through a
+/// blanket impl (`Puma560` is the value). Its methods share names with the generated
+/// functions' traits, so code that imports both calls the generated functions as
+/// `<Arm as MassMatrix<N, P>>::mass_matrix(..)` or uses method syntax (`arm.mass_matrix(..)`)
+/// for this trait.
 pub trait Dynamics<const N: usize, const P: usize>: Clone + Send + Sync + 'static {
     fn name(&self) -> &'static str;
     fn joint_names(&self) -> &'static [&'static str];
@@ -72,7 +78,10 @@ pub trait Dynamics<const N: usize, const P: usize>: Clone + Send + Sync + 'stati
     }
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> Dynamics<N, P> for R {
+impl<R, const N: usize, const P: usize> Dynamics<N, P> for R
+where
+    R: RobotDynamics<N, P> + BaseRegressorSl<N, P> + Friction<N, P>,
+{
     fn name(&self) -> &'static str {
         R::NAME
     }
@@ -101,19 +110,19 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Dynamics<N, P> for R {
         qdd: &[f64; N],
         theta: &[f64; P],
     ) -> [f64; N] {
-        <R as Robot<N, P>>::inverse_dynamics(q, qd, qdd, theta)
+        <R as InverseDynamics<N, P>>::inverse_dynamics(q, qd, qdd, theta)
     }
     fn mass_matrix(&self, q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
-        <R as Robot<N, P>>::mass_matrix(q, theta)
+        <R as MassMatrix<N, P>>::mass_matrix(q, theta)
     }
     fn coriolis_matrix(&self, q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
-        <R as Robot<N, P>>::coriolis_matrix(q, qd, theta)
+        <R as CoriolisMatrix<N, P>>::coriolis_matrix(q, qd, theta)
     }
     fn gravity(&self, q: &[f64; N], theta: &[f64; P]) -> [f64; N] {
-        <R as Robot<N, P>>::gravity(q, theta)
+        <R as Gravity<N, P>>::gravity(q, theta)
     }
     fn regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N] {
-        <R as Robot<N, P>>::regressor(q, qd, qdd)
+        <R as Regressor<N, P>>::regressor(q, qd, qdd)
     }
     fn regressor_sl(
         &self,
@@ -122,7 +131,7 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Dynamics<N, P> for R {
         v: &[f64; N],
         a: &[f64; N],
     ) -> [[f64; P]; N] {
-        <R as Robot<N, P>>::regressor_sl(q, qd, v, a)
+        <R as RegressorSl<N, P>>::regressor_sl(q, qd, v, a)
     }
     fn friction_param_names(&self) -> &'static [&'static str] {
         R::FRICTION_PARAM_NAMES
@@ -134,19 +143,19 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Dynamics<N, P> for R {
         R::LIMITS
     }
     fn base_param_names(&self) -> &'static [&'static str] {
-        R::BASE_PARAM_NAMES
+        <R as BaseRegressor<N, P>>::BASE_PARAM_NAMES
     }
     fn base_param_formulas(&self) -> &'static [&'static str] {
-        R::BASE_PARAM_FORMULAS
+        <R as BaseRegressor<N, P>>::BASE_PARAM_FORMULAS
     }
     fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
-        flatten(&<R as Robot<N, P>>::friction_regressor(qd, qdd))
+        flatten(&<R as Friction<N, P>>::friction_regressor(qd, qdd))
     }
     fn friction_torque(&self, qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
-        <R as Robot<N, P>>::friction_torque(qd, qdd, phi)
+        <R as Friction<N, P>>::friction_torque(qd, qdd, phi)
     }
     fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
-        flatten(&<R as Robot<N, P>>::base_regressor(q, qd, qdd))
+        flatten(&<R as BaseRegressor<N, P>>::base_regressor(q, qd, qdd))
     }
     fn base_regressor_sl(
         &self,
@@ -155,16 +164,20 @@ impl<R: Robot<N, P>, const N: usize, const P: usize> Dynamics<N, P> for R {
         v: &[f64; N],
         a: &[f64; N],
     ) -> Vec<f64> {
-        flatten(&<R as Robot<N, P>>::base_regressor_sl(q, qd, v, a))
+        flatten(&<R as BaseRegressorSl<N, P>>::base_regressor_sl(
+            q, qd, v, a,
+        ))
     }
     fn base_params(&self, theta: &[f64; P]) -> Vec<f64> {
-        <R as Robot<N, P>>::base_params(theta).as_ref().to_vec()
+        <R as BaseRegressor<N, P>>::base_params(theta)
+            .as_ref()
+            .to_vec()
     }
     fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
-        <R as Robot<N, P>>::body_poses(q).collect()
+        <R as Kinematics<N, P>>::body_poses(q).collect()
     }
     fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
-        <R as Robot<N, P>>::frame_pose(q, frame)
+        <R as Kinematics<N, P>>::frame_pose(q, frame)
     }
 }
 

@@ -4,14 +4,15 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::Robot;
+use crate::RobotDynamics;
 
 fn rows<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
     SMatrix::from_fn(|i, j| a[i][j])
 }
 
-/// `SMatrix` / `SVector` forms of M, C, g, τ and Y for every [`Robot`].
-pub trait RobotExt<const N: usize, const P: usize>: Robot<N, P> {
+/// `SMatrix` / `SVector` forms of M, C, g, τ and Y for every robot with the default functions
+/// ([`RobotDynamics`]).
+pub trait RobotExt<const N: usize, const P: usize>: RobotDynamics<N, P> {
     /// M(q), with `m[(i, j)] = M_ij`.
     fn mass_smatrix(q: &[f64; N], theta: &[f64; P]) -> SMatrix<f64, N, N> {
         rows(&Self::mass_matrix(q, theta))
@@ -39,4 +40,4 @@ pub trait RobotExt<const N: usize, const P: usize>: Robot<N, P> {
     }
 }
 
-impl<R: Robot<N, P>, const N: usize, const P: usize> RobotExt<N, P> for R {}
+impl<R: RobotDynamics<N, P>, const N: usize, const P: usize> RobotExt<N, P> for R {}

@@ -144,7 +144,7 @@ impl Layout {
                     .collect();
                 let text: Vec<String> = into
                     .iter()
-                    .map(|&(k, x)| format!("{}·{}", symdyn_derive::sig4(x), layout.names[k]))
+                    .map(|&(k, x)| format!("{}·{}", symdyn_core::sig4(x), layout.names[k]))
                     .collect();
                 layout.grouped.push(format!(
                     "{name} is grouped into {}: its column is theirs",

@@ -31,8 +31,40 @@ fn run_for<D: Dynamics<N, P>, const N: usize, const P: usize>(
     Ok(out)
 }
 
+/// Where a scenario's robot comes from.
+pub enum RobotSource {
+    /// A robot generated and compiled into this build, by name.
+    Generated,
+    /// A description file, to interpret (a path in the scenario, or the description of a
+    /// shipped robot that this build does not compile).
+    File(std::path::PathBuf),
+}
+
+/// Resolves a robot name: a generated robot of this build, else the description of a shipped
+/// robot that is not compiled in (to interpret, with the feature `interpreted`), else an error
+/// listing the robots and naming the feature that compiles the one asked for.
+pub fn resolve_robot(name: &str) -> std::result::Result<RobotSource, String> {
+    if crate::ROBOT_NAMES.contains(&name) {
+        return Ok(RobotSource::Generated);
+    }
+    let shipped = crate::robots::SHIPPED.iter().find(|(n, _)| *n == name);
+    match shipped {
+        Some((_, path)) if cfg!(feature = "interpreted") && std::path::Path::new(path).is_file() => {
+            Ok(RobotSource::File(path.into()))
+        }
+        Some(_) => Err(format!(
+            "robot `{name}` is not compiled into this build: enable symdyn's feature `{name}` (or `robots` for all), or `interpreted` to run it from its description"
+        )),
+        None => Err(format!(
+            "no generated robot `{name}`; the robots are {} (or give a .toml or .urdf description file)",
+            crate::robots::SHIPPED.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+        )),
+    }
+}
+
 /// Loads a description file as a model, with the generator's error as the message; its
 /// warnings go to stderr, and `strict` makes them errors.
+#[cfg(feature = "interpreted")]
 pub fn load_description(path: &std::path::Path, strict: bool) -> Result<symdyn_derive::Model> {
     let model =
         symdyn_derive::load_with(path, strict).map_err(|e| Error::Description(e.to_string()))?;
@@ -43,6 +75,7 @@ pub fn load_description(path: &std::path::Path, strict: bool) -> Result<symdyn_d
 }
 
 /// The error for a description the interpreter has no size for.
+#[cfg(feature = "interpreted")]
 pub fn unsupported_size(model: &symdyn_derive::Model) -> Error {
     Error::Description(format!(
         "{}: {} joints and {} moving bodies: robots given as a file run interpreted for 1 to 7 joints without mimic joints; generate this one with `symdyn::robot!` or the build API instead",
@@ -60,18 +93,53 @@ pub fn run_scenario(
     only: Option<ControllerKind>,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Vec<Outcome>> {
-    if let Some(file) = scenario.robot_file() {
-        let model = load_description(&file, scenario.strict)?;
-        return crate::with_interpreted!(&model, d, N, P => run_for(&d, scenario, only, progress)?)
-            .unwrap_or_else(|| Err(unsupported_size(&model)));
-    }
-    crate::with_robot!(scenario.robot.as_str(), R, N, P => run_for(&R::default(), scenario, only, progress))
-        .unwrap_or_else(|| {
-            Err(Error::Scenario {
+    let file = match scenario.robot_file() {
+        Some(file) => file,
+        None => match resolve_robot(&scenario.robot) {
+            Ok(RobotSource::File(file)) => file,
+            Ok(RobotSource::Generated) => {
+                return crate::with_robot!(scenario.robot.as_str(), R, N, P => run_for(&R::default(), scenario, only, progress))
+                    .unwrap_or_else(|| Err(robot_error(scenario, "not generated".into())));
+            }
+            Err(message) => return Err(robot_error(scenario, message)),
+        },
+    };
+    run_file(scenario, &file, only, progress)
+}
+
+fn robot_error(scenario: &Scenario, message: String) -> Error {
+    Error::Scenario {
         line: None,
-                path: scenario.path.clone(),
-                field: "robot".into(),
-                message: format!("no generated robot `{}`", scenario.robot),
-            })
-        })
+        path: scenario.path.clone(),
+        field: "robot".into(),
+        message,
+    }
+}
+
+#[cfg(feature = "interpreted")]
+fn run_file(
+    scenario: &Scenario,
+    file: &std::path::Path,
+    only: Option<ControllerKind>,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<Vec<Outcome>> {
+    let model = load_description(file, scenario.strict)?;
+    crate::with_interpreted!(&model, d, N, P => run_for(&d, scenario, only, progress)?)
+        .unwrap_or_else(|| Err(unsupported_size(&model)))
+}
+
+#[cfg(not(feature = "interpreted"))]
+fn run_file(
+    scenario: &Scenario,
+    file: &std::path::Path,
+    _only: Option<ControllerKind>,
+    _progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<Vec<Outcome>> {
+    Err(robot_error(
+        scenario,
+        format!(
+            "{} is a description file, which runs interpreted: enable symdyn's feature `interpreted`",
+            file.display()
+        ),
+    ))
 }

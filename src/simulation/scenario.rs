@@ -430,15 +430,10 @@ impl Scenario {
             Some(file) if !file.is_file() => {
                 return Err(self.err("robot", format!("no description file {}", file.display())))
             }
-            None if !crate::ROBOT_NAMES.contains(&self.robot.as_str()) => {
-                return Err(self.err(
-                    "robot",
-                    format!(
-                        "no generated robot `{}`; the robots are {} (or give a .toml or .urdf description file)",
-                        self.robot,
-                        crate::ROBOT_NAMES.join(", ")
-                    ),
-                ))
+            None => {
+                if let Err(message) = crate::simulation::run::resolve_robot(&self.robot) {
+                    return Err(self.err("robot", message));
+                }
             }
             _ => {}
         }
@@ -449,7 +444,7 @@ impl Scenario {
     /// (ends in `.toml` or `.urdf`) rather than the name of a generated robot.
     pub fn robot_file(&self) -> Option<std::path::PathBuf> {
         let ext = std::path::Path::new(&self.robot).extension()?.to_str()?;
-        symdyn_derive::EXTENSIONS.contains(&ext).then(|| {
+        crate::DESCRIPTION_EXTENSIONS.contains(&ext).then(|| {
             self.path
                 .parent()
                 .unwrap_or(std::path::Path::new(""))

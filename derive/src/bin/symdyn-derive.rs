@@ -28,6 +28,13 @@ enum Command {
         /// The runtime crate the code names.
         #[arg(long, default_value = symdyn_derive::DEFAULT_RUNTIME_PATH)]
         runtime_path: String,
+        /// The functions to emit, comma-separated (default: the default set; `all` for every
+        /// one).
+        #[arg(long, value_delimiter = ',')]
+        functions: Vec<String>,
+        /// The CPU variants and forms to emit, comma-separated: avx2, avx512, x8.
+        #[arg(long, value_delimiter = ',')]
+        variants: Vec<String>,
     },
     /// Print the derivation's graph as numbered nodes in topological order, then its outputs.
     Dump { file: PathBuf },
@@ -129,7 +136,8 @@ fn dump(model: &Model) -> String {
 
 fn stats_cmd(model: &Model, json: bool) -> Result<(), String> {
     let d = derive(model);
-    let code = symdyn_derive::generate(model, symdyn_derive::DEFAULT_RUNTIME_PATH)
+    let everything = symdyn_derive::Options::everything();
+    let code = symdyn_derive::generate(model, symdyn_derive::DEFAULT_RUNTIME_PATH, &everything)
         .map_err(|e| e.to_string())?;
     let counts = stats::count(&code).map_err(|e| format!("generated code does not parse: {e}"))?;
     let functions: std::collections::BTreeMap<_, _> = counts
@@ -270,9 +278,24 @@ fn eval_cmd(
 fn run(cli: Cli) -> Result<(), String> {
     let strict = cli.strict;
     match cli.command {
-        Command::Emit { file, runtime_path } => {
+        Command::Emit {
+            file,
+            runtime_path,
+            functions,
+            variants,
+        } => {
+            let mut options = symdyn_derive::Options::default();
+            if !functions.is_empty() {
+                options = options
+                    .with_functions(&functions)
+                    .map_err(|e| e.to_string())?;
+            }
+            let options = options
+                .with_variants(&variants)
+                .map_err(|e| e.to_string())?;
             let model = load(&file, strict)?;
-            let code = symdyn_derive::generate(&model, &runtime_path).map_err(|e| e.to_string())?;
+            let code = symdyn_derive::generate(&model, &runtime_path, &options)
+                .map_err(|e| e.to_string())?;
             print!("{code}");
         }
         Command::Dump { file } => print!("{}", dump(&load(&file, strict)?)),

@@ -12,24 +12,13 @@ use quote::{format_ident, quote};
 use crate::derivation::Derivation;
 use crate::expr::{Id, Node};
 use crate::model::{JointKind, Model};
+use crate::options::{Function, Options, Variant};
 pub use emit::Lanes;
 pub use emit::Out;
 use schedule::arith_body;
 pub use schedule::function_body;
 
-/// CamelCase type name of a robot: `planar_2r` → `Planar2r`.
-pub fn type_name(robot: &str) -> String {
-    robot
-        .split(['_', '-'])
-        .filter(|s| !s.is_empty())
-        .map(|s| {
-            let mut c = s.chars();
-            c.next()
-                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
-                .unwrap_or_default()
-        })
-        .collect()
-}
+pub use crate::type_name;
 
 fn f64_lit(x: f64) -> TokenStream {
     let lit = Literal::f64_unsuffixed(x.abs());
@@ -50,13 +39,15 @@ fn mat3(m: [[f64; 3]; 3]) -> TokenStream {
     quote!([#(#rows),*])
 }
 
-/// The items of one robot: the unit type `ty` implementing `<rt>::Robot<N, P>`, where `rt`
-/// is the absolute path of the runtime crate (`::symdyn` by default).
+/// The items of one robot: the unit type `ty` implementing `<rt>::Robot<N, P>` and one trait
+/// per generated function, where `rt` is the absolute path of the runtime crate (`::symdyn` by
+/// default). `options` picks the functions and variants.
 pub fn robot_items(
     model: &Model,
     d: &Derivation,
     ty: &proc_macro2::Ident,
     rt: &TokenStream,
+    options: &Options,
 ) -> TokenStream {
     let (n, p) = (
         Literal::usize_unsuffixed(d.dof),
@@ -67,86 +58,145 @@ pub fn robot_items(
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let names: Vec<&str> = options.functions().iter().map(|f| f.name()).collect();
     let doc = format!(
-        " `{}`: {n} joints, {p} inertial parameters, generated from `{source}`.",
-        model.name
+        " `{}`: {n} joints, {p} inertial parameters, generated from `{source}` with `{}`.",
+        model.name,
+        names.join("`, `")
     );
-    let (nb, nf) = (
-        Literal::usize_unsuffixed(model.bodies.len()),
-        Literal::usize_unsuffixed(model.frames.len()),
-    );
-    let poses = |ps: &[([[Id; 3]; 3], [Id; 3])]| {
-        function_body(
-            &d.graph,
-            &Out::Array(ps.iter().map(|(r, t)| Out::Pose(*r, *t)).collect()),
-            rt,
-        )
-    };
-    let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
-    let nominal = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
-    let vn = quote!([f64; #n]);
     let dispatch = Dispatch {
         rt,
         dof: d.dof,
         params: d.params,
+        avx2: options.variant(Variant::Avx2),
+        avx512: options.variant(Variant::Avx512),
     };
-    let (tau_nom, mass_nom, grav_nom) = (
-        dispatch.function(
-            "inverse_dynamics_nominal",
-            &["q", "qd", "qdd"],
-            vn.clone(),
-            nominal(&Out::vector(&d.nominal_tau)),
-        ),
-        dispatch.function(
-            "mass_matrix_nominal",
-            &["q"],
-            quote!([[f64; #n]; #n]),
-            nominal(&Out::matrix(&d.nominal_mass)),
-        ),
-        dispatch.function(
-            "gravity_nominal",
-            &["q"],
-            vn,
-            nominal(&Out::vector(&d.nominal_gravity)),
-        ),
-    );
     let consts = constants(model, &source, rt);
-    let (scalar, batched) = (scalar_functions(d, rt), batched_functions(d, rt));
-    let base = crate::base::base_parameters(model, d);
-    let identification = identification_items(model, d, &base, rt);
+    let inherent = inherent_functions(model, d, &dispatch, options);
+    let traits = trait_impls(model, d, &dispatch, options)
+        .into_iter()
+        .map(|(tr, items)| {
+            let tr = format_ident!("{}", tr);
+            quote! {
+                #[allow(unused_variables, unused_parens, clippy::all)]
+                impl #rt::#tr<#n, #p> for #ty { #items }
+            }
+        });
     quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
         pub struct #ty;
 
         #[allow(unused_variables, clippy::all)]
-        impl #ty {
+        impl #ty { #inherent }
+
+        impl #rt::Robot<#n, #p> for #ty {
+            #consts
+        }
+
+        #(#traits)*
+    }
+}
+
+/// The functions of the type itself: the pose arrays and the nominal forms.
+fn inherent_functions(
+    model: &Model,
+    d: &Derivation,
+    dispatch: &Dispatch,
+    options: &Options,
+) -> TokenStream {
+    let rt = dispatch.rt;
+    let n = Literal::usize_unsuffixed(d.dof);
+    let (nb, nf) = (
+        Literal::usize_unsuffixed(model.bodies.len()),
+        Literal::usize_unsuffixed(model.frames.len()),
+    );
+    let mut items = TokenStream::new();
+    if options.has(Function::Poses) {
+        let poses = |ps: &[([[Id; 3]; 3], [Id; 3])]| {
+            function_body(
+                &d.graph,
+                &Out::Array(ps.iter().map(|(r, t)| Out::Pose(*r, *t)).collect()),
+                rt,
+            )
+        };
+        let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
+        items.extend(quote! {
             /// World pose of every body frame, in `BODIES` order.
             pub fn body_pose_array(q: &[f64; #n]) -> [#rt::Pose; #nb] { #bposes }
             /// World pose of every named frame, in `FRAMES` order.
             pub fn frame_poses(q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
-            /// τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).
-            pub #tau_nom
-            /// M with θ = `NOMINAL_PARAMS` baked in.
-            pub #mass_nom
-            /// g with θ = `NOMINAL_PARAMS` baked in.
-            pub #grav_nom
-        }
-
-        #[allow(unused_variables, unused_parens, clippy::all)]
-        impl #rt::Robot<#n, #p> for #ty {
-            #consts
-            #scalar
-            #batched
-            #identification
-            fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
-                Self::body_pose_array(q).get(body).copied()
-            }
-            fn frame_pose(q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
-                Self::frame_poses(q).get(frame).copied()
-            }
-        }
+        });
     }
+    let nominal = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
+    let vn = quote!([f64; #n]);
+    if options.has(Function::InverseDynamicsNominal) {
+        let f = dispatch.function(
+            "inverse_dynamics_nominal",
+            &["q", "qd", "qdd"],
+            vn.clone(),
+            nominal(&Out::vector(&d.nominal_tau)),
+        );
+        items.extend(quote! {
+            /// τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).
+            pub #f
+        });
+    }
+    if options.has(Function::MassMatrixNominal) {
+        let f = dispatch.function(
+            "mass_matrix_nominal",
+            &["q"],
+            quote!([[f64; #n]; #n]),
+            nominal(&Out::matrix(&d.nominal_mass)),
+        );
+        items.extend(quote! {
+            /// M with θ = `NOMINAL_PARAMS` baked in.
+            pub #f
+        });
+    }
+    if options.has(Function::GravityNominal) {
+        let f = dispatch.function(
+            "gravity_nominal",
+            &["q"],
+            vn,
+            nominal(&Out::vector(&d.nominal_gravity)),
+        );
+        items.extend(quote! {
+            /// g with θ = `NOMINAL_PARAMS` baked in.
+            pub #f
+        });
+    }
+    items
+}
+
+/// `(trait, items)` for each trait the options give the robot, in emission order.
+fn trait_impls(
+    model: &Model,
+    d: &Derivation,
+    dispatch: &Dispatch,
+    options: &Options,
+) -> Vec<(&'static str, TokenStream)> {
+    let rt = dispatch.rt;
+    let n = Literal::usize_unsuffixed(d.dof);
+    let mut impls = scalar_functions(d, dispatch, options);
+    if options.has(Function::Poses) {
+        impls.push((
+            "Kinematics",
+            quote! {
+                fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
+                    Self::body_pose_array(q).get(body).copied()
+                }
+                fn frame_pose(q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
+                    Self::frame_poses(q).get(frame).copied()
+                }
+            },
+        ));
+    }
+    impls.extend(identification_items(model, d, rt, options));
+    if options.variant(Variant::X8) {
+        impls.extend(batched_functions(d, dispatch, options));
+    }
+    impls
 }
 
 /// The robot's data: names, nominal θ, gravity, tree, frames and warnings.
@@ -161,6 +211,9 @@ fn constants(model: &Model, source: &str, rt: &TokenStream) -> TokenStream {
     let nominal = model.nominal_params().into_iter().map(f64_lit);
     let gravity = vec3(model.gravity);
     let warnings = &model.warnings;
+    let limits = model.limits.iter().map(|l| limits_lit(l, rt));
+    let friction_names = model.friction_param_names();
+    let friction = model.nominal_friction().into_iter().map(f64_lit);
     let bodies = model.bodies.iter().map(|b| body_info(b, rt));
     let frames = model.frames.iter().map(|f| {
         let fname = &f.name;
@@ -178,6 +231,9 @@ fn constants(model: &Model, source: &str, rt: &TokenStream) -> TokenStream {
         const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
         const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
         const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
+        const LIMITS: [#rt::JointLimits; #n] = [#(#limits),*];
+        const FRICTION_PARAM_NAMES: &'static [&'static str] = &[#(#friction_names),*];
+        const NOMINAL_FRICTION: &'static [f64] = &[#(#friction),*];
     }
 }
 
@@ -202,21 +258,45 @@ fn limits_lit(l: &crate::model::JointLimits, rt: &TokenStream) -> TokenStream {
     quote!(#rt::JointLimits { lower: #lo, upper: #hi, velocity: #v, acceleration: #a, effort: #e })
 }
 
-/// The friction regressor, the base parameters and their regressors: what identification needs.
+/// The friction regressor, the base parameters and their regressors: what identification
+/// needs, each where the options ask for it.
 fn identification_items(
     model: &Model,
     d: &Derivation,
-    base: &crate::base::BaseParameters,
     rt: &TokenStream,
-) -> TokenStream {
+    options: &Options,
+) -> Vec<(&'static str, TokenStream)> {
     let (n, p) = (
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
-    let (b, nf) = (
-        Literal::usize_unsuffixed(base.len()),
-        Literal::usize_unsuffixed(4 * d.dof),
-    );
+    let mut impls = Vec::new();
+    if options.has(Function::FrictionRegressor) {
+        let nf = Literal::usize_unsuffixed(4 * d.dof);
+        let friction_rows = (0..d.dof).map(|i| {
+            let il = Literal::usize_unsuffixed(i);
+            let cells = (0..4 * d.dof).map(|k| match (k / 4 == i).then_some(k % 4) {
+                Some(0) => quote!(qd[#il]),
+                Some(1) => quote!(#rt::coulomb_sign(qd[#il])),
+                Some(2) => quote!(1.0),
+                Some(3) => quote!(qdd[#il]),
+                _ => quote!(0.0),
+            });
+            quote!([#(#cells),*])
+        });
+        impls.push((
+            "Friction",
+            quote! {
+                type FrictionRow = [f64; #nf];
+                fn friction_regressor(qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #nf]; #n] { [#(#friction_rows),*] }
+            },
+        ));
+    }
+    if !options.has(Function::BaseRegressor) {
+        return impls;
+    }
+    let base = crate::base::base_parameters(model, d);
+    let b = Literal::usize_unsuffixed(base.len());
     let columns = |rows: &[Vec<Id>]| -> Vec<Vec<Id>> {
         rows.iter()
             .map(|r| base.columns.iter().map(|&c| r[c]).collect())
@@ -224,7 +304,6 @@ fn identification_items(
     };
     let body = |out: &Out| function_body(&d.graph, out, rt);
     let yb = body(&Out::matrix(&columns(&d.regressor)));
-    let yb_sl = body(&Out::matrix(&columns(&d.regressor_sl)));
     let beta = base.map.iter().map(|row| {
         let terms = row.iter().map(|&(j, c)| {
             let j = Literal::usize_unsuffixed(j);
@@ -237,142 +316,177 @@ fn identification_items(
         });
         quote!(#(#terms)+*)
     });
-    let friction_rows = (0..d.dof).map(|i| {
-        let il = Literal::usize_unsuffixed(i);
-        let cells = (0..4 * d.dof).map(|k| match (k / 4 == i).then_some(k % 4) {
-            Some(0) => quote!(qd[#il]),
-            Some(1) => quote!(#rt::coulomb_sign(qd[#il])),
-            Some(2) => quote!(1.0),
-            Some(3) => quote!(qdd[#il]),
-            _ => quote!(0.0),
-        });
-        quote!([#(#cells),*])
-    });
     let (base_names, formulas) = (&base.names, &base.formulas);
-    let friction_names = model.friction_param_names();
-    let friction = model.nominal_friction().into_iter().map(f64_lit);
-    let limits = model.limits.iter().map(|l| limits_lit(l, rt));
-    quote! {
-        type BaseRow = [f64; #b];
-        type FrictionRow = [f64; #nf];
-        const FRICTION_PARAM_NAMES: &'static [&'static str] = &[#(#friction_names),*];
-        const NOMINAL_FRICTION: &'static [f64] = &[#(#friction),*];
-        const LIMITS: [#rt::JointLimits; #n] = [#(#limits),*];
-        const BASE_PARAM_NAMES: &'static [&'static str] = &[#(#base_names),*];
-        const BASE_PARAM_FORMULAS: &'static [&'static str] = &[#(#formulas),*];
-        fn friction_regressor(qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #nf]; #n] { [#(#friction_rows),*] }
-        fn base_regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #b]; #n] { #yb }
-        fn base_regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #b]; #n] { #yb_sl }
-        fn base_params(theta: &[f64; #p]) -> [f64; #b] { [#(#beta),*] }
+    impls.push((
+        "BaseRegressor",
+        quote! {
+            type BaseRow = [f64; #b];
+            const BASE_PARAM_NAMES: &'static [&'static str] = &[#(#base_names),*];
+            const BASE_PARAM_FORMULAS: &'static [&'static str] = &[#(#formulas),*];
+            fn base_regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #b]; #n] { #yb }
+            fn base_params(theta: &[f64; #p]) -> [f64; #b] { [#(#beta),*] }
+        },
+    ));
+    if options.has(Function::BaseRegressorSl) {
+        let yb_sl = body(&Out::matrix(&columns(&d.regressor_sl)));
+        impls.push((
+            "BaseRegressorSl",
+            quote! {
+                fn base_regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #b]; #n] { #yb_sl }
+            },
+        ));
     }
+    impls
 }
 
-/// The dynamics of one state.
-fn scalar_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
+/// The dynamics of one state: `(trait, items)` for each function the options give.
+fn scalar_functions(
+    d: &Derivation,
+    dispatch: &Dispatch,
+    options: &Options,
+) -> Vec<(&'static str, TokenStream)> {
+    let rt = dispatch.rt;
     let (n, p) = (
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
     let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
-    let tau = body(&Out::vector(&d.tau));
-    let mass = body(&Out::matrix(&d.mass));
     // Jacobian-shaped outputs take every direction at once, on lanes (one per column).
     let lanes = crate::derivation::DIRECTIONS;
-    let cor = body(&Out::lane_rows(&d.coriolis_dir, lanes));
-    let grav = body(&Out::vector(&d.gravity));
-    let reg = if regressor_on_lanes(d) {
-        body(&Out::lane_columns(&d.regressor_dir, lanes, d.dof))
-    } else {
-        body(&Out::matrix(&d.regressor))
-    };
-    let reg_sl = function_body(&d.graph, &Out::matrix(&d.regressor_sl), rt);
-    let fd = solve::forward_dynamics_body(d, rt, solve::Form::Scalar);
-    let id_derivs = body(&Out::Tuple(vec![
-        Out::lane_rows(&d.tau_dq_dir, lanes),
-        Out::lane_rows(&d.tau_dqd_dir, lanes),
-    ]));
-    let all = body(&Out::Tuple(vec![
-        Out::matrix(&d.mass),
-        Out::lane_rows(&d.coriolis_dir, lanes),
-        Out::vector(&d.gravity),
-        Out::vector(&d.tau),
-    ]));
     let matrix = quote!([[f64; #n]; #n]);
-    let dispatch = Dispatch {
-        rt,
-        dof: d.dof,
-        params: d.params,
+    let vector = quote!([f64; #n]);
+    let state = ["q", "qd", "qdd", "theta"];
+    let mut impls = Vec::new();
+    let mut add = |f: Function, tr: &'static str, make: &dyn Fn() -> TokenStream| {
+        if options.has(f) {
+            impls.push((tr, make()));
+        }
     };
-    let cor_fn = dispatch.function(
-        "coriolis_matrix",
-        &["q", "qd", "theta"],
-        matrix.clone(),
-        cor,
-    );
-    let id_derivs_fn = dispatch.function(
-        "inverse_dynamics_derivatives",
-        &["q", "qd", "qdd", "theta"],
-        quote!((#matrix, #matrix)),
-        id_derivs,
-    );
-    let tau_fn = dispatch.wide_function(
-        "inverse_dynamics",
-        &["q", "qd", "qdd", "theta"],
-        quote!([f64; #n]),
-        tau,
-    );
-    let mass_fn = dispatch.function("mass_matrix", &["q", "theta"], matrix.clone(), mass);
-    let grav_fn = dispatch.function("gravity", &["q", "theta"], quote!([f64; #n]), grav);
-    let reg_fn = dispatch.function(
-        "regressor",
-        &["q", "qd", "qdd"],
-        quote!([[f64; #p]; #n]),
-        reg,
-    );
-    let fd_fn = dispatch.function(
-        "forward_dynamics",
-        &["q", "qd", "tau", "theta"],
-        quote!([f64; #n]),
-        fd,
-    );
-    let fd_derivs_fn = dispatch.function(
-        "forward_dynamics_derivatives",
-        &["q", "qd", "tau", "theta"],
-        quote!((#matrix, #matrix, #matrix)),
-        solve::forward_dynamics_derivatives_body(d, rt),
-    );
-    let all_fn = dispatch.function(
-        "all_terms",
-        &["q", "qd", "qdd", "theta"],
-        quote!(#rt::AllTerms<#n>),
+    add(Function::InverseDynamics, "InverseDynamics", &|| {
+        dispatch.wide_function(
+            "inverse_dynamics",
+            &state,
+            vector.clone(),
+            body(&Out::vector(&d.tau)),
+        )
+    });
+    add(Function::MassMatrix, "MassMatrix", &|| {
+        dispatch.function(
+            "mass_matrix",
+            &["q", "theta"],
+            matrix.clone(),
+            body(&Out::matrix(&d.mass)),
+        )
+    });
+    add(Function::CoriolisMatrix, "CoriolisMatrix", &|| {
+        let cor = body(&Out::lane_rows(&d.coriolis_dir, lanes));
+        dispatch.function(
+            "coriolis_matrix",
+            &["q", "qd", "theta"],
+            matrix.clone(),
+            cor,
+        )
+    });
+    add(Function::Gravity, "Gravity", &|| {
+        dispatch.function(
+            "gravity",
+            &["q", "theta"],
+            vector.clone(),
+            body(&Out::vector(&d.gravity)),
+        )
+    });
+    add(Function::Regressor, "Regressor", &|| {
+        let reg = if regressor_on_lanes(d) {
+            body(&Out::lane_columns(&d.regressor_dir, lanes, d.dof))
+        } else {
+            body(&Out::matrix(&d.regressor))
+        };
+        dispatch.function(
+            "regressor",
+            &["q", "qd", "qdd"],
+            quote!([[f64; #p]; #n]),
+            reg,
+        )
+    });
+    add(Function::RegressorSl, "RegressorSl", &|| {
+        let reg_sl = function_body(&d.graph, &Out::matrix(&d.regressor_sl), rt);
         quote! {
-            let (mass, coriolis, gravity, tau) = { #all };
-            #rt::AllTerms { mass, coriolis, gravity, tau }
+            fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
+        }
+    });
+    add(Function::ForwardDynamics, "ForwardDynamics", &|| {
+        let fd = solve::forward_dynamics_body(d, rt, solve::Form::Scalar);
+        dispatch.function(
+            "forward_dynamics",
+            &["q", "qd", "tau", "theta"],
+            vector.clone(),
+            fd,
+        )
+    });
+    add(
+        Function::InverseDynamicsDerivatives,
+        "InverseDynamicsDerivatives",
+        &|| {
+            let id_derivs = body(&Out::Tuple(vec![
+                Out::lane_rows(&d.tau_dq_dir, lanes),
+                Out::lane_rows(&d.tau_dqd_dir, lanes),
+            ]));
+            dispatch.function(
+                "inverse_dynamics_derivatives",
+                &state,
+                quote!((#matrix, #matrix)),
+                id_derivs,
+            )
         },
     );
-    quote! {
-        #tau_fn
-        #mass_fn
-        #cor_fn
-        #grav_fn
-        #reg_fn
-        fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
-        #fd_fn
-        #id_derivs_fn
-        #fd_derivs_fn
-        #all_fn
-    }
+    add(
+        Function::ForwardDynamicsDerivatives,
+        "ForwardDynamicsDerivatives",
+        &|| {
+            dispatch.function(
+                "forward_dynamics_derivatives",
+                &["q", "qd", "tau", "theta"],
+                quote!((#matrix, #matrix, #matrix)),
+                solve::forward_dynamics_derivatives_body(d, rt),
+            )
+        },
+    );
+    add(Function::AllTerms, "CombinedTerms", &|| {
+        let all = body(&Out::Tuple(vec![
+            Out::matrix(&d.mass),
+            Out::lane_rows(&d.coriolis_dir, lanes),
+            Out::vector(&d.gravity),
+            Out::vector(&d.tau),
+        ]));
+        dispatch.function(
+            "all_terms",
+            &state,
+            quote!(#rt::AllTerms<#n>),
+            quote! {
+                let (mass, coriolis, gravity, tau) = { #all };
+                #rt::AllTerms { mass, coriolis, gravity, tau }
+            },
+        )
+    });
+    impls
 }
 
-/// Functions whose body is compiled twice: with AVX2 and FMA, taken when the CPU has them, and a
-/// portable variant (and for some a third time, with AVX-512: see [`Dispatch::wide_function`]). The body is generic over the tangent type `T` of the derivatives it takes
-/// in all directions at once (`Avx4`, or `PortableTangent`: SSE2 on x86_64), which is also its
-/// `Arith`: the AVX2 variant fuses each a·b + c (see `fusable_products`), the portable one does
-/// not. The two agree to rounding; the same variant always gives the same bits.
+/// How a function's body is compiled. The body is generic over the tangent type `T` of the
+/// derivatives it takes in all directions at once, which is also its `Arith` (whether each
+/// a·b + c is one fused operation, see `fusable_products`).
+///
+/// With no variant it is compiled once, for the compile target: `NativeTangent` is `Avx4` where
+/// the target enables AVX2 and FMA (`-C target-cpu=native` on such a CPU), else the portable
+/// type (SSE2 on x86_64). With `avx2` it is compiled twice, AVX2 + FMA taken at run time where
+/// the CPU has them, and the portable type else; `avx512` adds a third compilation of τ (see
+/// [`Dispatch::wide_function`]). The variants agree to rounding; the same variant always gives
+/// the same bits.
 struct Dispatch<'a> {
     rt: &'a TokenStream,
     dof: usize,
     params: usize,
+    avx2: bool,
+    avx512: bool,
 }
 
 impl Dispatch<'_> {
@@ -387,13 +501,12 @@ impl Dispatch<'_> {
         self.variants(name, args, ret, body, false)
     }
 
-    /// [`Self::function`] with a third variant where the CPU has AVX-512: the same AVX2 code,
-    /// which the compiler then gives 32 vector registers instead of 16, so that it spills less
-    /// (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns). Only τ has it: on
-    /// matrices the compiler's SLP vectoriser joins stores into 512-bit registers, and the
-    /// core's 512-bit mode then cost more than the spills saved (Panda Y 187 → 231 ns, the
-    /// UR5's C 104 → 153); g (1.01x) and forward dynamics (1.04x) gained too little for a third
-    /// compilation of every robot's body, which took the cold build of all robots past 3 min.
+    /// [`Self::function`] with a third variant where the CPU has AVX-512 (variant `avx512`):
+    /// the same AVX2 code, which the compiler then gives 32 vector registers instead of 16, so
+    /// that it spills less (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns on
+    /// a Xeon). Only τ has it: on matrices the compiler's SLP vectoriser joins stores into
+    /// 512-bit registers, and the core's 512-bit mode then cost more than the spills saved
+    /// (Panda Y 187 → 231 ns, the UR5's C 104 → 153).
     fn wide_function(
         &self,
         name: &str,
@@ -401,7 +514,7 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
-        self.variants(name, args, ret, body, true)
+        self.variants(name, args, ret, body, self.avx512)
     }
 
     fn variants(
@@ -431,6 +544,23 @@ impl Dispatch<'_> {
         } else {
             quote!(#rt::Tangent)
         };
+        let generic = quote! {
+            /// # Safety
+            /// The CPU runs `T`'s instructions.
+            #[inline(always)]
+            unsafe fn body<T: #bound>(#params) -> #ret {
+                #body
+            }
+        };
+        if !self.avx2 {
+            return quote! {
+                fn #name(#params) -> #ret {
+                    #generic
+                    // SAFETY: the native type's instructions are those the target enables.
+                    unsafe { body::<#rt::NativeTangent>(#args) }
+                }
+            };
+        }
         let wide = wide.then(|| {
             quote! {
                 #[cfg(target_arch = "x86_64")]
@@ -448,12 +578,7 @@ impl Dispatch<'_> {
         });
         quote! {
             fn #name(#params) -> #ret {
-                /// # Safety
-                /// The CPU runs `T`'s instructions.
-                #[inline(always)]
-                unsafe fn body<T: #bound>(#params) -> #ret {
-                    #body
-                }
+                #generic
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn body_avx2(#params) -> #ret {
@@ -473,14 +598,23 @@ impl Dispatch<'_> {
     }
 }
 
-/// The batched forms: the same bodies on lanes, the state arguments rebound to lane rows.
-fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
+/// The batched forms of the functions generated (variant `x8`): the same bodies on lanes, the
+/// state arguments rebound to lane rows.
+fn batched_functions(
+    d: &Derivation,
+    dispatch: &Dispatch,
+    options: &Options,
+) -> Vec<(&'static str, TokenStream)> {
+    let rt = dispatch.rt;
     let (n, p) = (d.dof, d.params);
-    // Each body twice: on `Lanes<L>` (AVX2 and default variants) and on `Zmm8` (AVX-512).
+    let avx512 = dispatch.avx512;
+    // Each body on `Lanes<L>` (AVX2 and default variants), and on `Zmm8` for AVX-512.
     let x8 = |out: &Out| {
         (
             arith_body(&d.graph, out, rt, Lanes::Arrays),
-            schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays),
+            avx512
+                .then(|| schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays))
+                .unwrap_or_default(),
         )
     };
     let rows = |names: &[&str]| {
@@ -499,18 +633,6 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let with = |(rl, rz): &(TokenStream, TokenStream), (bl, bz): (TokenStream, TokenStream)| {
         (quote!(#rl #bl), quote!(#rz #bz))
     };
-    let (tau, mass, grav) = (
-        with(&state, x8(&Out::vector(&d.tau))),
-        with(&q, x8(&Out::matrix(&d.mass))),
-        with(&q, x8(&Out::vector(&d.gravity))),
-    );
-    let fd = with(
-        &fd_state,
-        (
-            solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
-            solve::forward_dynamics_body(d, rt, solve::Form::Zmm8),
-        ),
-    );
     // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
     // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
     // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
@@ -519,7 +641,6 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
         ops.filter(|&id| matches!(d.graph.node(id), Node::Add(..) | Node::Mul(..)))
             .count()
     };
-    let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
     let f = |name: &str,
              args: &[&str],
              shape: &[usize],
@@ -532,50 +653,95 @@ fn batched_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
             group: if nodes > 1000 { 4 } else { 8 },
             fallback: None,
             into: None,
+            avx2: dispatch.avx2,
+            avx512,
         };
         b.function(name, args, shape, body)
     };
-    // The regressor's output (N × P × 8 values, 31 KB for the Panda) bounds it by stores, not
-    // arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the scalar
-    // regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and the
-    // Panda, with half the Panda's machine code; that stays the AVX2 and default variants'
-    // form. On `Zmm8` registers (AVX-512) the lane body is what it should be: UR5 40 against 291
-    // ns per state, Panda 61 against 481. Small regressors run on lanes everywhere: the 2R arm's
-    // took 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
+    let mut impls = Vec::new();
+    if options.has(Function::InverseDynamics) {
+        let tau = with(&state, x8(&Out::vector(&d.tau)));
+        let f = f("inverse_dynamics_x8", &["q", "qd", "qdd"], &[n], tau, 0);
+        impls.push(("InverseDynamicsX8", f));
+    }
+    if options.has(Function::MassMatrix) {
+        let mass = with(&q, x8(&Out::matrix(&d.mass)));
+        impls.push((
+            "MassMatrixX8",
+            f("mass_matrix_x8", &["q"], &[n, n], mass, 0),
+        ));
+    }
+    if options.has(Function::Gravity) {
+        let grav = with(&q, x8(&Out::vector(&d.gravity)));
+        impls.push(("GravityX8", f("gravity_x8", &["q"], &[n], grav, 0)));
+    }
+    if options.has(Function::ForwardDynamics) {
+        let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
+        let fd = with(
+            &fd_state,
+            (
+                solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
+                avx512
+                    .then(|| solve::forward_dynamics_body(d, rt, solve::Form::Zmm8))
+                    .unwrap_or_default(),
+            ),
+        );
+        let args = ["q", "qd", "tau"];
+        let f = f("forward_dynamics_x8", &args, &[n], fd, nodes(&fd_ids));
+        impls.push(("ForwardDynamicsX8", f));
+    }
+    if options.has(Function::Regressor) {
+        impls.push((
+            "RegressorX8",
+            regressor_x8(d, dispatch, &state, &x8, &nodes),
+        ));
+    }
+    impls
+}
+
+/// The batched regressor. Its output (N × P × 8 values, 31 KB for the Panda) bounds it by
+/// stores, not arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the
+/// scalar regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and
+/// the Panda, with half the Panda's machine code; that stays the AVX2 and default variants'
+/// form. On `Zmm8` registers (AVX-512) the lane body is what it should be: UR5 40 against 291
+/// ns per state, Panda 61 against 481. Small regressors run on lanes everywhere: the 2R arm's
+/// took 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
+fn regressor_x8(
+    d: &Derivation,
+    dispatch: &Dispatch,
+    state: &(TokenStream, TokenStream),
+    x8: &dyn Fn(&Out) -> (TokenStream, TokenStream),
+    nodes: &dyn Fn(&[Id]) -> usize,
+) -> TokenStream {
+    let rt = dispatch.rt;
+    let (n, p) = (d.dof, d.params);
+    let (nl, pl) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(p));
     let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
-    let per_state = quote! {
-        #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| Self::regressor(q, qd, qdd))
-    };
-    let reg = with(&state, x8(&Out::matrix(&d.regressor)));
     let large = nodes(&reg_ids) >= 400;
-    let regressor = Batched {
+    let per_state = quote! {
+        #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(q, qd, qdd))
+    };
+    let (rows, rows_zmm) = state;
+    let reg = if large {
+        Default::default()
+    } else {
+        let (bl, bz) = x8(&Out::matrix(&d.regressor));
+        (quote!(#rows #bl), quote!(#rows_zmm #bz))
+    };
+    Batched {
         rt,
         dof: n,
         params: None,
         group: 8,
         fallback: large.then_some(per_state),
-        into: large.then(|| {
-            let (_, rows_zmm) = &state;
+        into: (large && dispatch.avx512).then(|| {
             let b = schedule::zmm_body_into(&d.graph, &Out::matrix(&d.regressor), rt);
             quote!(#rows_zmm #b)
         }),
+        avx2: dispatch.avx2,
+        avx512: dispatch.avx512,
     }
-    .function("regressor_x8", &["q", "qd", "qdd"], &[n, p], reg);
-    [
-        f("inverse_dynamics_x8", &["q", "qd", "qdd"], &[n], tau, 0),
-        f("mass_matrix_x8", &["q"], &[n, n], mass, 0),
-        f("gravity_x8", &["q"], &[n], grav, 0),
-        f(
-            "forward_dynamics_x8",
-            &["q", "qd", "tau"],
-            &[n],
-            fd,
-            nodes(&fd_ids),
-        ),
-        regressor,
-    ]
-    .into_iter()
-    .collect()
+    .function("regressor_x8", &["q", "qd", "qdd"], &[n, p], reg)
 }
 
 /// One batched function: eight states in, its body run on groups of lanes.
@@ -591,6 +757,10 @@ struct Batched<'a> {
     /// With a fallback, the AVX-512 body as statements writing through `out_ptr` (see
     /// `zmm_body_into`), for an output that starts uninitialised.
     into: Option<TokenStream>,
+    /// Whether to compile an AVX2 + FMA variant, taken at run time where the CPU has them.
+    avx2: bool,
+    /// Whether to compile an AVX-512 variant on `Zmm8`.
+    avx512: bool,
 }
 
 impl Batched<'_> {
@@ -682,38 +852,66 @@ impl Batched<'_> {
                 quote!(, pass: impl Fn(#types_m) -> #ret_m),
             )
         };
-        let pass_fns = (!one_pass).then(|| {
+        // Without the AVX2 variant, the default one is the compile target's own arithmetic.
+        let default_arith = if self.avx2 {
+            quote!(#rt::Split)
+        } else {
+            quote!(#rt::NativeArith)
+        };
+        let pass_avx2_fn = self.avx2.then(|| {
             quote! {
-                #[inline(never)]
-                fn pass_default(#args_g) -> #ret_g { lanes::<#group, #rt::Split>(#call) }
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma")]
                 #[inline(never)]
                 unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::Fused>(#call) }
             }
         });
+        let pass_fns = (!one_pass).then(|| {
+            quote! {
+                #[inline(never)]
+                fn pass_default(#args_g) -> #ret_g { lanes::<#group, #default_arith>(#call) }
+                #pass_avx2_fn
+            }
+        });
         // With AVX-512 the body runs once on eight lanes, one register a value, whatever its
         // size: measured, τ x8 1.2-1.5x, M x8 1.5-1.9x, g x8 2.1x faster than on AVX2, and the
         // Panda's forward dynamics x8 2.3x (no spills with 32 registers).
-        let avx512 = quote! {
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-            unsafe fn all_avx512(#args8) -> #ret8 {
-                // The lane count of the zeros an output starts as (not every body has them).
-                #[allow(dead_code)]
-                const L: usize = 8;
-                type T = #rt::Fused;
-                use #rt::Arith as _;
-                #body_zmm
+        let avx512 = self.avx512.then(|| {
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+                unsafe fn all_avx512(#args8) -> #ret8 {
+                    // The lane count of the zeros an output starts as (not every body has them).
+                    #[allow(dead_code)]
+                    const L: usize = 8;
+                    type T = #rt::Fused;
+                    use #rt::Arith as _;
+                    #body_zmm
+                }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx512() {
+                    // SAFETY: the CPU has AVX-512 (checked just above).
+                    return unsafe { all_avx512(#call) };
+                }
             }
-            #[cfg(target_arch = "x86_64")]
-            if #rt::has_avx512() {
-                // SAFETY: the CPU has AVX-512 (checked just above).
-                return unsafe { all_avx512(#call) };
+        });
+        let avx2 = self.avx2.then(|| {
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn groups_avx2(#args8) -> #ret8 {
+                    // SAFETY (the pass): this variant runs only where the CPU has AVX2 and FMA.
+                    groups::<#group, #rt::Fused>(#call #pass_avx2)
+                }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx2() {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    return unsafe { groups_avx2(#call) };
+                }
             }
-        };
+        });
         if let Some(fallback) = &self.fallback {
-            if let Some(into) = &self.into {
+            if let Some(into) = self.into.as_ref().filter(|_| self.avx512) {
                 // Zeroed first, the output took a memset of all of it before its stores (the
                 // Panda's 31 KB). Left uninitialised, each element is written once; by a
                 // non-inlined function taking `&mut MaybeUninit`, so that the compiler hands it
@@ -768,18 +966,8 @@ impl Batched<'_> {
                     #(#passes)*
                     out
                 }
-                #[cfg(target_arch = "x86_64")]
-                #[target_feature(enable = "avx2,fma")]
-                unsafe fn groups_avx2(#args8) -> #ret8 {
-                    // SAFETY (the pass): this variant runs only where the CPU has AVX2 and FMA.
-                    groups::<#group, #rt::Fused>(#call #pass_avx2)
-                }
-                #[cfg(target_arch = "x86_64")]
-                if #rt::has_avx2() {
-                    // SAFETY: the CPU has AVX2 (checked just above).
-                    return unsafe { groups_avx2(#call) };
-                }
-                groups::<#group, #rt::Split>(#call #pass)
+                #avx2
+                groups::<#group, #default_arith>(#call #pass)
             }
         }
     }
@@ -810,11 +998,16 @@ fn body_info(b: &crate::model::Body, rt: &TokenStream) -> TokenStream {
 }
 
 /// The module of one robot, `pub mod <name> { pub struct <Type>; ... }`, and a re-export.
-pub fn robot_module(model: &Model, d: &Derivation, rt: &TokenStream) -> TokenStream {
+pub fn robot_module(
+    model: &Model,
+    d: &Derivation,
+    rt: &TokenStream,
+    options: &Options,
+) -> TokenStream {
     let module = format_ident!("{}", model.name);
     let ty = format_ident!("{}", type_name(&model.name));
     let doc = format!(" The generated dynamics of `{}`.", model.name);
-    let items = robot_items(model, d, &ty, rt);
+    let items = robot_items(model, d, &ty, rt, options);
     quote! {
         #[doc = #doc]
         pub mod #module {

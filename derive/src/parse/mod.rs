@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::model::RobotSpec;
 
 /// The description formats symdyn reads, by file extension.
-pub const EXTENSIONS: [&str; 2] = ["toml", "urdf"];
+pub use symdyn_core::DESCRIPTION_EXTENSIONS as EXTENSIONS;
 
 /// Parses a description from its text; `path` names it in messages and picks the format.
 pub fn parse_spec(path: &Path, source: &str) -> Result<RobotSpec> {
