@@ -8,7 +8,24 @@ use criterion::{
 };
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::{reference, Dynamics, Interpreted};
-use symdyn::Robot;
+use symdyn::prelude::*;
+
+/// The scalar functions this bench times (the shipped robots have every one).
+trait Timed<const N: usize, const P: usize>:
+    RobotDynamics<N, P>
+    + InverseDynamicsDerivatives<N, P>
+    + ForwardDynamicsDerivatives<N, P>
+    + CombinedTerms<N, P>
+{
+}
+
+impl<R, const N: usize, const P: usize> Timed<N, P> for R where
+    R: RobotDynamics<N, P>
+        + InverseDynamicsDerivatives<N, P>
+        + ForwardDynamicsDerivatives<N, P>
+        + CombinedTerms<N, P>
+{
+}
 
 const STATES: usize = 64;
 
@@ -21,6 +38,7 @@ fn states<const N: usize>() -> Vec<State<N>> {
 }
 
 /// The states in batches of eight, structure of arrays.
+#[cfg(feature = "x8")]
 fn batches<const N: usize>(xs: &[State<N>]) -> Vec<[[[f64; 8]; N]; 3]> {
     xs.chunks_exact(8)
         .map(|c| {
@@ -55,6 +73,7 @@ fn per_state<const N: usize, T>(
     });
 }
 
+#[cfg(feature = "x8")]
 fn per_batch<const N: usize, T>(
     g: &mut Group,
     name: &str,
@@ -71,7 +90,7 @@ fn per_batch<const N: usize, T>(
     });
 }
 
-fn generated<R: Robot<N, P>, const N: usize, const P: usize>(
+fn generated<R: Timed<N, P>, const N: usize, const P: usize>(
     g: &mut Group,
     xs: &[State<N>],
     t: &[f64; P],
@@ -112,7 +131,8 @@ fn generated<R: Robot<N, P>, const N: usize, const P: usize>(
     );
 }
 
-fn batched<R: Robot<N, P>, const N: usize, const P: usize>(
+#[cfg(feature = "x8")]
+fn batched<R: Timed<N, P> + Batched<N, P>, const N: usize, const P: usize>(
     g: &mut Group,
     xs: &[State<N>],
     t: &[f64; P],
@@ -133,7 +153,7 @@ fn batched<R: Robot<N, P>, const N: usize, const P: usize>(
     });
 }
 
-fn baselines<R: Robot<N, P>, const N: usize, const P: usize>(
+fn baselines<R: Timed<N, P>, const N: usize, const P: usize>(
     g: &mut Group,
     xs: &[State<N>],
     t: &[f64; P],
@@ -157,13 +177,26 @@ fn baselines<R: Robot<N, P>, const N: usize, const P: usize>(
     }
 }
 
-fn bench_robot<R: Robot<N, P>, const N: usize, const P: usize>(c: &mut Criterion) {
+#[cfg(feature = "x8")]
+fn bench_robot<R: Timed<N, P> + Batched<N, P>, const N: usize, const P: usize>(c: &mut Criterion) {
     let xs = states::<N>();
     let theta = R::NOMINAL_PARAMS;
     let mut g = c.benchmark_group(R::NAME);
     g.throughput(Throughput::Elements(STATES as u64));
     generated::<R, N, P>(&mut g, &xs, &theta);
     batched::<R, N, P>(&mut g, &xs, &theta);
+    baselines::<R, N, P>(&mut g, &xs, &theta);
+    g.finish();
+}
+
+/// Without the batched forms (feature `x8`), the scalar functions and the baselines.
+#[cfg(not(feature = "x8"))]
+fn bench_robot<R: Timed<N, P>, const N: usize, const P: usize>(c: &mut Criterion) {
+    let xs = states::<N>();
+    let theta = R::NOMINAL_PARAMS;
+    let mut g = c.benchmark_group(R::NAME);
+    g.throughput(Throughput::Elements(STATES as u64));
+    generated::<R, N, P>(&mut g, &xs, &theta);
     baselines::<R, N, P>(&mut g, &xs, &theta);
     g.finish();
 }

@@ -417,7 +417,8 @@ fn base_parameter_adaptation_tracks_and_converges() {
         assert_eq!(b.run.param_names.len(), 6);
     }
     // The regressors along the base run after the load (q̈ by central differences of q̇).
-    use symdyn::identification::{estimate, faer::Mat, FrictionModel, Layout};
+    use symdyn::identification::{estimate, FrictionModel, Layout};
+    use symdyn::nalgebra::DMatrix;
     let r = run(&base, ControllerKind::Actc).run;
     let k0 = r.series.t.iter().position(|&t| t >= 5.0).unwrap();
     let states: Vec<([f64; 2], [f64; 2], [f64; 2])> = (k0 + 1..r.series.t.len() - 1)
@@ -431,7 +432,7 @@ fn base_parameter_adaptation_tracks_and_converges() {
         })
         .collect();
     let yb = Layout::new(&Planar2r, FrictionModel::None).stack(&Planar2r, &states);
-    let mut y = Mat::<f64>::zeros(2 * states.len(), 20);
+    let mut y = DMatrix::<f64>::zeros(2 * states.len(), 20);
     for (s, (q, qd, qdd)) in states.iter().enumerate() {
         let ys = <Planar2r as Regressor<2, 20>>::regressor(q, qd, qdd);
         for i in 0..2 {

@@ -5,17 +5,17 @@
 use std::path::Path;
 
 use symdyn::dynamics::Dynamics;
-use symdyn::identification::faer::Mat;
 use symdyn::identification::{
     estimate, excite, filter, identify, FrictionModel, IdentifyError, Layout, Measurements,
 };
+use symdyn::nalgebra::DMatrix;
 use symdyn::robots::{Planar2r, Puma560};
 
 use crate::common::*;
 
 /// τ = Y θ = Y_base β(θ) and its Slotine–Li form for random physical θ at random states, and
 /// the number of base parameters is the numerical rank of Y stacked over random states
-/// (faer SVD, singular values above 1e-9 of the largest: the exact zeros of a grouped
+/// (SVD, singular values above 1e-9 of the largest: the exact zeros of a grouped
 /// column sit at 1e-15, the smallest true ones of these robots above 1e-4). The friction
 /// regressor is the joint model, row i non-zero only in joint i's four columns.
 pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>() {
@@ -61,7 +61,7 @@ pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>(
         }
     }
     let states = excite::random_states::<N>(3 * P / N + 10, 42);
-    let mut y = Mat::<f64>::zeros(N * states.len(), P);
+    let mut y = DMatrix::<f64>::zeros(N * states.len(), P);
     for (s, (q, qd, qdd)) in states.iter().enumerate() {
         let ys = R::regressor(q, qd, qdd);
         for i in 0..N {

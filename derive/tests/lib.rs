@@ -4,4 +4,5 @@
 mod base;
 mod cli;
 mod descriptions;
+mod golden;
 mod urdf;

@@ -1,10 +1,9 @@
-//! Weighted least squares in faer. Each joint's equations are reduced by a QR factorisation
+//! Weighted least squares in nalgebra. Each joint's equations are reduced by a QR factorisation
 //! of `[A_i | b_i]` to a (p + 1) × (p + 1) triangle; the ordinary and the weighted problem
 //! are then solved on the stacked triangles alone, with the same minimiser as on the full
 //! rows: Σ_i w_i² ‖A_i x − b_i‖² = Σ_i w_i² (‖R_i x − c_i‖² + ρ_i²).
 
-use faer::linalg::solvers::SolveLstsq;
-use faer::Mat;
+use nalgebra::DMatrix;
 
 /// Relative singular value (of the column-normalised observation matrix) below which a
 /// combination of parameters counts as unexcited: 1e-9 leaves ~7 digits in the estimate of
@@ -14,7 +13,7 @@ pub const RANK_TOLERANCE: f64 = 1e-9;
 /// One joint's equations A_i x ≈ b_i, reduced.
 pub struct Reduced {
     /// R_i (p × p), upper triangular.
-    r: Mat<f64>,
+    r: DMatrix<f64>,
     /// c_i = Q_iᵀ b_i (p).
     c: Vec<f64>,
     /// ρ_i², the part of ‖b_i‖² no x can fit.
@@ -24,22 +23,21 @@ pub struct Reduced {
 
 impl Reduced {
     /// (R_i, c_i).
-    pub fn triangle(&self) -> (&Mat<f64>, &[f64]) {
+    pub fn triangle(&self) -> (&DMatrix<f64>, &[f64]) {
         (&self.r, &self.c)
     }
 }
 
 /// Reduces the equations `a x ≈ b` of one joint.
-pub fn reduce(a: Mat<f64>, b: &[f64]) -> Reduced {
+pub fn reduce(a: DMatrix<f64>, b: &[f64]) -> Reduced {
     let (rows, p) = (a.nrows(), a.ncols());
-    let aug = Mat::from_fn(rows, p + 1, |i, j| if j < p { a[(i, j)] } else { b[i] });
+    let aug = DMatrix::from_fn(rows, p + 1, |i, j| if j < p { a[(i, j)] } else { b[i] });
     drop(a);
-    let qr = aug.qr();
-    let t = qr.thin_R();
+    let t = aug.qr().r();
     let k = t.nrows();
     let get = |i: usize, j: usize| if i < k { t[(i, j)] } else { 0.0 };
     Reduced {
-        r: Mat::from_fn(p, p, get),
+        r: DMatrix::from_fn(p, p, get),
         c: (0..p).map(|i| get(i, p)).collect(),
         rho2: get(p, p).powi(2),
         rows,
@@ -62,12 +60,12 @@ pub struct Solution {
 pub struct Deficient(pub Vec<(Vec<f64>, f64)>);
 
 /// The joints' triangles stacked with weights `w`: (Σ w_i R_i, Σ w_i c_i).
-fn stack(parts: &[Reduced], w: &[f64]) -> (Mat<f64>, Mat<f64>) {
+fn stack(parts: &[Reduced], w: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
     let p = parts[0].c.len();
-    let g = Mat::from_fn(p * parts.len(), p, |i, j| {
+    let g = DMatrix::from_fn(p * parts.len(), p, |i, j| {
         w[i / p] * parts[i / p].r[(i % p, j)]
     });
-    let h = Mat::from_fn(p * parts.len(), 1, |i, _| w[i / p] * parts[i / p].c[i % p]);
+    let h = DMatrix::from_fn(p * parts.len(), 1, |i, _| w[i / p] * parts[i / p].c[i % p]);
     (g, h)
 }
 
@@ -85,11 +83,44 @@ fn residuals(parts: &[Reduced], x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn singular(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>), Deficient> {
-    let svd = m.svd().map_err(|_| Deficient(Vec::new()))?;
-    let p = m.ncols();
-    let s = (0..p).map(|k| svd.S().column_vector()[k]).collect();
-    Ok((s, svd.V().to_owned()))
+/// The singular values of `m` in descending order and V's columns in the same order (`m` has
+/// at least as many rows as columns).
+fn singular(m: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), Deficient> {
+    let svd = m.clone().svd(false, true);
+    let v_t = svd.v_t.ok_or_else(|| Deficient(Vec::new()))?;
+    if svd.singular_values.iter().any(|s| !s.is_finite()) {
+        return Err(Deficient(Vec::new()));
+    }
+    // Sorted here rather than trusted to the decomposition.
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    let s = order.iter().map(|&k| svd.singular_values[k]).collect();
+    let v = DMatrix::from_fn(m.ncols(), order.len(), |j, k| v_t[(order[k], j)]);
+    Ok((s, v))
+}
+
+/// The singular values of `m`, largest first.
+fn singular_values(m: &DMatrix<f64>) -> Vec<f64> {
+    let mut s: Vec<f64> = m
+        .clone()
+        .svd(false, false)
+        .singular_values
+        .iter()
+        .copied()
+        .collect();
+    s.sort_by(|a, b| b.total_cmp(a));
+    s
+}
+
+/// The least-squares solution of `a x ≈ b` for `a` of full column rank, by QR: R x = Qᵀ b.
+pub fn least_squares(a: &DMatrix<f64>, b: &[f64]) -> Vec<f64> {
+    let qr = a.clone().qr();
+    let qtb = qr.q().transpose() * nalgebra::DVector::from_column_slice(b);
+    let x = qr.r().solve_upper_triangular(&qtb);
+    x.map_or_else(
+        || vec![f64::NAN; a.ncols()],
+        |x| x.iter().copied().collect(),
+    )
 }
 
 /// Ordinary least squares, then each joint's equations weighted by 1 / (its residual RMS):
@@ -108,7 +139,7 @@ pub fn weighted_least_squares(parts: &[Reduced]) -> Result<Solution, Deficient> 
                 .max(1e-300)
         })
         .collect();
-    let (s, v) = singular(&Mat::from_fn(g.nrows(), p, |i, j| g[(i, j)] / norms[j]))?;
+    let (s, v) = singular(&DMatrix::from_fn(g.nrows(), p, |i, j| g[(i, j)] / norms[j]))?;
     let small: Vec<(Vec<f64>, f64)> = (0..p)
         .filter(|&k| !(s[k] >= RANK_TOLERANCE * s[0]))
         .map(|k| ((0..p).map(|j| v[(j, k)]).collect(), s[k] / s[0]))
@@ -116,9 +147,8 @@ pub fn weighted_least_squares(parts: &[Reduced]) -> Result<Solution, Deficient> 
     if !small.is_empty() {
         return Err(Deficient(small));
     }
-    let solve = |g: &Mat<f64>, h: &Mat<f64>| -> Vec<f64> {
-        let x = g.qr().solve_lstsq(h);
-        (0..p).map(|j| x[(j, 0)]).collect()
+    let solve = |g: &DMatrix<f64>, h: &DMatrix<f64>| -> Vec<f64> {
+        least_squares(g, h.column(0).as_slice())
     };
     let x0 = solve(&g, &h);
     let rows: Vec<usize> = parts.iter().map(|r| r.rows).collect();
@@ -147,7 +177,7 @@ pub fn weighted_least_squares(parts: &[Reduced]) -> Result<Solution, Deficient> 
             (sigma2 * var).sqrt()
         })
         .collect();
-    let su = g.singular_values().map_err(|_| Deficient(Vec::new()))?;
+    let su = singular_values(&g);
     Ok(Solution {
         x,
         std_errors,
@@ -162,17 +192,17 @@ pub fn weighted_least_squares(parts: &[Reduced]) -> Result<Solution, Deficient> 
 }
 
 /// The condition number of `a` (σ_max / σ_min), for trajectory design.
-pub fn condition_number(a: &Mat<f64>) -> f64 {
-    match a.singular_values() {
-        Ok(s) if !s.is_empty() && s[s.len() - 1] > 0.0 => s[0] / s[s.len() - 1],
+pub fn condition_number(a: &DMatrix<f64>) -> f64 {
+    match singular_values(a) {
+        s if !s.is_empty() && s[s.len() - 1] > 0.0 => s[0] / s[s.len() - 1],
         _ => f64::INFINITY,
     }
 }
 
 /// The number of singular values of `a` above `tol` times the largest.
-pub fn numerical_rank(a: &Mat<f64>, tol: f64) -> usize {
-    match a.singular_values() {
-        Ok(s) if !s.is_empty() => s.iter().filter(|&&x| x > tol * s[0]).count(),
+pub fn numerical_rank(a: &DMatrix<f64>, tol: f64) -> usize {
+    match singular_values(a) {
+        s if !s.is_empty() => s.iter().filter(|&&x| x > tol * s[0]).count(),
         _ => 0,
     }
 }

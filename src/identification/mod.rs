@@ -1,5 +1,5 @@
 //! Identification of a real arm from its generated base regressor: measured data from CSV,
-//! velocities by zero-phase filtering, friction columns, weighted least squares in faer and
+//! velocities by zero-phase filtering, friction columns, weighted least squares in nalgebra and
 //! exciting trajectories.
 //!
 //! The model identified is τ = Y_base(q, q̇, q̈) β + Y_f(q̇, q̈) φ, with β the robot's base
@@ -14,9 +14,7 @@ pub mod physical;
 
 use std::path::PathBuf;
 
-/// The faer symdyn is built with, for the matrices of [`Layout::stack`].
-pub use faer;
-use faer::Mat;
+use nalgebra::DMatrix;
 use serde::Serialize;
 
 use crate::dynamics::Dynamics;
@@ -133,7 +131,7 @@ impl Layout {
             trial.friction.push(f);
             let a = trial.stack(robot, &states);
             let cols = a.ncols();
-            let kept = Mat::from_fn(a.nrows(), cols - 1, |i, j| a[(i, j)]);
+            let kept = DMatrix::from_fn(a.nrows(), cols - 1, |i, j| a[(i, j)]);
             let col: Vec<f64> = (0..a.nrows()).map(|i| a[(i, cols - 1)]).collect();
             let name = robot.friction_param_names()[f];
             if let Some(c) = spans(&kept, &col) {
@@ -190,9 +188,9 @@ impl Layout {
         &self,
         robot: &D,
         states: &[Sample<N>],
-    ) -> Mat<f64> {
+    ) -> DMatrix<f64> {
         let p = self.len();
-        let mut a = Mat::<f64>::zeros(N * states.len(), p);
+        let mut a = DMatrix::<f64>::zeros(N * states.len(), p);
         for (s, (q, qd, qdd)) in states.iter().enumerate() {
             let rows = self.rows(robot, q, qd, qdd);
             for i in 0..N {
@@ -210,9 +208,10 @@ impl Layout {
         &self,
         robot: &D,
         states: &[Sample<N>],
-    ) -> Vec<Mat<f64>> {
+    ) -> Vec<DMatrix<f64>> {
         let p = self.len();
-        let mut blocks: Vec<Mat<f64>> = (0..N).map(|_| Mat::zeros(states.len(), p)).collect();
+        let mut blocks: Vec<DMatrix<f64>> =
+            (0..N).map(|_| DMatrix::zeros(states.len(), p)).collect();
         for (s, (q, qd, qdd)) in states.iter().enumerate() {
             let rows = self.rows(robot, q, qd, qdd);
             for (i, block) in blocks.iter_mut().enumerate() {
@@ -258,19 +257,17 @@ impl Layout {
 
 /// `col` as a combination of `a`'s columns, if it lies in their span (relative residual below
 /// 1e-8).
-fn spans(a: &Mat<f64>, col: &[f64]) -> Option<Vec<f64>> {
-    use faer::linalg::solvers::SolveLstsq;
-    let b = Mat::from_fn(col.len(), 1, |i, _| col[i]);
-    let x = a.qr().solve_lstsq(&b);
+fn spans(a: &DMatrix<f64>, col: &[f64]) -> Option<Vec<f64>> {
+    let x = estimate::least_squares(a, col);
     let res: f64 = (0..col.len())
         .map(|i| {
-            let ax: f64 = (0..a.ncols()).map(|j| a[(i, j)] * x[(j, 0)]).sum();
+            let ax: f64 = (0..a.ncols()).map(|j| a[(i, j)] * x[j]).sum();
             (col[i] - ax).powi(2)
         })
         .sum::<f64>()
         .sqrt();
     let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
-    (res <= 1e-8 * norm).then(|| (0..a.ncols()).map(|j| x[(j, 0)]).collect())
+    (res <= 1e-8 * norm).then_some(x)
 }
 
 /// What `symdyn identify` prints (`--json` keys).

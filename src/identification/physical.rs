@@ -13,7 +13,6 @@
 //! a long way in log-Cholesky coordinates) is reached, and the final pull (1e-13) biases
 //! nothing the data can see.
 
-use faer::Mat;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 
@@ -237,7 +236,8 @@ fn full_blocks<D: Dynamics<N, P>, const N: usize, const P: usize>(
 ) -> (DMatrix<f64>, DVector<f64>) {
     let cols = P + layout.friction.len();
     let states = samples(m);
-    let mut blocks: Vec<Mat<f64>> = (0..N).map(|_| Mat::zeros(states.len(), cols)).collect();
+    let mut blocks: Vec<DMatrix<f64>> =
+        (0..N).map(|_| DMatrix::zeros(states.len(), cols)).collect();
     for (s, (q, qd, qdd)) in states.iter().enumerate() {
         let y = robot.regressor(q, qd, qdd);
         let yf = robot.friction_regressor(qd, qdd);
@@ -250,7 +250,7 @@ fn full_blocks<D: Dynamics<N, P>, const N: usize, const P: usize>(
             }
         }
     }
-    let mut gh = Mat::<f64>::zeros(N * cols, cols + 1);
+    let mut gh = DMatrix::<f64>::zeros(N * cols, cols + 1);
     for (i, a) in blocks.into_iter().enumerate() {
         let b: Vec<f64> = m.tau.iter().map(|t| t[i]).collect();
         let reduced = estimate::reduce(a, &b);
@@ -265,7 +265,7 @@ fn full_blocks<D: Dynamics<N, P>, const N: usize, const P: usize>(
     // One more reduction of the stacked triangles: the fit's residual has `cols` rows, which
     // makes each Levenberg–Marquardt step N times cheaper.
     let all = estimate::reduce(
-        Mat::from_fn(gh.nrows(), cols, |i, j| gh[(i, j)]),
+        DMatrix::from_fn(gh.nrows(), cols, |i, j| gh[(i, j)]),
         &(0..gh.nrows()).map(|i| gh[(i, cols)]).collect::<Vec<_>>(),
     );
     let (r, c) = all.triangle();

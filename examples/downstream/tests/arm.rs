@@ -2,7 +2,8 @@
 //! identities a user would check first.
 
 use downstream::{built::MyArm, MacroArm};
-use symdyn::{dynamics::reference, Robot, RobotExt};
+use symdyn::dynamics::reference;
+use symdyn::prelude::*;
 
 const Q: [f64; 4] = [0.3, -0.7, 1.1, 0.02];
 const QD: [f64; 4] = [0.5, -0.2, 0.9, 0.01];

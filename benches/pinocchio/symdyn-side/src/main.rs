@@ -4,7 +4,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use symdyn::Robot;
+use symdyn::prelude::*;
 
 #[allow(dead_code)] // ROBOT_NAMES
 mod robots {
@@ -59,7 +59,14 @@ fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
         .collect()
 }
 
-fn bench<R: Robot<N, P>, const N: usize, const P: usize>() {
+fn bench<R, const N: usize, const P: usize>()
+where
+    R: RobotDynamics<N, P>
+        + InverseDynamicsDerivatives<N, P>
+        + ForwardDynamicsDerivatives<N, P>
+        + CombinedTerms<N, P>
+        + Batched<N, P>,
+{
     let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
     let t = R::NOMINAL_PARAMS;
     let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] { std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i])) };

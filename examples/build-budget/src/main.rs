@@ -1,0 +1,33 @@
+//! Calls every function of the default set of one robot, so that all of them are compiled.
+
+use std::hint::black_box;
+
+#[cfg(feature = "panda")]
+symdyn::robot!(Arm, "robots/panda.urdf");
+#[cfg(feature = "humanoid")]
+symdyn::robot!(Arm, "robots/humanoid.urdf");
+
+#[cfg(any(feature = "panda", feature = "humanoid"))]
+fn run<R: symdyn::RobotDynamics<N, P>, const N: usize, const P: usize>() {
+    let q = [0.1; N];
+    let theta = R::NOMINAL_PARAMS;
+    let tau = R::inverse_dynamics(&q, &q, &q, &theta);
+    black_box(R::mass_matrix(&q, &theta));
+    black_box(R::coriolis_matrix(&q, &q, &theta));
+    black_box(R::gravity(&q, &theta));
+    black_box(R::regressor(&q, &q, &q));
+    black_box(R::regressor_sl(&q, &q, &q, &q));
+    black_box(R::forward_dynamics(&q, &q, &tau, &theta));
+    black_box(R::body_poses(&q).count());
+    black_box(R::frame_pose(&q, 0));
+    println!("{}: {} joints, τ₀ = {:.4}", R::NAME, N, tau[0]);
+}
+
+fn main() {
+    #[cfg(feature = "panda")]
+    run::<Arm, 7, 70>();
+    #[cfg(feature = "humanoid")]
+    run::<Arm, 32, 320>();
+    #[cfg(not(any(feature = "panda", feature = "humanoid")))]
+    println!("no robot: the empty crate's build");
+}
