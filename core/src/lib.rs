@@ -143,7 +143,7 @@ pub struct FrameInfo {
     pub offset: Pose,
 }
 
-/// Friction parameters per joint, `[fv, fc, fo, ia]` (see [`Robot::friction_regressor`]).
+/// Friction parameters per joint, `[fv, fc, fo, ia]` (see [`Friction::friction_regressor`]).
 pub const FRICTION_PARAMS_PER_JOINT: usize = 4;
 
 /// Names of a joint's friction parameters, in φ order; a parameter is named `<joint>.<suffix>`.

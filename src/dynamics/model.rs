@@ -44,7 +44,7 @@ pub trait Dynamics<const N: usize, const P: usize>: Clone + Send + Sync + 'stati
         v: &[f64; N],
         a: &[f64; N],
     ) -> [[f64; P]; N];
-    /// `<joint>.fv`, `.fc`, `.fo`, `.ia` per joint (see [`Robot::friction_regressor`]).
+    /// `<joint>.fv`, `.fc`, `.fo`, `.ia` per joint (see [`Friction::friction_regressor`](crate::Friction::friction_regressor)).
     fn friction_param_names(&self) -> &'static [&'static str];
     /// φ of the description, 4 N values.
     fn nominal_friction(&self) -> Vec<f64>;

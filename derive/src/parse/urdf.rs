@@ -8,8 +8,6 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use urdf_rs::JointType as UrdfJoint;
-
 use super::xml::{self, Element};
 use crate::error::{Error, Location, Result};
 use crate::model::{
@@ -184,26 +182,16 @@ impl Reader<'_> {
 
     fn joint_type(&self, e: &Element, item: &str) -> Result<JointType> {
         let text = self.required(e, "type", item)?;
-        let kind = match text {
-            "revolute" => UrdfJoint::Revolute,
-            "continuous" => UrdfJoint::Continuous,
-            "prismatic" => UrdfJoint::Prismatic,
-            "fixed" => UrdfJoint::Fixed,
-            "floating" => UrdfJoint::Floating,
-            "planar" => UrdfJoint::Planar,
-            "spherical" => UrdfJoint::Spherical,
-            other => {
-                return Err(self.err(e, item, "type", format!(
-                    "unknown joint type `{other}`: URDF has revolute, continuous, prismatic, fixed, floating and planar"
-                )))
-            }
-        };
-        match kind {
-            UrdfJoint::Revolute | UrdfJoint::Continuous => Ok(JointType::Revolute),
-            UrdfJoint::Prismatic => Ok(JointType::Prismatic),
-            UrdfJoint::Fixed => Ok(JointType::Fixed),
-            _ => Err(self.err(e, item, "type", format!(
+        match text {
+            "revolute" | "continuous" => Ok(JointType::Revolute),
+            "prismatic" => Ok(JointType::Prismatic),
+            "fixed" => Ok(JointType::Fixed),
+            // URDF's other types (and `spherical`, which some exporters write).
+            "floating" | "planar" | "spherical" => Err(self.err(e, item, "type", format!(
                 "{text} joints are not supported: symdyn supports fixed-base trees of revolute, continuous, prismatic and fixed joints"
+            ))),
+            other => Err(self.err(e, item, "type", format!(
+                "unknown joint type `{other}`: URDF has revolute, continuous, prismatic, fixed, floating and planar"
             ))),
         }
     }
