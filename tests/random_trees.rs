@@ -153,9 +153,9 @@ fn random_trees_agree_with_the_numeric_reference() {
         let e = at(&q);
         // RNEA and CRBA in world coordinates, sharing none of the derivation's code. Sums of
         // O(10) products of O(1) terms: 1e-9 of the largest entry is rounding with room.
-        let tau_ref = reference::rnea(&infos, model.gravity, &q, &qd, &qdd, &theta);
+        let tau_ref = reference::rnea(infos, model.gravity, &q, &qd, &qdd, &theta);
         close("τ vs RNEA", &e.tau, &tau_ref, 1e-9, seed);
-        let m_ref: Vec<f64> = reference::crba(&infos, &q, &theta).concat();
+        let m_ref: Vec<f64> = reference::crba(infos, &q, &theta).concat();
         close("M vs CRBA", &e.m.concat(), &m_ref, 1e-9, seed);
         let y_theta: Vec<f64> =
             e.y.iter()

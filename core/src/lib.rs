@@ -318,6 +318,7 @@ pub trait InverseDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P
 pub trait ForwardDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P> {
     /// (∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) of the forward dynamics at (q, q̇, τ): with q̈ = FD(q, q̇, τ),
     /// ∂q̈/∂x = −M⁻¹ ∂τ/∂x at that q̈ (differentiating M q̈ + h = τ).
+    #[allow(clippy::type_complexity)]
     fn forward_dynamics_derivatives(
         q: &[f64; N],
         qd: &[f64; N],
@@ -441,6 +442,8 @@ impl<R, const N: usize, const P: usize> Batched<N, P> for R where
 }
 
 /// The inverse of a symmetric positive definite matrix by LDLᵀ (not finite if it is not).
+// Indices, as in the formulas: the loops read entries of several arrays at once.
+#[allow(clippy::needless_range_loop)]
 pub fn spd_inverse<const N: usize>(m: &[[f64; N]; N]) -> [[f64; N]; N] {
     let mut l = [[0.0; N]; N];
     let mut d = [0.0; N];

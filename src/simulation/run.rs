@@ -14,6 +14,8 @@ pub struct Outcome {
     pub metrics: Metrics,
 }
 
+// Unused only in a build with no robot and no interpreter, where no scenario can run.
+#[allow(dead_code)]
 fn run_for<D: Dynamics<N, P>, const N: usize, const P: usize>(
     robot: &D,
     scenario: &Scenario,

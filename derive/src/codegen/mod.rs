@@ -612,9 +612,11 @@ fn batched_functions(
     let x8 = |out: &Out| {
         (
             arith_body(&d.graph, out, rt, Lanes::Arrays),
-            avx512
-                .then(|| schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays))
-                .unwrap_or_default(),
+            if avx512 {
+                schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays)
+            } else {
+                TokenStream::new()
+            },
         )
     };
     let rows = |names: &[&str]| {
@@ -681,9 +683,11 @@ fn batched_functions(
             &fd_state,
             (
                 solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
-                avx512
-                    .then(|| solve::forward_dynamics_body(d, rt, solve::Form::Zmm8))
-                    .unwrap_or_default(),
+                if avx512 {
+                    solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
+                } else {
+                    TokenStream::new()
+                },
             ),
         );
         let args = ["q", "qd", "tau"];

@@ -42,7 +42,7 @@ pub struct Derivation {
     /// h_i(q, q̇; θ) = τ_i at q̈ = 0: C q̇ + g, the bias of the forward dynamics.
     pub bias: Vec<Id>,
     /// ∂τ_i/∂q and ∂τ_i/∂q̇ in all directions at once, `[row i][group k]`: the columns go in
-    /// groups of [`DIRECTIONS`], and each group's tangent is linear in the seeds `Var::Dir(l)`,
+    /// groups of `DIRECTIONS`, and each group's tangent is linear in the seeds `Var::Dir(l)`,
     /// so that with seed e_l in lane l its lane l is entry (i, DIRECTIONS·k + l).
     pub tau_dq_dir: Vec<Vec<Id>>,
     pub tau_dqd_dir: Vec<Vec<Id>>,
