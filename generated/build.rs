@@ -27,11 +27,11 @@ fn main() {
         .iter()
         .filter(|p| all || feature(&stem(p).to_uppercase().replace('-', "_")))
         .collect();
-    // Every function, so that the runtime and its tests find all of them; the variants are
-    // the crate's features.
+    // Every function, so that the runtime and its tests find all of them; the default variant
+    // (avx2) and those of the crate's features.
     let variants: Vec<&str> = ["avx2", "avx512", "x8"]
         .into_iter()
-        .filter(|v| feature(&v.to_uppercase()))
+        .filter(|v| *v == "avx2" || feature(&v.to_uppercase()))
         .collect();
     let result = symdyn_derive::Builder::new()
         .robots(&paths)

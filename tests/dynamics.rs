@@ -666,6 +666,55 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
     }
 }
 
+/// The scalar functions' AVX2 variant (every generated robot's default) against the portable
+/// one, with the tolerances of [`portable_variants_agree`], for robots without batched forms.
+pub fn scalar_variants_agree<R: Full<N, P>, const N: usize, const P: usize>() {
+    let _switch = switch_variants();
+    let mut rng = rng(41);
+    let theta = physical_params::<P>(&mut rng);
+    let (q, qd, qdd) = (
+        vector::<N>(&mut rng, 3.0),
+        vector::<N>(&mut rng, 2.0),
+        vector::<N>(&mut rng, 2.0),
+    );
+    let run = || -> Vec<(&'static str, Vec<f64>, f64)> {
+        let (dq, dqd) = R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let (fq, _, minv) = R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let y: Vec<f64> = R::regressor(&q, &qd, &qdd)
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        vec![
+            (
+                "τ",
+                R::inverse_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                1e-12,
+            ),
+            ("M", flat(&R::mass_matrix(&q, &theta)), 1e-12),
+            ("g", R::gravity(&q, &theta).to_vec(), 1e-12),
+            ("Y", y, 1e-12),
+            ("C", flat(&R::coriolis_matrix(&q, &qd, &theta)), 1e-12),
+            (
+                "FD",
+                R::forward_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                1e-8,
+            ),
+            ("∂τ/∂q", flat(&dq), 1e-12),
+            ("∂τ/∂q̇", flat(&dqd), 1e-12),
+            ("∂q̈/∂q", flat(&fq), 1e-8),
+            ("M⁻¹", flat(&minv), 1e-8),
+        ]
+    };
+    let fast = run();
+    symdyn::allow_avx2(false);
+    let portable = run();
+    symdyn::allow_avx2(true);
+    for ((what, a, tol), (_, b, _)) in fast.iter().zip(&portable) {
+        assert_close(what, a, b, *tol, None);
+    }
+}
+
 macro_rules! robot_tests {
     ($module:ident, $ty:ty, $n:literal, $p:literal) => {
         mod $module {
@@ -710,7 +759,11 @@ macro_rules! robot_tests {
             fn forward_dynamics_derivatives_match_differences() {
                 super::forward_dynamics_derivatives_match_differences::<R, $n, $p>();
             }
-            #[cfg(feature = "avx2")]
+            #[test]
+            fn scalar_variants_agree() {
+                super::scalar_variants_agree::<R, $n, $p>();
+            }
+            #[cfg(feature = "x8")]
             #[test]
             fn portable_variants_agree() {
                 super::portable_variants_agree::<R, $n, $p>();

@@ -246,3 +246,23 @@ fn singular_mass_matrix_names_the_joint_that_moves_nothing() {
         "{msg}"
     );
 }
+
+/// A robot name resolves to the compiled robot, to the shipped description of one not compiled
+/// in (interpreted), or to an error that lists the shipped robots. The tests compile every
+/// shipped robot, so here each resolves to itself, and every shipped description exists.
+#[test]
+fn robot_names_resolve_to_compiled_robots_or_a_clear_error() {
+    use symdyn::simulation::run::{resolve_robot, RobotSource};
+    for (name, path) in symdyn::robots::SHIPPED {
+        assert!(Path::new(path).is_file(), "{name}: {path}");
+        assert!(
+            matches!(resolve_robot(name), Ok(RobotSource::Generated)),
+            "{name}"
+        );
+    }
+    let e = resolve_robot("ur6").err().unwrap();
+    assert!(
+        e.contains("`ur6`") && e.contains("ur5") && e.contains("panda"),
+        "{e}"
+    );
+}

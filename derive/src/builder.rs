@@ -37,7 +37,7 @@ pub struct Builder {
     macros: bool,
     out_dir: Option<PathBuf>,
     functions: Option<Vec<String>>,
-    variants: Vec<String>,
+    variants: Option<Vec<String>>,
 }
 
 impl Default for Builder {
@@ -55,7 +55,7 @@ impl Builder {
             macros: false,
             out_dir: None,
             functions: None,
-            variants: Vec::new(),
+            variants: None,
         }
     }
 
@@ -111,10 +111,10 @@ impl Builder {
 
     /// The CPU variants and forms to generate, by name: `avx2` (a second compilation, taken at
     /// run time where the CPU has AVX2 and FMA), `avx512` (a third, for τ and the batched
-    /// forms) and `x8` (the batched forms). Default: none, each function compiled once for
-    /// the compile target.
+    /// forms) and `x8` (the batched forms). Default: `avx2`; an empty list compiles each
+    /// function once, for the compile target.
     pub fn variants<S: AsRef<str>>(mut self, names: &[S]) -> Self {
-        self.variants = names.iter().map(|s| s.as_ref().to_owned()).collect();
+        self.variants = Some(names.iter().map(|s| s.as_ref().to_owned()).collect());
         self
     }
 
@@ -133,7 +133,10 @@ impl Builder {
         if let Some(names) = &self.functions {
             options = options.with_functions(names).map_err(bad)?;
         }
-        options.with_variants(&self.variants).map_err(bad)
+        match &self.variants {
+            Some(names) => options.with_variants(names).map_err(bad),
+            None => Ok(options),
+        }
     }
 
     /// Where [`compile`](Self::compile) writes (default: `OUT_DIR`).

@@ -1,6 +1,6 @@
 //! Expected-output files of the emitted code, as bindgen keeps them: the 2R arm with every
-//! function and variant (each code path of the generator), and the UR5 with the default set as
-//! a user gets it. A change to the emitted code shows here as a diff.
+//! function and variant (each code path of the generator), and the UR5 with the default set and
+//! variant as a user gets it. A change to the emitted code shows here as a diff.
 //!
 //! After a deliberate change, rewrite them and review the diff:
 //! `SYMDYN_BLESS=1 cargo test --release -p symdyn-derive --test lib golden`.
@@ -85,7 +85,10 @@ fn unknown_function_or_variant_is_an_error_naming_the_known_ones() {
 /// What is not asked for is not emitted: no stub, no trait impl.
 #[test]
 fn only_the_functions_asked_for_are_emitted() {
-    let builder = Builder::new().functions(&["inverse_dynamics", "mass_matrix", "gravity"]);
+    let none: [&str; 0] = [];
+    let builder = Builder::new()
+        .functions(&["inverse_dynamics", "mass_matrix", "gravity"])
+        .variants(&none);
     let text = emitted(builder, "planar_2r.toml").text;
     for present in ["InverseDynamics<", "MassMatrix<", "Gravity<", "Robot<"] {
         assert!(

@@ -15,7 +15,7 @@ struct Input {
     path: LitStr,
     strict: bool,
     functions: Option<Vec<Ident>>,
-    variants: Vec<Ident>,
+    variants: Option<Vec<Ident>>,
 }
 
 const USAGE: &str = "expected `robot!(Type, \"path/to/description\")`, optionally followed by \
@@ -39,14 +39,14 @@ impl Parse for Input {
             path,
             strict: false,
             functions: None,
-            variants: Vec::new(),
+            variants: None,
         };
         while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let option: Ident = input.parse()?;
             match option.to_string().as_str() {
                 "strict" => parsed.strict = true,
                 "functions" => parsed.functions = Some(names(input)?),
-                "variants" => parsed.variants = names(input)?,
+                "variants" => parsed.variants = Some(names(input)?),
                 _ => {
                     return Err(syn::Error::new(
                         option.span(),
@@ -74,8 +74,9 @@ impl Parse for Input {
 /// `functions(..)` picks what is generated (default: `default`, the set M, C, g, τ, Y, Y_sl,
 /// forward dynamics and the poses; `all` is every function). Each function is a trait
 /// (`MassMatrix`, ...; `use symdyn::prelude::*`), and one not generated is absent, so calling
-/// it is a compile error. `variants(..)` adds CPU variants (`avx2`, `avx512`) and the batched
-/// forms (`x8`); without them each function is compiled once, for the compile target.
+/// it is a compile error. `variants(..)` picks the CPU variants (`avx2`, the default: AVX2 + FMA
+/// chosen at run time; `avx512`) and the batched forms (`x8`); `variants()` compiles each
+/// function once, for the compile target.
 ///
 /// The type gets `Arm::WARNINGS` (through `Robot::WARNINGS`): what the generator warned about.
 /// Every file read is `include_bytes!`-ed, so editing one rebuilds the crate. A bad description
@@ -101,10 +102,10 @@ fn expand(input: &Input) -> Result<proc_macro2::TokenStream, String> {
         let names: Vec<String> = functions.iter().map(Ident::to_string).collect();
         options = options.with_functions(&names).map_err(|e| e.to_string())?;
     }
-    let variants: Vec<String> = input.variants.iter().map(Ident::to_string).collect();
-    let options = options
-        .with_variants(&variants)
-        .map_err(|e| e.to_string())?;
+    if let Some(variants) = &input.variants {
+        let names: Vec<String> = variants.iter().map(Ident::to_string).collect();
+        options = options.with_variants(&names).map_err(|e| e.to_string())?;
+    }
     let model = symdyn_derive::load_with(&path, input.strict).map_err(|e| e.to_string())?;
     let items = symdyn_derive::generate_items(
         &model,

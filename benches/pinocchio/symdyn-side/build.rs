@@ -6,6 +6,11 @@ fn main() {
     let robots = ["../robots/planar_2r.urdf", "../robots/ur5.urdf", "../robots/panda.urdf"];
     let variants = std::env::var("SYMDYN_SIDE_VARIANTS").unwrap_or_else(|_| "avx512,x8".into());
     let variants: Vec<&str> = variants.split(',').filter(|v| !v.is_empty()).collect();
+    // main.rs times the batched forms where they are generated.
+    println!("cargo::rustc-check-cfg=cfg(x8)");
+    if variants.contains(&"x8") {
+        println!("cargo::rustc-cfg=x8");
+    }
     let builder = symdyn_derive::Builder::new()
         .robots(robots)
         .functions(&["all"])

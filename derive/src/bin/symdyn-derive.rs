@@ -32,9 +32,10 @@ enum Command {
         /// one).
         #[arg(long, value_delimiter = ',')]
         functions: Vec<String>,
-        /// The CPU variants and forms to emit, comma-separated: avx2, avx512, x8.
+        /// The CPU variants and forms to emit, comma-separated: avx2, avx512, x8 (default avx2;
+        /// `--variants ''` for the compile target's code alone).
         #[arg(long, value_delimiter = ',')]
-        variants: Vec<String>,
+        variants: Option<Vec<String>>,
     },
     /// Print the derivation's graph as numbered nodes in topological order, then its outputs.
     Dump { file: PathBuf },
@@ -290,9 +291,13 @@ fn run(cli: Cli) -> Result<(), String> {
                     .with_functions(&functions)
                     .map_err(|e| e.to_string())?;
             }
-            let options = options
-                .with_variants(&variants)
-                .map_err(|e| e.to_string())?;
+            if let Some(variants) = variants {
+                let variants: Vec<String> =
+                    variants.into_iter().filter(|v| !v.is_empty()).collect();
+                options = options
+                    .with_variants(&variants)
+                    .map_err(|e| e.to_string())?;
+            }
             let model = load(&file, strict)?;
             let code = symdyn_derive::generate(&model, &runtime_path, &options)
                 .map_err(|e| e.to_string())?;

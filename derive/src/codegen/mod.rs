@@ -561,6 +561,7 @@ impl Dispatch<'_> {
                 }
             };
         }
+        let not_native = not_native();
         let wide = wide.then(|| {
             quote! {
                 #[cfg(target_arch = "x86_64")]
@@ -579,20 +580,21 @@ impl Dispatch<'_> {
         quote! {
             fn #name(#params) -> #ret {
                 #generic
-                #[cfg(target_arch = "x86_64")]
+                #not_native
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn body_avx2(#params) -> #ret {
                     // SAFETY: this variant runs only where the CPU has AVX2.
                     unsafe { body::<#rt::Avx4>(#args) }
                 }
                 #wide
-                #[cfg(target_arch = "x86_64")]
+                #not_native
                 if #rt::has_avx2() {
                     // SAFETY: the CPU has AVX2 (checked just above).
                     return unsafe { body_avx2(#args) };
                 }
-                // SAFETY: the portable tangent type runs on any CPU of the target.
-                unsafe { body::<#rt::PortableTangent>(#args) }
+                // SAFETY: the native type runs on any CPU of the target: the portable one, or
+                // AVX2 where the target enables it (and the variant above is not compiled).
+                unsafe { body::<#rt::NativeTangent>(#args) }
             }
         }
     }
@@ -856,15 +858,13 @@ impl Batched<'_> {
                 quote!(, pass: impl Fn(#types_m) -> #ret_m),
             )
         };
-        // Without the AVX2 variant, the default one is the compile target's own arithmetic.
-        let default_arith = if self.avx2 {
-            quote!(#rt::Split)
-        } else {
-            quote!(#rt::NativeArith)
-        };
+        // The default variant is the compile target's own arithmetic: fused where the target
+        // enables AVX2 and FMA, and the AVX2 variant is then not compiled.
+        let default_arith = quote!(#rt::NativeArith);
+        let not_native = not_native();
         let pass_avx2_fn = self.avx2.then(|| {
             quote! {
-                #[cfg(target_arch = "x86_64")]
+                #not_native
                 #[target_feature(enable = "avx2,fma")]
                 #[inline(never)]
                 unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::Fused>(#call) }
@@ -901,13 +901,13 @@ impl Batched<'_> {
         });
         let avx2 = self.avx2.then(|| {
             quote! {
-                #[cfg(target_arch = "x86_64")]
+                #not_native
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn groups_avx2(#args8) -> #ret8 {
                     // SAFETY (the pass): this variant runs only where the CPU has AVX2 and FMA.
                     groups::<#group, #rt::Fused>(#call #pass_avx2)
                 }
-                #[cfg(target_arch = "x86_64")]
+                #not_native
                 if #rt::has_avx2() {
                     // SAFETY: the CPU has AVX2 (checked just above).
                     return unsafe { groups_avx2(#call) };
@@ -975,6 +975,12 @@ impl Batched<'_> {
             }
         }
     }
+}
+
+/// `#[cfg(..)]` of the AVX2 variants: x86_64 targets that do not enable AVX2 and FMA themselves
+/// (where they do, the compile target's own code is that variant, compiled once).
+fn not_native() -> TokenStream {
+    quote!(#[cfg(all(target_arch = "x86_64", not(all(target_feature = "avx2", target_feature = "fma"))))])
 }
 
 fn option_index(i: Option<usize>) -> TokenStream {

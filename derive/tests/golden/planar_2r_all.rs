@@ -73,7 +73,12 @@ pub mod planar_2r {
                     t6,
                 ]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -82,11 +87,16 @@ pub mod planar_2r {
             ) -> [f64; 2] {
                 unsafe { body::<::symdyn::Avx4>(q, qd, qdd) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, qdd) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd) }
         }
         /// M with θ = `NOMINAL_PARAMS` baked in.
         pub fn mass_matrix_nominal(q: &[f64; 2]) -> [[f64; 2]; 2] {
@@ -106,16 +116,26 @@ pub mod planar_2r {
                     [t0, 0.3333333333333333],
                 ]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2]) -> [[f64; 2]; 2] {
                 unsafe { body::<::symdyn::Avx4>(q) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q) }
+            unsafe { body::<::symdyn::NativeTangent>(q) }
         }
         /// g with θ = `NOMINAL_PARAMS` baked in.
         pub fn gravity_nominal(q: &[f64; 2]) -> [f64; 2] {
@@ -143,16 +163,26 @@ pub mod planar_2r {
                     -t3,
                 ]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2]) -> [f64; 2] {
                 unsafe { body::<::symdyn::Avx4>(q) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q) }
+            unsafe { body::<::symdyn::NativeTangent>(q) }
         }
     }
     impl ::symdyn::Robot<2, 20> for Planar2r {
@@ -340,7 +370,12 @@ pub mod planar_2r {
                     t9,
                 ]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -364,11 +399,16 @@ pub mod planar_2r {
             if ::symdyn::has_avx512() {
                 return unsafe { body_avx512(q, qd, qdd, theta) };
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -387,16 +427,26 @@ pub mod planar_2r {
                 let t1 = theta[19] + t0;
                 [[theta[9] + (theta[19] + (t0 + (theta[10] + t0))), t1], [t1, theta[19]]]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
                 unsafe { body::<::symdyn::Avx4>(q, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -448,7 +498,12 @@ pub mod planar_2r {
                     },
                 ]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -457,11 +512,16 @@ pub mod planar_2r {
             ) -> [[f64; 2]; 2] {
                 unsafe { body::<::symdyn::Avx4>(q, qd, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -489,16 +549,26 @@ pub mod planar_2r {
                     -t4,
                 ]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2], theta: &[f64; 20]) -> [f64; 2] {
                 unsafe { body::<::symdyn::Avx4>(q, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -537,7 +607,12 @@ pub mod planar_2r {
                 out[0][10] = T::mul_add(s1, t4, -(c1 * t5));
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -546,11 +621,16 @@ pub mod planar_2r {
             ) -> [[f64; 20]; 2] {
                 unsafe { body::<::symdyn::Avx4>(q, qd, qdd) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, qdd) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -644,7 +724,12 @@ pub mod planar_2r {
                 let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
                 [x_0, x_1]
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -654,11 +739,16 @@ pub mod planar_2r {
             ) -> [f64; 2] {
                 unsafe { body::<::symdyn::Avx4>(q, qd, tau, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, tau, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, tau, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, tau, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -756,7 +846,12 @@ pub mod planar_2r {
                     ],
                 )
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -766,11 +861,16 @@ pub mod planar_2r {
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
                 unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -938,7 +1038,12 @@ pub mod planar_2r {
                     ],
                 )
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -948,11 +1053,16 @@ pub mod planar_2r {
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2], [[f64; 2]; 2]) {
                 unsafe { body::<::symdyn::Avx4>(q, qd, tau, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, tau, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, tau, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, tau, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1066,7 +1176,12 @@ pub mod planar_2r {
                     tau,
                 }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(
                 q: &[f64; 2],
@@ -1076,11 +1191,16 @@ pub mod planar_2r {
             ) -> ::symdyn::AllTerms<2> {
                 unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::PortableTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1344,7 +1464,12 @@ pub mod planar_2r {
                 ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn groups_avx2(
                 q: &[[f64; 8]; 2],
@@ -1354,11 +1479,16 @@ pub mod planar_2r {
             ) -> [[f64; 8]; 2] {
                 groups::<8, ::symdyn::Fused>(q, qd, qdd, theta)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, qd, qdd, theta) };
             }
-            groups::<8, ::symdyn::Split>(q, qd, qdd, theta)
+            groups::<8, ::symdyn::NativeArith>(q, qd, qdd, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1433,7 +1563,12 @@ pub mod planar_2r {
                 ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn groups_avx2(
                 q: &[[f64; 8]; 2],
@@ -1441,11 +1576,16 @@ pub mod planar_2r {
             ) -> [[[f64; 8]; 2]; 2] {
                 groups::<8, ::symdyn::Fused>(q, theta)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, theta) };
             }
-            groups::<8, ::symdyn::Split>(q, theta)
+            groups::<8, ::symdyn::NativeArith>(q, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1517,7 +1657,12 @@ pub mod planar_2r {
                 ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn groups_avx2(
                 q: &[[f64; 8]; 2],
@@ -1525,11 +1670,16 @@ pub mod planar_2r {
             ) -> [[f64; 8]; 2] {
                 groups::<8, ::symdyn::Fused>(q, theta)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, theta) };
             }
-            groups::<8, ::symdyn::Split>(q, theta)
+            groups::<8, ::symdyn::NativeArith>(q, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1679,7 +1829,12 @@ pub mod planar_2r {
                 ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn groups_avx2(
                 q: &[[f64; 8]; 2],
@@ -1689,11 +1844,16 @@ pub mod planar_2r {
             ) -> [[f64; 8]; 2] {
                 groups::<8, ::symdyn::Fused>(q, qd, tau, theta)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, qd, tau, theta) };
             }
-            groups::<8, ::symdyn::Split>(q, qd, tau, theta)
+            groups::<8, ::symdyn::NativeArith>(q, qd, tau, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1816,7 +1976,12 @@ pub mod planar_2r {
                 ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn groups_avx2(
                 q: &[[f64; 8]; 2],
@@ -1825,11 +1990,16 @@ pub mod planar_2r {
             ) -> [[[f64; 8]; 20]; 2] {
                 groups::<8, ::symdyn::Fused>(q, qd, qdd)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, qd, qdd) };
             }
-            groups::<8, ::symdyn::Split>(q, qd, qdd)
+            groups::<8, ::symdyn::NativeArith>(q, qd, qdd)
         }
     }
 }

@@ -955,6 +955,30 @@ pub mod ur5 {
                     t99,
                 ]
             }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn body_avx2(
+                q: &[f64; 6],
+                qd: &[f64; 6],
+                qdd: &[f64; 6],
+                theta: &[f64; 60],
+            ) -> [f64; 6] {
+                unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            if ::symdyn::has_avx2() {
+                return unsafe { body_avx2(q, qd, qdd, theta) };
+            }
             unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
         }
     }
@@ -1154,6 +1178,25 @@ pub mod ur5 {
                 out[0][5] = t91;
                 out[5][0] = t91;
                 out
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn body_avx2(q: &[f64; 6], theta: &[f64; 60]) -> [[f64; 6]; 6] {
+                unsafe { body::<::symdyn::Avx4>(q, theta) }
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            if ::symdyn::has_avx2() {
+                return unsafe { body_avx2(q, theta) };
             }
             unsafe { body::<::symdyn::NativeTangent>(q, theta) }
         }
@@ -1788,6 +1831,29 @@ pub mod ur5 {
                     },
                 ]
             }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn body_avx2(
+                q: &[f64; 6],
+                qd: &[f64; 6],
+                theta: &[f64; 60],
+            ) -> [[f64; 6]; 6] {
+                unsafe { body::<::symdyn::Avx4>(q, qd, theta) }
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            if ::symdyn::has_avx2() {
+                return unsafe { body_avx2(q, qd, theta) };
+            }
             unsafe { body::<::symdyn::NativeTangent>(q, qd, theta) }
         }
     }
@@ -1880,6 +1946,25 @@ pub mod ur5 {
                     -t22,
                     -t15,
                 ]
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn body_avx2(q: &[f64; 6], theta: &[f64; 60]) -> [f64; 6] {
+                unsafe { body::<::symdyn::Avx4>(q, theta) }
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            if ::symdyn::has_avx2() {
+                return unsafe { body_avx2(q, theta) };
             }
             unsafe { body::<::symdyn::NativeTangent>(q, theta) }
         }
@@ -2364,6 +2449,29 @@ pub mod ur5 {
                 out[4][59] = T::mul_add(c5, t95, s5 * t96);
                 out[5][52] = -t83;
                 out
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn body_avx2(
+                q: &[f64; 6],
+                qd: &[f64; 6],
+                qdd: &[f64; 6],
+            ) -> [[f64; 60]; 6] {
+                unsafe { body::<::symdyn::Avx4>(q, qd, qdd) }
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            if ::symdyn::has_avx2() {
+                return unsafe { body_avx2(q, qd, qdd) };
             }
             unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd) }
         }
@@ -3944,6 +4052,30 @@ pub mod ur5 {
                     - (l_1_0 * x_1 + l_2_0 * x_2 + l_3_0 * x_3 + l_4_0 * x_4
                         + l_5_0 * x_5);
                 [x_0, x_1, x_2, x_3, x_4, x_5]
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn body_avx2(
+                q: &[f64; 6],
+                qd: &[f64; 6],
+                tau: &[f64; 6],
+                theta: &[f64; 60],
+            ) -> [f64; 6] {
+                unsafe { body::<::symdyn::Avx4>(q, qd, tau, theta) }
+            }
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
+            if ::symdyn::has_avx2() {
+                return unsafe { body_avx2(q, qd, tau, theta) };
             }
             unsafe { body::<::symdyn::NativeTangent>(q, qd, tau, theta) }
         }

@@ -64,13 +64,10 @@ where
     R: RobotDynamics<N, P>
         + InverseDynamicsDerivatives<N, P>
         + ForwardDynamicsDerivatives<N, P>
-        + CombinedTerms<N, P>
-        + Batched<N, P>,
+        + CombinedTerms<N, P>,
 {
     let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
     let t = R::NOMINAL_PARAMS;
-    let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] { std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i])) };
-    let batches: Vec<_> = (0..S / 8).map(|b| (soa(&q, b), soa(&v, b), soa(&a, b))).collect();
     let report = |f: &str, ns: f64| println!("{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}", R::NAME);
     let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", R::NAME));
     if want("inverse_dynamics") { report("inverse_dynamics", time_ns(|k| R::inverse_dynamics(&q[k], &v[k], &a[k], &t))); }
@@ -82,6 +79,17 @@ where
     if want("all_terms") { report("all_terms", time_ns(|k| R::all_terms(&q[k], &v[k], &a[k], &t))); }
     if want("inverse_dynamics_derivatives") { report("inverse_dynamics_derivatives", time_ns(|k| R::inverse_dynamics_derivatives(&q[k], &v[k], &a[k], &t))); }
     if want("forward_dynamics_derivatives") { report("forward_dynamics_derivatives", time_ns(|k| R::forward_dynamics_derivatives(&q[k], &v[k], &a[k], &t))); }
+}
+
+/// The batched forms, where the build has them (variant `x8`).
+#[cfg(x8)]
+fn bench_x8<R: Batched<N, P>, const N: usize, const P: usize>() {
+    let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
+    let t = R::NOMINAL_PARAMS;
+    let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] { std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i])) };
+    let batches: Vec<_> = (0..S / 8).map(|b| (soa(&q, b), soa(&v, b), soa(&a, b))).collect();
+    let report = |f: &str, ns: f64| println!("{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}", R::NAME);
+    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", R::NAME));
     // Per state: the time of one batch over 8.
     let per_batch = |f: &dyn Fn(&([[f64; 8]; N], [[f64; 8]; N], [[f64; 8]; N]))| {
         time_ns(|k| {
@@ -122,6 +130,12 @@ fn main() {
     bench::<robots::Planar2r, 2, 20>();
     bench::<robots::Ur5, 6, 60>();
     bench::<robots::Panda, 7, 70>();
+    #[cfg(x8)]
+    {
+        bench_x8::<robots::Planar2r, 2, 20>();
+        bench_x8::<robots::Ur5, 6, 60>();
+        bench_x8::<robots::Panda, 7, 70>();
+    }
     if only().is_some() {
         return;
     }
