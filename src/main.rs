@@ -155,7 +155,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// List the generated robots.
+    /// List the shipped robots, and which of them this build compiles.
     Robots,
 }
 
@@ -405,8 +405,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
         }
         Command::Robots => {
-            for name in symdyn::ROBOT_NAMES {
-                println!("{name}");
+            // Every shipped robot; those this build does not compile run interpreted.
+            for (name, _) in symdyn::robots::SHIPPED {
+                if symdyn::ROBOT_NAMES.contains(name) {
+                    println!("{name}");
+                } else {
+                    println!("{name} (interpreted; feature `{name}` compiles it)");
+                }
             }
         }
     }
