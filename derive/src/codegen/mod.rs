@@ -128,43 +128,40 @@ fn inherent_functions(
             pub fn frame_poses(q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
         });
     }
-    let nominal = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
-    let vn = quote!([f64; #n]);
-    if options.has(Function::InverseDynamicsNominal) {
-        let f = dispatch.function(
-            "inverse_dynamics_nominal",
+    // The θ-baked forms: (function, arguments, result, outputs, doc).
+    let (vn, mn) = (quote!([f64; #n]), quote!([[f64; #n]; #n]));
+    let nominal: [(Function, &[&str], TokenStream, Out, &str); 3] = [
+        (
+            Function::InverseDynamicsNominal,
             &["q", "qd", "qdd"],
             vn.clone(),
-            nominal(&Out::vector(&d.nominal_tau)),
-        );
-        items.extend(quote! {
-            /// τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).
-            pub #f
-        });
-    }
-    if options.has(Function::MassMatrixNominal) {
-        let f = dispatch.function(
-            "mass_matrix_nominal",
+            Out::vector(&d.nominal_tau),
+            " τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).",
+        ),
+        (
+            Function::MassMatrixNominal,
             &["q"],
-            quote!([[f64; #n]; #n]),
-            nominal(&Out::matrix(&d.nominal_mass)),
-        );
-        items.extend(quote! {
-            /// M with θ = `NOMINAL_PARAMS` baked in.
-            pub #f
-        });
-    }
-    if options.has(Function::GravityNominal) {
-        let f = dispatch.function(
-            "gravity_nominal",
+            mn,
+            Out::matrix(&d.nominal_mass),
+            " M with θ = `NOMINAL_PARAMS` baked in.",
+        ),
+        (
+            Function::GravityNominal,
             &["q"],
             vn,
-            nominal(&Out::vector(&d.nominal_gravity)),
-        );
-        items.extend(quote! {
-            /// g with θ = `NOMINAL_PARAMS` baked in.
-            pub #f
-        });
+            Out::vector(&d.nominal_gravity),
+            " g with θ = `NOMINAL_PARAMS` baked in.",
+        ),
+    ];
+    for (f, args, ret, out, doc) in nominal {
+        if options.has(f) {
+            let body = arith_body(&d.graph, &out, rt, Lanes::One);
+            let f = dispatch.function(f.name(), args, ret, body);
+            items.extend(quote! {
+                #[doc = #doc]
+                pub #f
+            });
+        }
     }
     items
 }
