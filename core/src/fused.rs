@@ -103,19 +103,14 @@ pub trait MulAdd<B, C> {
     fn split(self, b: B, c: C) -> Self::Output;
 }
 
-/// a·b + c rounded once.
+/// a·b + c rounded once: LLVM's `fma` intrinsic (std's `f64::mul_add`), which the FMA target
+/// feature of the bodies that call it lowers to one instruction. Spelt as `_mm_fmadd_sd` on
+/// `_mm_set_sd` registers, as it once was, it made LLVM's time grow far faster than a body's
+/// size: TALOS's C (32 joints) took over 300 s of LLVM passes in its AVX2 variant, 0.5 s now.
 #[inline(always)]
 pub(crate) fn fma(a: f64, b: f64, c: f64) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_fmadd_sd, _mm_set_sd};
-        // SAFETY: reached only from `fused`, whose callers run on a CPU with FMA.
-        unsafe { _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c))) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        a * b + c
-    }
+    extern crate std;
+    a.mul_add(b, c)
 }
 
 impl MulAdd<f64, f64> for f64 {

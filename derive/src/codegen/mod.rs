@@ -376,7 +376,7 @@ fn scalar_functions(
         )
     });
     add(Function::CoriolisMatrix, "CoriolisMatrix", &|| {
-        let cor = body(&Out::lane_rows(&d.coriolis_dir, lanes));
+        let cor = body(&coriolis_out(d));
         dispatch.function(
             "coriolis_matrix",
             &["q", "qd", "theta"],
@@ -451,7 +451,7 @@ fn scalar_functions(
     add(Function::AllTerms, "CombinedTerms", &|| {
         let all = body(&Out::Tuple(vec![
             Out::matrix(&d.mass),
-            Out::lane_rows(&d.coriolis_dir, lanes),
+            coriolis_out(d),
             Out::vector(&d.gravity),
             Out::vector(&d.tau),
         ]));
@@ -1033,12 +1033,34 @@ pub fn format_file(tokens: TokenStream) -> String {
     format!("{HEADER}{}", prettyplease::unparse(&file))
 }
 
+/// Whether the Jacobian-shaped outputs of a robot this size may take their columns on lanes.
+/// The lane forms run faster (the Panda's C: 170 ns on lanes, 640 ns scalar, AVX2), but LLVM's
+/// time on them grows much faster than their size: TALOS's (32 joints, 8 groups) lane C took
+/// 259 s of LLVM passes, its scalar C 0.4 s, against 1.35 s and 0.08 s for the Panda's
+/// (2 groups). So the lane forms stop at two groups of columns.
+fn lanes_compile_fast(d: &Derivation) -> bool {
+    d.dof <= 2 * crate::derivation::DIRECTIONS
+}
+
+/// C as the scalar functions return it: on lanes where [`lanes_compile_fast`], else the
+/// Christoffel entries one by one.
+fn coriolis_out(d: &Derivation) -> Out {
+    if lanes_compile_fast(d) {
+        Out::lane_rows(&d.coriolis_dir, crate::derivation::DIRECTIONS)
+    } else {
+        Out::matrix(&d.coriolis)
+    }
+}
+
 /// Whether the scalar `regressor` takes its rows on lanes, four joints a vector operation. That
 /// form needs fewer operations, but its scalar coefficients are broadcast and its entries taken
 /// out of the lanes one by one, which only pays where it saves enough. Measured, with the lane
 /// form's share of the graph's products and sums: the Panda's Y (0.52) ran 1.19x faster,
 /// 193 -> 162 ns; the UR5's (0.82) 1.13x slower, the 2R arm's (1.36) 1.16x slower.
 fn regressor_on_lanes(d: &Derivation) -> bool {
+    if !lanes_compile_fast(d) {
+        return false;
+    }
     let ops = |rows: &[Vec<Id>]| {
         let roots: Vec<Id> = rows.iter().flatten().copied().collect();
         d.graph
