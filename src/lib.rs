@@ -18,9 +18,9 @@ pub use symdyn_core::{
     allow_avx2, allow_avx512, coulomb_sign, has_avx2, has_avx512, kernel_cos, kernel_sin,
     lane_group, per_state, sig4, sin_cos_joints, spd_inverse, AllTerms, Arith, BaseRegressor,
     BaseRegressorSl, Batched, BodyInfo, CombinedTerms, CoriolisMatrix, ForwardDynamics,
-    ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameInfo, Friction, Gravity, GravityX8,
-    InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8, JointKind, JointLimits,
-    Kinematics, Lanes, MassMatrix, MassMatrixX8, MulAdd, NativeArith, NativeTangent,
+    ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameInfo, FrameJacobian, Friction, Gravity,
+    GravityX8, InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8, JointKind,
+    JointLimits, Kinematics, Lanes, MassMatrix, MassMatrixX8, MulAdd, NativeArith, NativeTangent,
     PortableTangent, Pose, PutLanes, Regressor, RegressorSl, RegressorX8, Robot, RobotDynamics,
     Split, Tangent, DESCRIPTION_EXTENSIONS, FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES,
     PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
@@ -32,7 +32,7 @@ pub mod prelude {
     pub use crate::dynamics::RobotExt;
     pub use symdyn_core::{
         BaseRegressor, BaseRegressorSl, Batched, CombinedTerms, CoriolisMatrix, ForwardDynamics,
-        ForwardDynamicsDerivatives, ForwardDynamicsX8, Friction, Gravity, GravityX8,
+        ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameJacobian, Friction, Gravity, GravityX8,
         InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8, Kinematics, MassMatrix,
         MassMatrixX8, Regressor, RegressorSl, RegressorX8, Robot, RobotDynamics,
     };

@@ -104,6 +104,7 @@ pub trait Full<const N: usize, const P: usize>:
     + symdyn::CombinedTerms<N, P>
     + symdyn::BaseRegressorSl<N, P>
     + symdyn::Friction<N, P>
+    + symdyn::FrameJacobian<N, P>
 {
 }
 
@@ -114,5 +115,6 @@ impl<R, const N: usize, const P: usize> Full<N, P> for R where
         + symdyn::CombinedTerms<N, P>
         + symdyn::BaseRegressorSl<N, P>
         + symdyn::Friction<N, P>
+        + symdyn::FrameJacobian<N, P>
 {
 }

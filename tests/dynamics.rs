@@ -822,6 +822,19 @@ macro_rules! robot_tests {
             fn all_terms_equal_the_single_functions() {
                 super::all_terms_equal_the_single_functions::<R, $n, $p>();
             }
+            #[test]
+            fn frame_jacobians_match_differences() {
+                crate::task_space::frames_match_differences::<R, $n, $p>();
+            }
+            #[test]
+            fn frame_index_covers_frames_and_links() {
+                crate::task_space::frame_index_covers_frames_and_links::<R, $n, $p>();
+            }
+            #[cfg(feature = "interpreted")]
+            #[test]
+            fn interpreted_frames_equal_generated() {
+                crate::task_space::interpreted_frames_equal_generated::<R, $n, $p>();
+            }
         }
     };
 }

@@ -13,3 +13,4 @@ mod random_trees;
 mod real_arms;
 #[cfg(feature = "report")]
 mod report;
+mod task_space;

@@ -12,6 +12,36 @@ symdyn::robot!(
     variants(avx512, x8)
 );
 
+// The same URDF with the task-space functions of one link only.
+symdyn::robot!(
+    GripperFinger,
+    "tests/robots/gripper.urdf",
+    functions(poses),
+    variants(),
+    frames(finger_right)
+);
+
+/// `frames(..)` in the macro: the picked link's J is the one every frame's code gives (a mimic
+/// link: its coordinate's column carries the multiplier −1), and a frame not picked panics
+/// with the fix rather than returning a wrong value.
+#[test]
+fn macro_frames_pick_the_task_space_functions() {
+    let f = GripperFinger::frame_index("finger_right").unwrap();
+    assert_eq!(Gripper::frame_index("finger_right"), Some(f));
+    let q = [0.4, 0.02];
+    assert_eq!(
+        GripperFinger::frame_jacobian(f, &q),
+        Gripper::frame_jacobian(f, &q)
+    );
+    let other = GripperFinger::frame_index("arm").unwrap();
+    let e = std::panic::catch_unwind(|| GripperFinger::frame_jacobian(other, &q)).unwrap_err();
+    let message = e.downcast_ref::<&str>().copied().unwrap_or_default();
+    assert!(
+        message.contains("`arm`") && message.contains("frames(..)"),
+        "{message}"
+    );
+}
+
 #[test]
 fn macro_robot_counts_only_independent_joints() {
     assert_eq!(Gripper::JOINT_NAMES, ["j1", "j_left"]);

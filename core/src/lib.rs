@@ -214,10 +214,40 @@ pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 
     /// φ of the description (URDF `<dynamics damping friction>`, TOML `dynamics`), 4 N values.
     const NOMINAL_FRICTION: &'static [f64];
 
-    /// Index of the named frame, if any.
+    /// Index of the frame called `name`, if any. Frames are numbered the named frames first
+    /// (`FRAMES` order), then the body frames by link name (`FRAMES.len() + body`), the index
+    /// that [`Kinematics::frame_pose`] and the [`FrameJacobian`] functions take.
     fn frame_index(name: &str) -> Option<usize> {
-        Self::FRAMES.iter().position(|f| f.name == name)
+        frame_index(Self::FRAMES, Self::BODIES, name)
     }
+}
+
+/// The index of frame `name` among `frames` then the links of `bodies` (see
+/// [`Robot::frame_index`]).
+pub fn frame_index(frames: &[FrameInfo], bodies: &[BodyInfo], name: &str) -> Option<usize> {
+    let named = frames.iter().position(|f| f.name == name);
+    named.or_else(|| {
+        let body = bodies.iter().position(|b| b.link == name)?;
+        Some(frames.len() + body)
+    })
+}
+
+/// Task-space kinematics of every frame (function name `frame_jacobian`), in Pinocchio's
+/// LOCAL_WORLD_ALIGNED convention: the velocity of the frame's origin and the frame's angular
+/// velocity, both in world axes. `frame` is an index of [`Robot::frame_index`].
+///
+/// # Panics
+/// If `frame` is out of range, or is a frame whose functions were not generated (the robot
+/// picked others with `frames(..)`); the message names the fix.
+pub trait FrameJacobian<const N: usize, const P: usize>: Robot<N, P> {
+    /// J(q), 6 × N: rows v_x, v_y, v_z, ω_x, ω_y, ω_z. Columns are the independent joints (a
+    /// mimic joint's motion is in its coordinate's column).
+    fn frame_jacobian(frame: usize, q: &[f64; N]) -> [[f64; N]; 6];
+    /// J(q) q̇: the frame's velocity [v; ω].
+    fn frame_velocity(frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+    /// J̇(q, q̇) q̇: the classical acceleration of the frame's origin (and its angular
+    /// acceleration) when q̈ = 0, so that [a; ω̇] = J q̈ + J̇ q̇.
+    fn frame_acceleration_bias(frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
 }
 
 /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
@@ -267,7 +297,8 @@ pub trait ForwardDynamics<const N: usize, const P: usize>: Robot<N, P> {
 pub trait Kinematics<const N: usize, const P: usize>: Robot<N, P> {
     /// World pose of body `body` (index into `BODIES`).
     fn body_pose(q: &[f64; N], body: usize) -> Option<Pose>;
-    /// World pose of named frame `frame` (index into `FRAMES`).
+    /// World pose of frame `frame` (an index of [`Robot::frame_index`]: named frames, then
+    /// bodies).
     fn frame_pose(q: &[f64; N], frame: usize) -> Option<Pose>;
 
     /// World pose of every body, in `BODIES` order (for drawing; the generated type's

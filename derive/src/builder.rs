@@ -38,6 +38,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     functions: Option<Vec<String>>,
     variants: Option<Vec<String>>,
+    frames: Option<Vec<String>>,
 }
 
 impl Default for Builder {
@@ -56,6 +57,7 @@ impl Builder {
             out_dir: None,
             functions: None,
             variants: None,
+            frames: None,
         }
     }
 
@@ -118,6 +120,14 @@ impl Builder {
         self
     }
 
+    /// The frames (named frames or links) whose task-space functions (`frame_jacobian`) are
+    /// generated; naming any generates `frame_jacobian`. Default with `frame_jacobian`: every
+    /// frame of a robot up to 8 joints, the named frames of a larger one.
+    pub fn frames<S: AsRef<str>>(mut self, names: &[S]) -> Self {
+        self.frames = Some(names.iter().map(|s| s.as_ref().to_owned()).collect());
+        self
+    }
+
     /// The options the functions and variants give, or the error naming a bad one.
     pub fn options(&self) -> Result<Options> {
         let bad = |e: crate::options::UnknownName| {
@@ -133,10 +143,13 @@ impl Builder {
         if let Some(names) = &self.functions {
             options = options.with_functions(names).map_err(bad)?;
         }
-        match &self.variants {
-            Some(names) => options.with_variants(names).map_err(bad),
-            None => Ok(options),
+        if let Some(names) = &self.variants {
+            options = options.with_variants(names).map_err(bad)?;
         }
+        if let Some(names) = &self.frames {
+            options = options.with_frames(names);
+        }
+        Ok(options)
     }
 
     /// Where [`compile`](Self::compile) writes (default: `OUT_DIR`).

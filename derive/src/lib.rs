@@ -32,7 +32,7 @@ use std::path::Path;
 pub use base::{base_parameters, BaseParameters, RANK_TOLERANCE, ZERO_TOLERANCE};
 #[cfg(feature = "codegen")]
 pub use builder::{write_if_changed, Builder, GeneratedFile};
-pub use derivation::{derive, Derivation};
+pub use derivation::{derive, frame_targets, Derivation, FrameRef, FrameTerms};
 pub use error::{Error, Location, Result};
 pub use expr::{Graph, Id, Node, Var};
 pub use model::{
@@ -120,10 +120,22 @@ pub const DEFAULT_RUNTIME_PATH: &str = "::symdyn";
 #[cfg(feature = "codegen")]
 pub fn generate(model: &Model, runtime_path: &str, options: &Options) -> Result<String> {
     let rt = builder::runtime_tokens(runtime_path)?;
-    let d = derive(model);
+    let d = derive_for(model, options)?;
     Ok(codegen::format_file(codegen::robot_module(
         model, &d, &rt, options,
     )))
+}
+
+/// The derivation with what `options` asks beyond [`derive`]: the task-space terms of the
+/// frames picked.
+#[cfg(feature = "codegen")]
+fn derive_for(model: &Model, options: &Options) -> Result<Derivation> {
+    let mut d = derive(model);
+    if options.has(Function::FrameJacobian) {
+        d.add_frames(model, options.frames())
+            .map_err(|e| Error::invalid(&model.source, None, "frames(..)", "frame", e))?;
+    }
+    Ok(d)
 }
 
 /// The items of one robot for a macro expansion: `pub struct <ty>;` and its trait impls,
@@ -138,7 +150,7 @@ pub fn generate_items(
     let rt = builder::runtime_tokens(runtime_path)?;
     Ok(codegen::robot_items(
         model,
-        &derive(model),
+        &derive_for(model, options)?,
         ty,
         &rt,
         options,

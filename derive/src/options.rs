@@ -26,11 +26,14 @@ pub enum Function {
     InverseDynamicsNominal,
     MassMatrixNominal,
     GravityNominal,
+    /// `frame_jacobian`, `frame_velocity` and `frame_acceleration_bias` of the frames
+    /// [`Options::with_frames`] picks, and the `FrameJacobian` trait.
+    FrameJacobian,
 }
 
 impl Function {
     /// Every function, in the order they are emitted.
-    pub const ALL: [Function; 17] = [
+    pub const ALL: [Function; 18] = [
         Function::InverseDynamics,
         Function::MassMatrix,
         Function::CoriolisMatrix,
@@ -48,6 +51,7 @@ impl Function {
         Function::InverseDynamicsNominal,
         Function::MassMatrixNominal,
         Function::GravityNominal,
+        Function::FrameJacobian,
     ];
 
     /// The mission's set, what a robot gets when it names none: M, C, g, τ, Y, Y_sl, forward
@@ -83,6 +87,7 @@ impl Function {
             Function::InverseDynamicsNominal => "inverse_dynamics_nominal",
             Function::MassMatrixNominal => "mass_matrix_nominal",
             Function::GravityNominal => "gravity_nominal",
+            Function::FrameJacobian => "frame_jacobian",
         }
     }
 
@@ -150,6 +155,8 @@ impl std::error::Error for UnknownName {}
 pub struct Options {
     functions: Vec<Function>,
     variants: Vec<Variant>,
+    /// The frames of the task-space functions by name; `None`: [`Options::frames_of`]'s default.
+    frames: Option<Vec<String>>,
 }
 
 impl Default for Options {
@@ -161,6 +168,7 @@ impl Default for Options {
         Options {
             functions: Function::DEFAULT.to_vec(),
             variants: vec![Variant::Avx2],
+            frames: None,
         }
     }
 }
@@ -171,6 +179,7 @@ impl Options {
         Options {
             functions: Function::ALL.to_vec(),
             variants: Variant::ALL.to_vec(),
+            frames: None,
         }
     }
 
@@ -227,6 +236,23 @@ impl Options {
         picked.dedup();
         self.variants = picked;
         Ok(self)
+    }
+
+    /// Picks the frames (named frames or links) whose task-space functions are generated, and
+    /// so generates `frame_jacobian`. Names are checked against the description when the code
+    /// is generated.
+    pub fn with_frames<S: AsRef<str>>(mut self, names: &[S]) -> Self {
+        self.frames = Some(names.iter().map(|s| s.as_ref().to_owned()).collect());
+        if !self.has(Function::FrameJacobian) {
+            self.functions.push(Function::FrameJacobian);
+            self.functions.sort();
+        }
+        self
+    }
+
+    /// The frames picked by name, if any were.
+    pub fn frames(&self) -> Option<&[String]> {
+        self.frames.as_deref()
     }
 
     /// Whether `f` is generated.

@@ -110,3 +110,31 @@ fn only_the_functions_asked_for_are_emitted() {
         );
     }
 }
+
+/// `frames(..)` picks the frames of `frame_jacobian`: a frame not picked gets an arm that says
+/// how to add it, and a name the robot does not have is an error listing the ones it has.
+#[test]
+fn frames_pick_the_task_space_functions() {
+    let builder = Builder::new().functions(&["poses"]).frames(&["ee"]);
+    let text = emitted(builder, "planar_2r.toml").text;
+    assert!(
+        text.contains("::symdyn::FrameJacobian<"),
+        "frames(..) implies frame_jacobian"
+    );
+    // The 2R's frames: `ee`, then the links `link1` and `link2`, both not picked.
+    assert_eq!(
+        text.matches("name it in `frames(..)`").count(),
+        2 * 3,
+        "two links, three functions"
+    );
+    let e = Builder::new()
+        .robot(root().join("generated/robots/planar_2r.toml"))
+        .frames(&["tool9"])
+        .generate()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`tool9`") && e.contains("ee") && e.contains("link2"),
+        "{e}"
+    );
+}

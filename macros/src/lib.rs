@@ -8,18 +8,20 @@ use quote::quote;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
 
-/// `Type, "path"` then, comma-separated and in any order, `strict`, `functions(..)` and
-/// `variants(..)`.
+/// `Type, "path"` then, comma-separated and in any order, `strict`, `functions(..)`,
+/// `variants(..)` and `frames(..)`.
 struct Input {
     ty: Ident,
     path: LitStr,
     strict: bool,
     functions: Option<Vec<Ident>>,
     variants: Option<Vec<Ident>>,
+    frames: Option<Vec<String>>,
 }
 
 const USAGE: &str = "expected `robot!(Type, \"path/to/description\")`, optionally followed by \
-    `, strict`, `, functions(name, ..)` and `, variants(avx2 | avx512 | x8, ..)`";
+    `, strict`, `, functions(name, ..)`, `, variants(avx2 | avx512 | x8, ..)` and \
+    `, frames(name, ..)`";
 
 /// The names in `( a, b, .. )`.
 fn names(input: ParseStream) -> syn::Result<Vec<Ident>> {
@@ -27,6 +29,28 @@ fn names(input: ParseStream) -> syn::Result<Vec<Ident>> {
     syn::parenthesized!(content in input);
     let list = content.parse_terminated(Ident::parse, Token![,])?;
     Ok(list.into_iter().collect())
+}
+
+/// The frame names in `( tool0, "link-2", .. )`: identifiers, or strings for names that are
+/// not identifiers.
+fn frame_names(input: ParseStream) -> syn::Result<Vec<String>> {
+    let content;
+    syn::parenthesized!(content in input);
+    let mut names = Vec::new();
+    while !content.is_empty() {
+        if content.peek(LitStr) {
+            names.push(content.parse::<LitStr>()?.value());
+        } else {
+            names.push(content.parse::<Ident>()?.to_string());
+        }
+        if content.parse::<Option<Token![,]>>()?.is_none() {
+            break;
+        }
+    }
+    if !content.is_empty() {
+        return Err(content.error("expected frame names: `frames(tool0, \"link-2\")`"));
+    }
+    Ok(names)
 }
 
 impl Parse for Input {
@@ -40,6 +64,7 @@ impl Parse for Input {
             strict: false,
             functions: None,
             variants: None,
+            frames: None,
         };
         while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let option: Ident = input.parse()?;
@@ -47,6 +72,7 @@ impl Parse for Input {
                 "strict" => parsed.strict = true,
                 "functions" => parsed.functions = Some(names(input)?),
                 "variants" => parsed.variants = Some(names(input)?),
+                "frames" => parsed.frames = Some(frame_names(input)?),
                 _ => {
                     return Err(syn::Error::new(
                         option.span(),
@@ -69,6 +95,7 @@ impl Parse for Input {
 /// symdyn::robot!(Arm, "robots/arm.urdf", strict);  // triangle-inequality warnings are errors
 /// symdyn::robot!(Arm, "robots/arm.urdf", functions(inverse_dynamics, mass_matrix, gravity));
 /// symdyn::robot!(Arm, "robots/arm.urdf", functions(default, all_terms), variants(avx2, x8));
+/// symdyn::robot!(Arm, "robots/arm.urdf", frames(tool0));  // frame_jacobian of tool0 only
 /// ```
 ///
 /// `functions(..)` picks what is generated (default: `default`, the set M, C, g, τ, Y, Y_sl,
@@ -76,7 +103,9 @@ impl Parse for Input {
 /// (`MassMatrix`, ...; `use symdyn::prelude::*`), and one not generated is absent, so calling
 /// it is a compile error. `variants(..)` picks the CPU variants (`avx2`, the default: AVX2 + FMA
 /// chosen at run time; `avx512`) and the batched forms (`x8`); `variants()` compiles each
-/// function once, for the compile target.
+/// function once, for the compile target. `frames(..)` generates `frame_jacobian` (J, J q̇ and
+/// J̇ q̇; the `FrameJacobian` trait) for the frames or links named; `functions(frame_jacobian)`
+/// alone gives every frame of a robot up to 8 joints and the named frames of a larger one.
 ///
 /// The type gets `Arm::WARNINGS` (through `Robot::WARNINGS`): what the generator warned about.
 /// Every file read is `include_bytes!`-ed, so editing one rebuilds the crate. A bad description
@@ -105,6 +134,9 @@ fn expand(input: &Input) -> Result<proc_macro2::TokenStream, String> {
     if let Some(variants) = &input.variants {
         let names: Vec<String> = variants.iter().map(Ident::to_string).collect();
         options = options.with_variants(&names).map_err(|e| e.to_string())?;
+    }
+    if let Some(frames) = &input.frames {
+        options = options.with_frames(frames);
     }
     let model = symdyn_derive::load_with(&path, input.strict).map_err(|e| e.to_string())?;
     let items = symdyn_derive::generate_items(

@@ -2,12 +2,18 @@
 //! and Craig's), and Slotine–Li, each turning a state and a desired state into a joint torque.
 //!
 //! Errors are e = q_d − q throughout. The adaptive laws are integrated once per control step.
+//! The task-space controllers ([`Osc`], [`AdaptiveTaskSpace`]) track a frame's pose instead.
 
 mod adaptive;
 mod estimate;
+mod task_space;
 
 pub use adaptive::{Actc, ActcCraig, AdaptationSign, SlotineLi};
 pub use estimate::{Adapt, Adaptation, Projection, Robust};
+pub use task_space::{
+    damped_inverse, rotation_log, task_errors, AdaptiveTaskSpace, Circle, Conditioning, Osc,
+    Posture, TaskTarget,
+};
 
 use crate::dynamics::Dynamics;
 use crate::simulation::trajectory::Desired;

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use symdyn_derive::{Model, Tape, Var};
 
-use super::Dynamics;
+use super::{Dynamics, TaskSpace};
 use crate::error::{Error, Result};
 use crate::{coulomb_sign, BodyInfo, FrameInfo, JointKind, JointLimits, Pose};
 
@@ -37,6 +37,8 @@ struct Inner {
     base_map: Vec<Vec<(usize, f64)>>,
     base_regressor: Tape,
     base_regressor_sl: Tape,
+    /// Per frame (named frames, then bodies): J (6 N, row-major), J q̇ (6), J̇ q̇ (6).
+    frame_terms: Vec<Tape>,
 }
 
 /// A robot with `N` joints and `P` parameters interpreted from its description.
@@ -123,7 +125,13 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
                 model.param_count()
             )));
         }
-        let d = symdyn_derive::derive(model);
+        let mut d = symdyn_derive::derive(model);
+        let every: Vec<String> = symdyn_derive::frame_targets(model)
+            .into_iter()
+            .map(|(_, name)| name)
+            .collect();
+        d.add_frames(model, Some(&every))
+            .map_err(Error::Description)?;
         let g = &d.graph;
         let flat = |rows: &[Vec<symdyn_derive::Id>]| Tape::new(g, &rows.concat());
         let (bodies, frames) = tree(model);
@@ -157,6 +165,15 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
             regressor_sl: flat(&d.regressor_sl),
             body_poses: Tape::new(g, &pose_ids(&d.body_poses)),
             frame_poses: Tape::new(g, &pose_ids(&d.frame_poses)),
+            frame_terms: d
+                .frames
+                .iter()
+                .filter_map(|(_, t)| t.as_ref())
+                .map(|t| {
+                    let ids = [t.jacobian.concat(), t.velocity.clone(), t.bias.clone()].concat();
+                    Tape::new(g, &ids)
+                })
+                .collect(),
         };
         Ok(Interpreted {
             inner: Arc::new(inner),
@@ -350,11 +367,41 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
         poses(&out)
     }
     fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
-        let mut out = vec![0.0; self.inner.frame_poses.len()];
-        self.inner
-            .frame_poses
-            .eval(inputs(q, &[], &[], &[], &[], &[]), &mut out);
-        poses(&out).get(frame).copied()
+        let Some(body) = frame.checked_sub(self.inner.frames.len()) else {
+            let mut out = vec![0.0; self.inner.frame_poses.len()];
+            self.inner
+                .frame_poses
+                .eval(inputs(q, &[], &[], &[], &[], &[]), &mut out);
+            return poses(&out).get(frame).copied();
+        };
+        self.body_poses(q).get(body).copied()
+    }
+}
+
+impl<const N: usize, const P: usize> Interpreted<N, P> {
+    /// J (6 N), J q̇ and J̇ q̇ of `frame`, in one evaluation.
+    fn frame_terms(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
+        let count = self.inner.frame_terms.len();
+        let Some(tape) = self.inner.frame_terms.get(frame) else {
+            panic!("frame index {frame} out of range: the robot has {count} frames");
+        };
+        let mut out = vec![0.0; tape.len()];
+        tape.eval(inputs(q, qd, &[], &[], &[], &[]), &mut out);
+        out
+    }
+}
+
+impl<const N: usize, const P: usize> TaskSpace<N, P> for Interpreted<N, P> {
+    fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 6] {
+        rows(&self.frame_terms(frame, q, &[0.0; N]))
+    }
+    fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
+        let t = self.frame_terms(frame, q, qd);
+        std::array::from_fn(|k| t[6 * N + k])
+    }
+    fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
+        let t = self.frame_terms(frame, q, qd);
+        std::array::from_fn(|k| t[6 * N + 6 + k])
     }
 }
 

@@ -10,5 +10,5 @@ pub mod reference;
 
 #[cfg(feature = "interpreted")]
 pub use interpreted::{tree, Interpreted};
-pub use model::Dynamics;
+pub use model::{Dynamics, TaskSpace};
 pub use nalgebra_views::RobotExt;

@@ -3,9 +3,9 @@
 //! run time ([`Interpreted`](super::Interpreted)).
 
 use crate::{
-    BaseRegressor, BaseRegressorSl, BodyInfo, CoriolisMatrix, FrameInfo, Friction, Gravity,
-    InverseDynamics, JointLimits, Kinematics, MassMatrix, Pose, Regressor, RegressorSl, Robot,
-    RobotDynamics,
+    BaseRegressor, BaseRegressorSl, BodyInfo, CoriolisMatrix, FrameInfo, FrameJacobian, Friction,
+    Gravity, InverseDynamics, JointLimits, Kinematics, MassMatrix, Pose, Regressor, RegressorSl,
+    Robot, RobotDynamics,
 };
 
 /// Everything the runtime asks of a robot, through `&self`. Joint and parameter order are the
@@ -69,12 +69,40 @@ pub trait Dynamics<const N: usize, const P: usize>: Clone + Send + Sync + 'stati
     fn base_params(&self, theta: &[f64; P]) -> Vec<f64>;
     /// World pose of every body, in `bodies()` order.
     fn body_poses(&self, q: &[f64; N]) -> Vec<Pose>;
-    /// World pose of named frame `frame` (index into `frames()`).
+    /// World pose of frame `frame`: an index of [`frame_index`](Self::frame_index), the named
+    /// frames then the bodies.
     fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose>;
 
-    /// Index of the named frame, if any.
+    /// Index of the frame or link called `name`, if any (see [`Robot::frame_index`]).
     fn frame_index(&self, name: &str) -> Option<usize> {
-        self.frames().iter().position(|f| f.name == name)
+        symdyn_core::frame_index(self.frames(), self.bodies(), name)
+    }
+}
+
+/// The task-space kinematics of a robot's frames through `&self` (see [`FrameJacobian`]):
+/// generated robots with `frame_jacobian` and interpreted descriptions alike. `frame` is an
+/// index of [`Dynamics::frame_index`].
+pub trait TaskSpace<const N: usize, const P: usize>: Dynamics<N, P> {
+    /// J(q), 6 × N, rows v then ω in world axes (LOCAL_WORLD_ALIGNED).
+    fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 6];
+    /// J q̇.
+    fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+    /// J̇ q̇: the classical acceleration of the frame at q̈ = 0.
+    fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+}
+
+impl<R, const N: usize, const P: usize> TaskSpace<N, P> for R
+where
+    R: Dynamics<N, P> + FrameJacobian<N, P>,
+{
+    fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 6] {
+        <R as FrameJacobian<N, P>>::frame_jacobian(frame, q)
+    }
+    fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
+        <R as FrameJacobian<N, P>>::frame_velocity(frame, q, qd)
+    }
+    fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
+        <R as FrameJacobian<N, P>>::frame_acceleration_bias(frame, q, qd)
     }
 }
 

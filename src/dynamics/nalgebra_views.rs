@@ -4,7 +4,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::RobotDynamics;
+use crate::{FrameJacobian, RobotDynamics};
 
 fn rows<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
     SMatrix::from_fn(|i, j| a[i][j])
@@ -37,6 +37,28 @@ pub trait RobotExt<const N: usize, const P: usize>: RobotDynamics<N, P> {
     /// Y(q, q̇, q̈), N × P, with `y * theta = τ`.
     fn regressor_smatrix(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> SMatrix<f64, N, P> {
         rows(&Self::regressor(q, qd, qdd))
+    }
+    /// J(q) of `frame`, 6 × N, `j[(k, i)]` the k-th of (v, ω) per unit q̇_i (for robots
+    /// generated with `frame_jacobian`).
+    fn frame_jacobian_smatrix(frame: usize, q: &[f64; N]) -> SMatrix<f64, 6, N>
+    where
+        Self: FrameJacobian<N, P>,
+    {
+        rows(&Self::frame_jacobian(frame, q))
+    }
+    /// J(q) q̇ of `frame`: [v; ω] in world axes.
+    fn frame_velocity_svector(frame: usize, q: &[f64; N], qd: &[f64; N]) -> SVector<f64, 6>
+    where
+        Self: FrameJacobian<N, P>,
+    {
+        SVector::from(Self::frame_velocity(frame, q, qd))
+    }
+    /// J̇ q̇ of `frame`.
+    fn frame_acceleration_bias_svector(frame: usize, q: &[f64; N], qd: &[f64; N]) -> SVector<f64, 6>
+    where
+        Self: FrameJacobian<N, P>,
+    {
+        SVector::from(Self::frame_acceleration_bias(frame, q, qd))
     }
 }
 

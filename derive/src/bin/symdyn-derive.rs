@@ -36,6 +36,10 @@ enum Command {
         /// `--variants ''` for the compile target's code alone).
         #[arg(long, value_delimiter = ',')]
         variants: Option<Vec<String>>,
+        /// The frames or links whose task-space functions to emit, comma-separated (implies
+        /// `frame_jacobian`).
+        #[arg(long, value_delimiter = ',')]
+        frames: Option<Vec<String>>,
     },
     /// Print the derivation's graph as numbered nodes in topological order, then its outputs.
     Dump { file: PathBuf },
@@ -284,6 +288,7 @@ fn run(cli: Cli) -> Result<(), String> {
             runtime_path,
             functions,
             variants,
+            frames,
         } => {
             let mut options = symdyn_derive::Options::default();
             if !functions.is_empty() {
@@ -297,6 +302,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 options = options
                     .with_variants(&variants)
                     .map_err(|e| e.to_string())?;
+            }
+            if let Some(frames) = frames {
+                options = options.with_frames(&frames);
             }
             let model = load(&file, strict)?;
             let code = symdyn_derive::generate(&model, &runtime_path, &options)

@@ -175,6 +175,7 @@ fn trait_impls(
 ) -> Vec<(&'static str, TokenStream)> {
     let rt = dispatch.rt;
     let n = Literal::usize_unsuffixed(d.dof);
+    let nf = Literal::usize_unsuffixed(model.frames.len());
     let mut impls = scalar_functions(d, dispatch, options);
     if options.has(Function::Poses) {
         impls.push((
@@ -184,16 +185,60 @@ fn trait_impls(
                     Self::body_pose_array(q).get(body).copied()
                 }
                 fn frame_pose(q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
-                    Self::frame_poses(q).get(frame).copied()
+                    match frame.checked_sub(#nf) {
+                        None => Self::frame_poses(q).get(frame).copied(),
+                        Some(body) => Self::body_pose_array(q).get(body).copied(),
+                    }
                 }
             },
         ));
+    }
+    if options.has(Function::FrameJacobian) {
+        impls.push(("FrameJacobian", frame_functions(d, rt)));
     }
     impls.extend(identification_items(model, d, rt, options));
     if options.variant(Variant::X8) {
         impls.extend(batched_functions(d, dispatch, options));
     }
     impls
+}
+
+/// The task-space functions: for each `frame` index a straight-line arm (a frame not picked
+/// panics with the fix, like an index out of range, since the signature has no error).
+fn frame_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let n = Literal::usize_unsuffixed(d.dof);
+    let count = d.frames.len();
+    let dispatch = |out: &dyn Fn(&crate::FrameTerms) -> Out| {
+        let arms = d.frames.iter().enumerate().map(|(i, (name, terms))| {
+            let i = Literal::usize_unsuffixed(i);
+            match terms {
+                Some(t) => {
+                    let body = function_body(&d.graph, &out(t), rt);
+                    quote!(#i => { #body })
+                }
+                None => {
+                    let msg = format!(
+                        "frame `{name}` has no generated task-space functions: name it in `frames(..)`"
+                    );
+                    quote!(#i => panic!(#msg))
+                }
+            }
+        });
+        quote! {
+            match frame {
+                #(#arms,)*
+                _ => panic!("frame index {} out of range: the robot has {} frames", frame, #count),
+            }
+        }
+    };
+    let jac = dispatch(&|t| Out::matrix(&t.jacobian));
+    let vel = dispatch(&|t| Out::vector(&t.velocity));
+    let bias = dispatch(&|t| Out::vector(&t.bias));
+    quote! {
+        fn frame_jacobian(frame: usize, q: &[f64; #n]) -> [[f64; #n]; 6] { #jac }
+        fn frame_velocity(frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #vel }
+        fn frame_acceleration_bias(frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #bias }
+    }
 }
 
 /// The robot's data: names, nominal θ, gravity, tree, frames and warnings.

@@ -7,6 +7,7 @@
 
 mod composite;
 mod ctx;
+mod frames;
 mod kinematics;
 mod newton_euler;
 mod regressor;
@@ -14,6 +15,7 @@ mod regressor;
 use crate::expr::{Graph, Id, Var};
 use crate::model::Model;
 use ctx::Ctx;
+pub use frames::{frame_targets, FrameRef, FrameTerms};
 
 type V3 = [Id; 3];
 type M3 = [[Id; 3]; 3];
@@ -56,6 +58,9 @@ pub struct Derivation {
     pub body_poses: Vec<(M3, V3)>,
     /// World pose of every named frame.
     pub frame_poses: Vec<(M3, V3)>,
+    /// The task-space terms of each frame of [`frame_targets`] (named frames, then bodies),
+    /// `None` for one not asked for; empty until [`Derivation::add_frames`].
+    pub frames: Vec<(String, Option<FrameTerms>)>,
 }
 
 /// Derives every quantity of `model`, stage by stage on one graph.
@@ -118,6 +123,7 @@ pub fn derive(model: &Model) -> Derivation {
         nominal_gravity,
         body_poses,
         frame_poses,
+        frames: Vec::new(),
     }
 }
 

@@ -4086,7 +4086,10 @@ pub mod ur5 {
             Self::body_pose_array(q).get(body).copied()
         }
         fn frame_pose(q: &[f64; 6], frame: usize) -> Option<::symdyn::Pose> {
-            Self::frame_poses(q).get(frame).copied()
+            match frame.checked_sub(1) {
+                None => Self::frame_poses(q).get(frame).copied(),
+                Some(body) => Self::body_pose_array(q).get(body).copied(),
+            }
         }
     }
 }
