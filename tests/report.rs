@@ -159,6 +159,30 @@ fn report_works_for_the_spatial_arm_and_one_controller() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A task-space scenario's report: the path against the reference in two projections, the
+/// Cartesian errors over time, and the task metrics in the Markdown and the JSON.
+#[test]
+fn task_space_report_writes_its_figures_and_metrics() {
+    let dir = temp("task");
+    symdyn(&[
+        "report",
+        "scenarios/ur5_task.toml",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(is_png(&dir.join("task_path.png")));
+    assert!(is_png(&dir.join("task_errors.png")));
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("## Task space") && md.contains("adaptive-osc"),
+        "{md}"
+    );
+    let json = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
+    assert!(json.contains("rms_position_error_mm"), "{json}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn bad_scenario_gives_a_clear_error_not_a_panic() {
     let out = Command::new(env!("CARGO_BIN_EXE_symdyn"))

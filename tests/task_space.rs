@@ -299,3 +299,62 @@ fn adaptive_task_space_control_removes_the_payloads_cartesian_error() {
         "orientation: adaptive {ad_rot} rad vs OSC {osc_rot} rad"
     );
 }
+
+fn scenario_path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name)
+}
+
+/// The shipped task-space scenarios as `symdyn simulate` runs them: both controllers finish,
+/// and the adaptive law's Cartesian error after the 5 kg load is a fraction of OSC's (whose
+/// fixed model leaves centimetres), in position and in orientation.
+#[test]
+fn task_scenarios_run_and_the_adaptive_law_removes_the_payload_error() {
+    use symdyn::simulation::run::run_scenario;
+    use symdyn::simulation::scenario::Scenario;
+    for file in ["ur5_task.toml", "panda_task.toml"] {
+        let s = Scenario::load(&scenario_path(file)).unwrap();
+        let out = run_scenario(&s, None, &mut |_, _, _| {}).unwrap();
+        let task = |name: &str| {
+            let o = out.iter().find(|o| o.metrics.controller == name).unwrap();
+            assert!(!o.metrics.diverged, "{file}: {name} diverged");
+            assert_eq!(o.task_errors.len(), o.run.series.t.len());
+            o.metrics.task.clone().unwrap()
+        };
+        let (osc, adaptive) = (task("osc"), task("adaptive-osc"));
+        assert!(osc.rms_position_error_mm > 10.0, "{file}: {osc:?}");
+        assert!(
+            adaptive.rms_position_error_mm < 0.2 * osc.rms_position_error_mm,
+            "{file}: adaptive {adaptive:?} vs osc {osc:?}"
+        );
+        assert!(adaptive.rms_orientation_error_deg < 0.2 * osc.rms_orientation_error_deg);
+        assert!(adaptive.settling_time.is_some() && osc.settling_time.is_none());
+        assert!(
+            osc.min_task_eigenvalue.unwrap() > 0.0,
+            "{file}: no singularity on the path"
+        );
+    }
+}
+
+/// A task frame the robot does not have is an error naming the field, its line and the
+/// frames there are.
+#[test]
+fn task_scenario_with_an_unknown_frame_names_field_line_and_frames() {
+    use symdyn::simulation::run::run_scenario;
+    use symdyn::simulation::scenario::Scenario;
+    let path = scenario_path("ur5_task.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("frame = \"ee\"\nradius", "frame = \"flange9\"\nradius");
+    let s = Scenario::parse(&path, &text).unwrap();
+    let Err(e) = run_scenario(&s, None, &mut |_, _, _| {}) else {
+        panic!("an unknown task frame ran");
+    };
+    let line = text.lines().position(|l| l.contains("flange9")).unwrap() + 1;
+    let e = e.to_string();
+    assert!(
+        e.contains("task.frame") && e.contains(&format!(":{line}")) && e.contains("ee"),
+        "{e}"
+    );
+}

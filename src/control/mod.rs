@@ -31,6 +31,11 @@ pub trait Controller<const N: usize, const P: usize> {
     fn adapts_base(&self) -> bool {
         false
     }
+    /// Figures of the run so far that the controller alone knows (e.g. the task-space
+    /// controllers' `min_task_eigenvalue` and `damped_steps`), by name.
+    fn diagnostics(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 fn errors<const N: usize>(q: &[f64; N], qd: &[f64; N], des: &Desired<N>) -> ([f64; N], [f64; N]) {

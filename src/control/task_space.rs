@@ -105,6 +105,14 @@ pub struct Conditioning {
 }
 
 impl Conditioning {
+    /// As [`Controller::diagnostics`] gives them.
+    pub fn diagnostics(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("min_task_eigenvalue", self.min_eigenvalue),
+            ("damped_steps", self.damped_steps as f64),
+        ]
+    }
+
     fn see(&mut self, min_eigenvalue: f64, damping: f64, first: bool) {
         if first || min_eigenvalue < self.min_eigenvalue {
             self.min_eigenvalue = min_eigenvalue;
@@ -216,6 +224,10 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Controller<N, P> for Os
         self.time += dt;
         tau
     }
+
+    fn diagnostics(&self) -> Vec<(&'static str, f64)> {
+        self.conditioning.diagnostics()
+    }
 }
 
 /// Adaptive task-space control: the Slotine–Li law (Slotine and Li, "On the adaptive control of
@@ -315,5 +327,9 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Controller<N, P>
 
     fn estimate(&self) -> Option<Vec<f64>> {
         Some(self.adaptation.theta.clone())
+    }
+
+    fn diagnostics(&self) -> Vec<(&'static str, f64)> {
+        self.conditioning.diagnostics()
     }
 }

@@ -204,7 +204,121 @@ impl Report<'_> {
             ),
         ));
         figs.push(("ee_path".into(), self.path_figure()));
+        if self.scenario.task.is_some() {
+            figs.push(("task_path".into(), self.task_path_figure()));
+            figs.push(("task_errors".into(), self.task_error_figure()));
+        }
         figs
+    }
+
+    /// A task-space scenario's path against its reference, seen from above (xy) and from the
+    /// side (xz).
+    fn task_path_figure(&self) -> Figure {
+        let panel = |plane: &str| {
+            let axes: Vec<char> = plane.chars().collect();
+            let mut p = Panel::new(
+                format!("{plane} projection"),
+                format!("{} (m)", axes[0]),
+                format!("{} (m)", axes[1]),
+            );
+            p.equal_aspect = true;
+            let path = |s: &crate::simulation::Series, pts: &dyn Fn(usize) -> [f64; 3]| {
+                let stride = (s.t.len() / 2000).max(1);
+                (0..s.t.len())
+                    .step_by(stride)
+                    .map(|k| animation::project(plane, pts(k)))
+                    .collect()
+            };
+            for o in self.outcomes {
+                let s = &o.run.series;
+                p.lines.push(Line {
+                    label: o.run.controller.clone(),
+                    points: path(s, &|k| s.tool[k]),
+                    color: controller_color(&o.run.controller),
+                    dashed: false,
+                });
+            }
+            if let Some(first) = self.outcomes.first() {
+                let s = &first.run.series;
+                p.lines.push(Line {
+                    label: "reference".into(),
+                    points: path(s, &|k| s.tool_des[k]),
+                    color: DESIRED,
+                    dashed: true,
+                });
+            }
+            p
+        };
+        Figure {
+            title: "Task-space path against the reference".into(),
+            panels: vec![panel("xy"), panel("xz")],
+            size: (1400, 700),
+        }
+    }
+
+    /// The `[task]` section of the report: the reference, the gains and the Cartesian metrics.
+    fn task_markdown(&self, md: &mut String) {
+        let Some(task) = &self.scenario.task else {
+            return;
+        };
+        let frame = task.frame.as_deref().unwrap_or(&self.scenario.tool);
+        let _ = writeln!(md, "\n## Task space\n");
+        let _ = writeln!(
+            md,
+            "Frame `{frame}` on a horizontal circle of radius {} m, period {} s, at its start orientation. Errors: ‖p_d − p‖ and the angle of R_d Rᵀ, after the load; settling: time after the load beyond which the position error stays below {} mm.\n",
+            task.radius, task.period, crate::simulation::task::POSITION_BAND_MM
+        );
+        if let Some(c) = &task.osc {
+            let _ = writeln!(md, "- OSC: K_p = {}, K_d = {}, posture K_p = {}, K_d = {}, damping {}, on the nominal model", gain_text(&c.kp), gain_text(&c.kd), c.posture_kp, c.posture_kd, c.damping);
+        }
+        if let Some(c) = &task.adaptive {
+            let _ = writeln!(md, "- adaptive OSC: Λ = {}, K_D = {} · M_ii(q₀), Γ_j = {} (|θ_j| + 0.01), posture {}, damping {}, θ̂(0) = nominal", gain_text(&c.lambda), c.kd, c.gamma, c.posture_kp, c.damping);
+        }
+        let _ = writeln!(md, "\n| controller | RMS position (mm) | max position (mm) | RMS orientation (°) | max orientation (°) | settling (s) | torque variation (N·m) | min eigenvalue of the task metric | damped steps |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+        for o in self.outcomes {
+            let Some(t) = &o.metrics.task else { continue };
+            let settle = t
+                .settling_time
+                .map_or("never".to_string(), |x| format!("{x:.3}"));
+            let _ = writeln!(
+                md,
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {settle} | {:.1} | {} | {} |",
+                o.metrics.controller,
+                t.rms_position_error_mm,
+                t.max_position_error_mm,
+                t.rms_orientation_error_deg,
+                t.max_orientation_error_deg,
+                t.torque_variation,
+                t.min_task_eigenvalue
+                    .map_or("–".into(), |x| format!("{x:.3e}")),
+                t.damped_steps.map_or("–".into(), |x| x.to_string()),
+            );
+        }
+    }
+
+    /// A task-space scenario's Cartesian errors over time, every controller.
+    fn task_error_figure(&self) -> Figure {
+        let panel = |which: usize, label: &str| {
+            let title = ["position error", "orientation error"][which];
+            let mut p = Panel::new(title, "time (s)", label);
+            for o in self.outcomes {
+                let s = &o.run.series;
+                p.lines.push(Line {
+                    label: o.run.controller.clone(),
+                    points: thin(&s.t, |k| o.task_errors.get(k).map_or(0.0, |e| e[which])),
+                    color: controller_color(&o.run.controller),
+                    dashed: false,
+                });
+            }
+            p.vline = self.vline();
+            p
+        };
+        Figure {
+            title: "Cartesian errors".into(),
+            panels: vec![panel(0, "‖p_d − p‖ (mm)"), panel(1, "‖log(R_d R^T)‖ (°)")],
+            size: (1000, 700),
+        }
     }
 
     fn path_figure(&self) -> Figure {
@@ -445,6 +559,7 @@ impl Report<'_> {
                 gain_text(&c.gamma)
             );
         }
+        self.task_markdown(&mut md);
         let _ = writeln!(md, "\n## Metrics\n");
         let _ = writeln!(md, "Errors e = q_d − q per joint; RMS before and after the load; settling: time after the load beyond which every |e_j| < 0.01.\n");
         let _ = writeln!(md, "| controller | RMS error before | RMS error after | max error after | final error | settling time (s) | max torque | torque variation after | diverged |");

@@ -33,6 +33,8 @@ pub fn controller_color(name: &str) -> RGBColor {
         "actc" => RGBColor(31, 119, 180),
         "slotine-li" => RGBColor(44, 160, 44),
         "actc-paper-sign" => RGBColor(148, 103, 189),
+        "osc" => RGBColor(214, 39, 40),
+        "adaptive-osc" => RGBColor(44, 160, 44),
         _ => RGBColor(255, 127, 14),
     }
 }

@@ -28,6 +28,9 @@ pub struct Metrics {
     pub params_true: Vec<f64>,
     pub diverged: bool,
     pub diverged_at: Option<f64>,
+    /// The Cartesian figures of a task-space scenario (`[task]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub task: Option<crate::simulation::task::TaskMetrics>,
 }
 
 fn rms(rows: &[Vec<f64>], n: usize) -> Vec<f64> {
@@ -98,5 +101,6 @@ pub fn metrics(run: &Run, t_load: Option<f64>) -> Metrics {
         params_true: run.params_true.clone(),
         diverged: run.diverged.is_some(),
         diverged_at: run.diverged.as_ref().map(|d| d.time),
+        task: None,
     }
 }

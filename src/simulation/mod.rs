@@ -7,6 +7,7 @@ pub mod metrics;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod task;
 pub mod trajectory;
 
 use nalgebra::SMatrix;
@@ -125,6 +126,14 @@ pub struct Setup<const N: usize> {
     pub friction: Option<PlantFriction>,
     /// Sensors and actuators (default: ideal).
     pub realism: Realism,
+}
+
+impl<const N: usize> Setup<N> {
+    /// The initial (q, q̇): `initial`, or the trajectory's at t = 0.
+    pub fn start(&self) -> ([f64; N], [f64; N]) {
+        let d0 = desired(&self.trajectory, 0.0);
+        self.initial.unwrap_or((d0.q, d0.qd))
+    }
 }
 
 /// The recorded time series, one row per step (steps + 1 rows).
@@ -336,8 +345,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
 ) -> Run {
     let steps = (setup.duration / setup.dt).round() as usize;
     let dt = setup.dt;
-    let d0 = desired(&setup.trajectory, 0.0);
-    let mut state = setup.initial.unwrap_or((d0.q, d0.qd));
+    let mut state = setup.start();
     let mut series = Series::default();
     let mut diverged = None;
     let mut theta = robot.nominal_params();

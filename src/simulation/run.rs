@@ -2,7 +2,7 @@
 //! file interpreted at run time), build the setup and controllers, simulate each controller
 //! and compute its metrics.
 
-use crate::dynamics::Dynamics;
+use crate::dynamics::TaskSpace;
 use crate::error::{Error, Result};
 use crate::simulation::metrics::{metrics, Metrics};
 use crate::simulation::scenario::{ControllerKind, Scenario};
@@ -12,11 +12,14 @@ use crate::simulation::{simulate, Run};
 pub struct Outcome {
     pub run: Run,
     pub metrics: Metrics,
+    /// For a task-space scenario: the frame's position (mm) and orientation (degrees) error
+    /// at every step; empty otherwise.
+    pub task_errors: Vec<[f64; 2]>,
 }
 
 // Unused only in a build with no robot and no interpreter, where no scenario can run.
 #[allow(dead_code)]
-fn run_for<D: Dynamics<N, P>, const N: usize, const P: usize>(
+fn run_for<D: TaskSpace<N, P>, const N: usize, const P: usize>(
     robot: &D,
     scenario: &Scenario,
     only: Option<ControllerKind>,
@@ -27,8 +30,18 @@ fn run_for<D: Dynamics<N, P>, const N: usize, const P: usize>(
     for mut c in scenario.controllers(robot, only)? {
         let name = c.name();
         let run = simulate(robot, &setup, c.as_mut(), |k, n| progress(&name, k, n));
-        let metrics = metrics(&run, scenario.t_load());
-        out.push(Outcome { run, metrics });
+        let mut run = run;
+        let task = scenario.task_outcome(robot, &mut run, &c.diagnostics())?;
+        let mut metrics = metrics(&run, scenario.t_load());
+        let task_errors = task.map(|(m, errors)| {
+            metrics.task = Some(m);
+            errors
+        });
+        out.push(Outcome {
+            run,
+            metrics,
+            task_errors: task_errors.unwrap_or_default(),
+        });
     }
     Ok(out)
 }

@@ -8,7 +8,7 @@ use serde::Deserialize;
 use crate::control::{
     Actc, ActcCraig, Adapt, AdaptationSign, Controller, Ctc, Projection, SlotineLi,
 };
-use crate::dynamics::Dynamics;
+use crate::dynamics::{Dynamics, TaskSpace};
 use crate::error::{Error, Result};
 use crate::simulation::trajectory::JointTrajectory;
 use crate::simulation::{Integrator, Payload, PlantFriction, Realism, Setup};
@@ -269,6 +269,9 @@ pub struct Scenario {
     pub plant: PlantSpec,
     #[serde(default)]
     pub report: ReportSpec,
+    /// A task-space scenario: the frame's circle and its controllers.
+    #[serde(default)]
+    pub task: Option<crate::simulation::task::TaskSpec>,
 }
 
 /// The line where `field` (`dt`, `payload[1].frame`, `controllers.ctc.kp`) is written in a
@@ -341,6 +344,10 @@ pub enum ControllerKind {
     ActcPaperSign,
     ActcCraig,
     SlotineLi,
+    /// `[task.osc]`.
+    Osc,
+    /// `[task.adaptive]`.
+    AdaptiveOsc,
 }
 
 impl Scenario {
@@ -384,7 +391,7 @@ impl Scenario {
         Ok(s)
     }
 
-    fn err(&self, field: &str, message: impl Into<String>) -> Error {
+    pub(crate) fn err(&self, field: &str, message: impl Into<String>) -> Error {
         Error::Scenario {
             path: self.path.clone(),
             line: line_of(&self.text, field),
@@ -488,7 +495,12 @@ impl Scenario {
         Ok(v)
     }
 
-    fn positive<const K: usize>(&self, field: &str, g: &Gain, what: &str) -> Result<[f64; K]> {
+    pub(crate) fn positive<const K: usize>(
+        &self,
+        field: &str,
+        g: &Gain,
+        what: &str,
+    ) -> Result<[f64; K]> {
         let v = self.gain::<K>(field, g, what)?;
         if v.iter().any(|x| *x <= 0.0) {
             return Err(self.err(field, format!("gains must be positive, got {v:?}")));
@@ -774,12 +786,18 @@ impl Scenario {
 
     /// The controllers to run: `only` if given, else every one the scenario configures (the
     /// paper-sign ACTC only on request).
-    pub fn controllers<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    pub fn controllers<D: TaskSpace<N, P>, const N: usize, const P: usize>(
         &self,
         robot: &D,
         only: Option<ControllerKind>,
     ) -> Result<Vec<Box<dyn Controller<N, P>>>> {
         let c = &self.controllers;
+        let task = |k: &str| {
+            self.task.as_ref().is_some_and(|t| match k {
+                "osc" => t.osc.is_some(),
+                _ => t.adaptive.is_some(),
+            })
+        };
         let wanted: Vec<ControllerKind> = match only {
             Some(k) => vec![k],
             None => [
@@ -787,19 +805,25 @@ impl Scenario {
                 c.actc.as_ref().map(|_| ControllerKind::Actc),
                 c.actc_craig.as_ref().map(|_| ControllerKind::ActcCraig),
                 c.slotine_li.as_ref().map(|_| ControllerKind::SlotineLi),
+                task("osc").then_some(ControllerKind::Osc),
+                task("adaptive").then_some(ControllerKind::AdaptiveOsc),
             ]
             .into_iter()
             .flatten()
             .collect(),
         };
         if wanted.is_empty() {
-            return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc], [controllers.actc_craig] or [controllers.slotine_li]"));
+            return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc], [controllers.actc_craig], [controllers.slotine_li], [task.osc] or [task.adaptive]"));
         }
         let nominal = robot.nominal_params();
         let friction = self.model_friction(robot)?;
         let mut out: Vec<Box<dyn Controller<N, P>>> = Vec::new();
         for kind in wanted {
             match kind {
+                ControllerKind::Osc => out.extend(self.task_controllers(robot, Some("osc"))?),
+                ControllerKind::AdaptiveOsc => {
+                    out.extend(self.task_controllers(robot, Some("adaptive"))?)
+                }
                 ControllerKind::Ctc => {
                     let s = c
                         .ctc
