@@ -3,6 +3,7 @@
 //! the frame velocity against J q̇, and the interpreted description against the generated code.
 
 use crate::common::*;
+use symdyn::control::rotation_log as log_so3;
 use symdyn::{FrameJacobian, Kinematics, Pose, Robot};
 
 /// Central-difference step: the truncation error is h²/6 · |third derivative| (≈ 1e-11 for
@@ -11,20 +12,6 @@ use symdyn::{FrameJacobian, Kinematics, Pose, Robot};
 const H: f64 = 1e-5;
 /// Relative tolerance of a difference quotient against the exact value (see [`H`]).
 const FD_TOL: f64 = 1e-7;
-
-/// The rotation vector of R: axis · angle, with |angle| < π.
-pub fn log_so3(r: &[[f64; 3]; 3]) -> [f64; 3] {
-    let cos = ((r[0][0] + r[1][1] + r[2][2] - 1.0) / 2.0).clamp(-1.0, 1.0);
-    let angle = cos.acos();
-    let v = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
-    // angle / (2 sin angle), by its series near 0, where the quotient loses digits.
-    let k = if angle < 1e-4 {
-        0.5 + angle * angle / 12.0
-    } else {
-        angle / (2.0 * angle.sin())
-    };
-    v.map(|x| k * x)
-}
 
 /// R_a R_bᵀ.
 pub fn relative_rotation(a: &Pose, b: &Pose) -> [[f64; 3]; 3] {
@@ -183,6 +170,17 @@ fn rotation_log_inverts_known_rotations() {
     assert_close("log", &log_so3(&r), &[0.0, 0.0, 0.7], 1e-15, Some(1.0));
     let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     assert_eq!(log_so3(&id), [0.0; 3]);
+    // 3 rad about (1, 2, 2)/3, by Rodrigues' formula: near π, where the quotient is large.
+    let (a, k) = (3.0f64, [1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0]);
+    let r: [[f64; 3]; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let skew = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
+            let kk = k[i] * k[j];
+            let delta = if i == j { 1.0 } else { 0.0 };
+            a.cos() * delta + a.sin() * skew[i][j] + (1.0 - a.cos()) * kk
+        })
+    });
+    assert_close("log near π", &log_so3(&r), &k.map(|x| a * x), 1e-12, Some(1.0));
 }
 
 /// The UR5's tool frame on a 0.1 m circle (period 4 s) at a fixed orientation, a 5 kg payload
