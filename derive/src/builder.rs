@@ -237,17 +237,30 @@ pub fn write_if_changed(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
 
-/// Parses a runtime path such as `::symdyn` or `crate::core`.
+/// Parses a runtime path such as `::symdyn` or `crate::core`: identifiers joined by `::`,
+/// optionally with a leading `::`.
 pub(crate) fn runtime_tokens(path: &str) -> Result<TokenStream> {
-    syn::parse_str::<syn::Path>(path)
-        .map(|p| quote!(#p))
-        .map_err(|e| {
-            Error::syntax(
-                Path::new("runtime_path"),
-                None,
-                format!("`{path}` is not a Rust path: {e}"),
-            )
-        })
+    let bad = |why: &str| {
+        Error::syntax(
+            Path::new("runtime_path"),
+            None,
+            format!("`{path}` is not a Rust path: {why}"),
+        )
+    };
+    let body = path.trim().strip_prefix("::").unwrap_or(path.trim());
+    let ident = |s: &str| {
+        let mut c = s.chars();
+        c.next().is_some_and(|f| f == '_' || f.is_alphabetic())
+            && c.all(|ch| ch == '_' || ch.is_alphanumeric())
+            && s != "_"
+    };
+    if body.is_empty() {
+        return Err(bad("it is empty"));
+    }
+    if let Some(seg) = body.split("::").find(|seg| !ident(seg)) {
+        return Err(bad(&format!("`{seg}` is not an identifier")));
+    }
+    path.parse::<TokenStream>().map_err(|e| bad(&e.to_string()))
 }
 
 /// The index that includes every robot's file from `OUT_DIR`, the list of names and, with

@@ -23,7 +23,7 @@ mod expr;
 mod model;
 mod options;
 mod parse;
-#[cfg(feature = "codegen")]
+#[cfg(feature = "format")]
 pub mod stats;
 mod tape;
 
