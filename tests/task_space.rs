@@ -180,7 +180,13 @@ fn rotation_log_inverts_known_rotations() {
             a.cos() * delta + a.sin() * skew[i][j] + (1.0 - a.cos()) * kk
         })
     });
-    assert_close("log near π", &log_so3(&r), &k.map(|x| a * x), 1e-12, Some(1.0));
+    assert_close(
+        "log near π",
+        &log_so3(&r),
+        &k.map(|x| a * x),
+        1e-12,
+        Some(1.0),
+    );
 }
 
 /// The UR5's tool frame on a 0.1 m circle (period 4 s) at a fixed orientation, a 5 kg payload

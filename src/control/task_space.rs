@@ -189,6 +189,8 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Osc<D, N, P> {
         let j = rows(&self.robot.frame_jacobian(self.frame, q));
         let m = rows(&self.robot.mass_matrix(q, &self.model));
         let h = column(&self.robot.inverse_dynamics(q, qd, &[0.0; N], &self.model));
+        // M of a physical θ is positive definite; for a model θ without a definite M the
+        // identity stands in, so that the torque stays finite rather than NaN.
         let minv = m
             .cholesky()
             .map(|c| c.inverse())
