@@ -18,6 +18,17 @@ pub fn switch_variants() -> std::sync::RwLockWriteGuard<'static, ()> {
     VARIANT.write().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The description file a robot was generated from (`Robot::SOURCE`): the shipped robots live in
+/// generated/robots, the macro-generated test robots in tests/robots.
+pub fn description_file(source: &str) -> std::path::PathBuf {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    ["generated/robots", "tests/robots"]
+        .map(|d| root.join(d).join(source))
+        .into_iter()
+        .find(|p| p.exists())
+        .expect("the robot's description is in generated/robots or tests/robots")
+}
+
 pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)
 }

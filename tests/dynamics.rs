@@ -327,14 +327,8 @@ pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>(
 /// The generated Rust agrees with the derivation's graph interpreted by `symdyn-derive` on the
 /// robot's own description file: emission and formatting lose nothing.
 pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>() {
-    // Shipped robots live in generated/robots, the macro-generated test robots in tests/robots.
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let path = ["generated/robots", "tests/robots"]
-        .map(|d| root.join(d).join(R::SOURCE))
-        .into_iter()
-        .find(|p| p.exists())
-        .expect("the robot's description is in generated/robots or tests/robots");
-    let model = symdyn_derive::load(&path).expect("the description that generated the code loads");
+    let model = symdyn_derive::load(&description_file(R::SOURCE))
+        .expect("the description that generated the code loads");
     let d = symdyn_derive::derive(&model);
     assert_eq!(model.nominal_params(), R::NOMINAL_PARAMS.to_vec());
     let mut rng = rng(7);

@@ -123,13 +123,7 @@ where
     R: FrameJacobian<N, P>,
 {
     use symdyn::dynamics::{Interpreted, TaskSpace};
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let source = ["generated/robots", "tests/robots"]
-        .map(|d| root.join(d).join(R::SOURCE))
-        .into_iter()
-        .find(|p| p.exists())
-        .expect("the robot's description is in generated/robots or tests/robots");
-    let model = symdyn_derive::load(&source).unwrap();
+    let model = symdyn_derive::load(&description_file(R::SOURCE)).unwrap();
     let interp = Interpreted::<N, P>::new(&model).unwrap();
     let mut rng = rng(24);
     let (q, qd) = (vector::<N>(&mut rng, 3.0), vector::<N>(&mut rng, 2.0));
