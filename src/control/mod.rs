@@ -11,8 +11,8 @@ mod task_space;
 pub use adaptive::{Actc, ActcCraig, AdaptationSign, SlotineLi};
 pub use estimate::{Adapt, Adaptation, Projection, Robust};
 pub use task_space::{
-    damped_inverse, rotation_log, task_errors, AdaptiveTaskSpace, Circle, Conditioning, Osc,
-    Posture, TaskTarget,
+    damped_inverse, pose_error, rotation_log, task_errors, AdaptiveTaskSpace, Circle, Conditioning,
+    Osc, Posture, TaskTarget,
 };
 
 use crate::dynamics::Dynamics;

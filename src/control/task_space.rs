@@ -6,8 +6,10 @@ use nalgebra::{SMatrix, SVector};
 
 use super::estimate::Adaptation;
 use super::Controller;
+use crate::dynamics::nalgebra_views::rows;
 use crate::dynamics::TaskSpace;
 use crate::simulation::trajectory::Desired;
+use crate::Pose;
 
 /// A frame's wanted pose, velocity [v; ω] and acceleration [a; ω̇] at one instant, world axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,6 +60,19 @@ pub fn rotation_log(r: &[[f64; 3]; 3]) -> [f64; 3] {
     v.map(|x| k * x)
 }
 
+/// The pose error e = [p_d − p; log(R_d Rᵀ)] of a frame at `pose`.
+pub fn pose_error(pose: &Pose, target: &TaskTarget) -> [f64; 6] {
+    let rd = &target.rotation;
+    let rel: [[f64; 3]; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| (0..3).map(|k| rd[i][k] * pose.rotation[j][k]).sum())
+    });
+    let w = rotation_log(&rel);
+    std::array::from_fn(|k| match k {
+        0..=2 => target.position[k] - pose.translation[k],
+        _ => w[k - 3],
+    })
+}
+
 /// The pose error e = [p_d − p; log(R_d Rᵀ)] and velocity error [v_d − v; ω_d − ω] of `frame`.
 pub fn task_errors<D: TaskSpace<N, P>, const N: usize, const P: usize>(
     robot: &D,
@@ -67,18 +82,38 @@ pub fn task_errors<D: TaskSpace<N, P>, const N: usize, const P: usize>(
     target: &TaskTarget,
 ) -> Option<([f64; 6], [f64; 6])> {
     let pose = robot.frame_pose(q, frame)?;
-    let rd = &target.rotation;
-    let rel: [[f64; 3]; 3] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| (0..3).map(|k| rd[i][k] * pose.rotation[j][k]).sum())
-    });
-    let w = rotation_log(&rel);
-    let e = std::array::from_fn(|k| match k {
-        0..=2 => target.position[k] - pose.translation[k],
-        _ => w[k - 3],
-    });
     let v = robot.frame_velocity(frame, q, qd);
-    let ed = std::array::from_fn(|k| target.velocity[k] - v[k]);
-    Some((e, ed))
+    Some((pose_error(&pose, target), velocity_error(&v, target)))
+}
+
+fn velocity_error(v: &[f64; 6], target: &TaskTarget) -> [f64; 6] {
+    std::array::from_fn(|k| target.velocity[k] - v[k])
+}
+
+/// What both controllers take of the frame at (q, q̇): e, ė, J and J̇ q̇, from one evaluation of
+/// the task-space terms.
+struct FrameState<const N: usize> {
+    e: [f64; 6],
+    ed: [f64; 6],
+    j: SMatrix<f64, 6, N>,
+    bias: [f64; 6],
+}
+
+fn frame_state<D: TaskSpace<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    frame: usize,
+    q: &[f64; N],
+    qd: &[f64; N],
+    target: &TaskTarget,
+) -> Option<FrameState<N>> {
+    let pose = robot.frame_pose(q, frame)?;
+    let (j, v, bias) = robot.frame_terms(frame, q, qd);
+    Some(FrameState {
+        e: pose_error(&pose, target),
+        ed: velocity_error(&v, target),
+        j: rows(&j),
+        bias,
+    })
 }
 
 /// The damped inverse of a symmetric positive semi-definite A, (A² + λ² I)⁻¹ A: each eigenvalue
@@ -131,10 +166,6 @@ pub struct Posture<const N: usize> {
     pub kd: f64,
 }
 
-fn rows<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
-    SMatrix::from_fn(|i, j| a[i][j])
-}
-
 fn column<const K: usize>(a: &[f64; K]) -> SVector<f64, K> {
     SVector::from_fn(|i, _| a[i])
 }
@@ -183,10 +214,11 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Osc<D, N, P> {
 
     /// The torque at (q, q̇) for `target`, and A = J M⁻¹ Jᵀ's smallest eigenvalue.
     pub fn torque(&self, q: &[f64; N], qd: &[f64; N], target: &TaskTarget) -> ([f64; N], f64) {
-        let Some((e, ed)) = task_errors(&self.robot, self.frame, q, qd, target) else {
+        let Some(FrameState { e, ed, j, bias }) =
+            frame_state(&self.robot, self.frame, q, qd, target)
+        else {
             return ([0.0; N], 0.0);
         };
-        let j = rows(&self.robot.frame_jacobian(self.frame, q));
         let m = rows(&self.robot.mass_matrix(q, &self.model));
         let h = column(&self.robot.inverse_dynamics(q, qd, &[0.0; N], &self.model));
         // M of a physical θ is positive definite; for a model θ without a definite M the
@@ -196,7 +228,6 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Osc<D, N, P> {
             .map(|c| c.inverse())
             .unwrap_or_else(SMatrix::identity);
         let (lambda, min_eig) = damped_inverse(&(j * minv * j.transpose()), self.damping);
-        let bias = self.robot.frame_acceleration_bias(self.frame, q, qd);
         let cmd = SVector::<f64, 6>::from_fn(|k, _| {
             target.acceleration[k] + self.kd[k] * ed[k] + self.kp[k] * e[k] - bias[k]
         });
@@ -284,13 +315,13 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> AdaptiveTaskSpace<D, N,
         qd: &[f64; N],
         target: &TaskTarget,
     ) -> ([f64; N], [f64; N], f64) {
-        let Some((e, ed)) = task_errors(&self.robot, self.frame, q, qd, target) else {
+        let Some(FrameState { e, ed, j, bias }) =
+            frame_state(&self.robot, self.frame, q, qd, target)
+        else {
             return ([0.0; N], [0.0; N], 0.0);
         };
-        let j = rows(&self.robot.frame_jacobian(self.frame, q));
         let (inner, min_eig) = damped_inverse(&(j * j.transpose()), self.damping);
         let pinv = j.transpose() * inner;
-        let bias = self.robot.frame_acceleration_bias(self.frame, q, qd);
         let xd_r = SVector::<f64, 6>::from_fn(|k, _| target.velocity[k] + self.lambda[k] * e[k]);
         let xdd_r = SVector::<f64, 6>::from_fn(|k, _| {
             target.acceleration[k] + self.lambda[k] * ed[k] - bias[k]

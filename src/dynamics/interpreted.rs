@@ -380,7 +380,7 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
 
 impl<const N: usize, const P: usize> Interpreted<N, P> {
     /// J (6 N), J q̇ and J̇ q̇ of `frame`, in one evaluation.
-    fn frame_terms(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
+    fn eval_frame_terms(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
         let count = self.inner.frame_terms.len();
         let Some(tape) = self.inner.frame_terms.get(frame) else {
             panic!("frame index {frame} out of range: the robot has {count} frames");
@@ -393,15 +393,28 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
 
 impl<const N: usize, const P: usize> TaskSpace<N, P> for Interpreted<N, P> {
     fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 6] {
-        rows(&self.frame_terms(frame, q, &[0.0; N]))
+        rows(&self.eval_frame_terms(frame, q, &[0.0; N]))
     }
     fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
-        let t = self.frame_terms(frame, q, qd);
+        let t = self.eval_frame_terms(frame, q, qd);
         std::array::from_fn(|k| t[6 * N + k])
     }
     fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
-        let t = self.frame_terms(frame, q, qd);
+        let t = self.eval_frame_terms(frame, q, qd);
         std::array::from_fn(|k| t[6 * N + 6 + k])
+    }
+    fn frame_terms(
+        &self,
+        frame: usize,
+        q: &[f64; N],
+        qd: &[f64; N],
+    ) -> ([[f64; N]; 6], [f64; 6], [f64; 6]) {
+        let t = self.eval_frame_terms(frame, q, qd);
+        (
+            rows(&t),
+            std::array::from_fn(|k| t[6 * N + k]),
+            std::array::from_fn(|k| t[6 * N + 6 + k]),
+        )
     }
 }
 

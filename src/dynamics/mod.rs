@@ -4,7 +4,7 @@
 #[cfg(feature = "interpreted")]
 mod interpreted;
 mod model;
-mod nalgebra_views;
+pub(crate) mod nalgebra_views;
 pub mod params;
 pub mod reference;
 

@@ -89,6 +89,21 @@ pub trait TaskSpace<const N: usize, const P: usize>: Dynamics<N, P> {
     fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
     /// J̇ q̇: the classical acceleration of the frame at q̈ = 0.
     fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+    /// (J, J q̇, J̇ q̇) at once, what a task-space controller takes each step; an interpreted
+    /// robot evaluates them in one pass.
+    #[allow(clippy::type_complexity)]
+    fn frame_terms(
+        &self,
+        frame: usize,
+        q: &[f64; N],
+        qd: &[f64; N],
+    ) -> ([[f64; N]; 6], [f64; 6], [f64; 6]) {
+        (
+            self.frame_jacobian(frame, q),
+            self.frame_velocity(frame, q, qd),
+            self.frame_acceleration_bias(frame, q, qd),
+        )
+    }
 }
 
 impl<R, const N: usize, const P: usize> TaskSpace<N, P> for R

@@ -6,7 +6,8 @@ use nalgebra::{SMatrix, SVector};
 
 use crate::{FrameJacobian, RobotDynamics};
 
-fn rows<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
+/// An array of rows as a matrix, entry by entry (see the module's note on orientation).
+pub(crate) fn rows<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> SMatrix<f64, R, C> {
     SMatrix::from_fn(|i, j| a[i][j])
 }
 

@@ -59,6 +59,15 @@ fn gain_text(g: &Gain) -> String {
     }
 }
 
+/// At most about 2000 points of a path of `len` samples, projected onto `plane`.
+fn projected(plane: &str, len: usize, point: impl Fn(usize) -> [f64; 3]) -> Vec<(f64, f64)> {
+    let stride = (len / 2000).max(1);
+    (0..len)
+        .step_by(stride)
+        .map(|k| animation::project(plane, point(k)))
+        .collect()
+}
+
 fn fmt_vec(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|x| format!("{x:.3e}")).collect();
     format!("[{}]", items.join(", "))
@@ -222,18 +231,11 @@ impl Report<'_> {
                 format!("{} (m)", axes[1]),
             );
             p.equal_aspect = true;
-            let path = |s: &crate::simulation::Series, pts: &dyn Fn(usize) -> [f64; 3]| {
-                let stride = (s.t.len() / 2000).max(1);
-                (0..s.t.len())
-                    .step_by(stride)
-                    .map(|k| animation::project(plane, pts(k)))
-                    .collect()
-            };
             for o in self.outcomes {
                 let s = &o.run.series;
                 p.lines.push(Line {
                     label: o.run.controller.clone(),
-                    points: path(s, &|k| s.tool[k]),
+                    points: projected(plane, s.t.len(), |k| s.tool[k]),
                     color: controller_color(&o.run.controller),
                     dashed: false,
                 });
@@ -242,7 +244,7 @@ impl Report<'_> {
                 let s = &first.run.series;
                 p.lines.push(Line {
                     label: "reference".into(),
-                    points: path(s, &|k| s.tool_des[k]),
+                    points: projected(plane, s.t.len(), |k| s.tool_des[k]),
                     color: DESIRED,
                     dashed: true,
                 });
@@ -332,14 +334,9 @@ impl Report<'_> {
         p.equal_aspect = true;
         for o in self.outcomes {
             let s = &o.run.series;
-            let stride = (s.t.len() / 2000).max(1);
-            let points = (0..s.t.len())
-                .step_by(stride)
-                .map(|k| animation::project(plane, s.tool[k]))
-                .collect();
             p.lines.push(Line {
                 label: o.run.controller.clone(),
-                points,
+                points: projected(plane, s.t.len(), |k| s.tool[k]),
                 color: controller_color(&o.run.controller),
                 dashed: false,
             });
@@ -355,14 +352,9 @@ impl Report<'_> {
         // The desired path last, so that it stays visible over paths that follow it closely.
         if let Some(first) = self.outcomes.first() {
             let s = &first.run.series;
-            let stride = (s.t.len() / 2000).max(1);
-            let points = (0..s.t.len())
-                .step_by(stride)
-                .map(|k| animation::project(plane, s.tool_des[k]))
-                .collect();
             p.lines.push(Line {
                 label: "desired".into(),
-                points,
+                points: projected(plane, s.t.len(), |k| s.tool_des[k]),
                 color: DESIRED,
                 dashed: true,
             });

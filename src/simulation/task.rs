@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{task_errors, AdaptiveTaskSpace, Circle, Controller, Osc, Posture};
+use crate::control::{pose_error, AdaptiveTaskSpace, Circle, Controller, Osc, Posture};
 use crate::dynamics::TaskSpace;
 use crate::error::Result;
 use crate::simulation::scenario::{Gain, Scenario};
@@ -209,8 +209,9 @@ impl Scenario {
             let target = circle.at(t);
             s.tool_des[k] = target.position;
             let q: [f64; N] = std::array::from_fn(|i| s.q[k][i]);
-            let qd: [f64; N] = std::array::from_fn(|i| s.qd[k][i]);
-            let e = task_errors(robot, frame, &q, &qd, &target).map_or([f64::NAN; 6], |e| e.0);
+            let e = robot
+                .frame_pose(&q, frame)
+                .map_or([f64::NAN; 6], |pose| pose_error(&pose, &target));
             let p = 1e3 * e[..3].iter().map(|x| x * x).sum::<f64>().sqrt();
             let r = e[3..]
                 .iter()
