@@ -10,6 +10,10 @@ use rand::{Rng, SeedableRng};
 use symdyn::dynamics::{reference, Dynamics, Interpreted};
 use symdyn::prelude::*;
 
+/// The shipped robots, generated here as in the tests.
+#[path = "../tests/shipped.rs"]
+mod shipped;
+
 /// The scalar functions this bench times (the shipped robots have every one).
 trait Timed<const N: usize, const P: usize>:
     RobotDynamics<N, P>
@@ -32,7 +36,7 @@ const STATES: usize = 64;
 type State<const N: usize> = ([f64; N], [f64; N], [f64; N]);
 
 fn states<const N: usize>() -> Vec<State<N>> {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(42);
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(42);
     let mut v = || std::array::from_fn(|_| rng.gen_range(-2.0..2.0));
     (0..STATES).map(|_| (v(), v(), v())).collect()
 }
@@ -207,7 +211,7 @@ fn all(c: &mut Criterion) {
             bench_robot::<$ty, $n, $p>(c);
         };
     }
-    symdyn::for_each_robot!(each);
+    shipped::for_each_robot!(each);
 }
 
 criterion_group!(benches, all);

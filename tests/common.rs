@@ -1,6 +1,6 @@
 //! Shared helpers: seeded random states and physically valid parameters, relative comparison.
 
-use rand::rngs::StdRng;
+use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::params;
 
@@ -29,16 +29,16 @@ pub fn description_file(source: &str) -> std::path::PathBuf {
         .expect("the robot's description is in generated/robots or tests/robots")
 }
 
-pub fn rng(seed: u64) -> StdRng {
-    StdRng::seed_from_u64(seed)
+pub fn rng(seed: u64) -> SmallRng {
+    SmallRng::seed_from_u64(seed)
 }
 
-pub fn vector<const N: usize>(rng: &mut StdRng, scale: f64) -> [f64; N] {
+pub fn vector<const N: usize>(rng: &mut SmallRng, scale: f64) -> [f64; N] {
     std::array::from_fn(|_| rng.gen_range(-scale..scale))
 }
 
 /// A random rotation from a random unit quaternion.
-fn rotation(rng: &mut StdRng) -> [[f64; 3]; 3] {
+fn rotation(rng: &mut SmallRng) -> [[f64; 3]; 3] {
     let q: [f64; 4] = std::array::from_fn(|_| rng.gen_range(-1.0..1.0));
     let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
     let [w, x, y, z] = q.map(|v| v / n);
@@ -62,7 +62,7 @@ fn rotation(rng: &mut StdRng) -> [[f64; 3]; 3] {
 }
 
 /// Random rigid-body parameters for every body: a solid box of random size, mass and pose.
-pub fn physical_params<const P: usize>(rng: &mut StdRng) -> [f64; P] {
+pub fn physical_params<const P: usize>(rng: &mut SmallRng) -> [f64; P] {
     let mut theta = [0.0; P];
     for body in theta.chunks_mut(params::PER_BODY) {
         let m = rng.gen_range(0.2..3.0);

@@ -3,10 +3,10 @@
 
 use std::path::Path;
 
+use crate::shipped::Planar2r;
 use symdyn::control::Controller;
 use symdyn::dynamics::reference;
 use symdyn::prelude::*;
-use symdyn::robots::Planar2r;
 use symdyn::simulation::run::{run_scenario, Outcome};
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
 use symdyn::simulation::trajectory::Desired;

@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::shipped::Puma560;
 use symdyn::dynamics::{Dynamics, Interpreted};
-use symdyn::robots::Puma560;
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::Scenario;
 
@@ -248,18 +248,28 @@ fn singular_mass_matrix_names_the_joint_that_moves_nothing() {
 }
 
 /// A robot name resolves to the compiled robot, to the shipped description of one not compiled
-/// in (interpreted), or to an error that lists the shipped robots. The tests compile every
-/// shipped robot, so here each resolves to itself, and every shipped description exists.
+/// in (interpreted), or to an error that lists the shipped robots. The runtime the tests use
+/// is the default build (the 2R compiled in); every shipped description exists.
 #[test]
 fn robot_names_resolve_to_compiled_robots_or_a_clear_error() {
     use symdyn::simulation::run::{resolve_robot, RobotSource};
     for (name, path) in symdyn::robots::SHIPPED {
         assert!(Path::new(path).is_file(), "{name}: {path}");
-        assert!(
-            matches!(resolve_robot(name), Ok(RobotSource::Generated)),
-            "{name}"
-        );
+        let resolved = resolve_robot(name);
+        if symdyn::ROBOT_NAMES.contains(name) {
+            assert!(matches!(resolved, Ok(RobotSource::Generated)), "{name}");
+        } else {
+            assert!(
+                matches!(&resolved, Ok(RobotSource::File(p)) if p == Path::new(path)),
+                "{name}: {:?}",
+                resolved.map(|_| ())
+            );
+        }
     }
+    assert!(
+        symdyn::ROBOT_NAMES.contains(&"planar_2r"),
+        "the default build's robot"
+    );
     let e = resolve_robot("ur6").err().unwrap();
     assert!(
         e.contains("`ur6`") && e.contains("ur5") && e.contains("panda"),

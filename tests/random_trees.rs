@@ -8,7 +8,7 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use rand::rngs::StdRng;
+use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::reference;
 use symdyn_derive::{derive, eval};
@@ -20,11 +20,11 @@ fn cases() -> u64 {
         .unwrap_or(12)
 }
 
-fn v3(r: &mut StdRng, s: f64) -> [f64; 3] {
+fn v3(r: &mut SmallRng, s: f64) -> [f64; 3] {
     std::array::from_fn(|_| r.gen_range(-s..s))
 }
 
-fn unit(r: &mut StdRng) -> [f64; 3] {
+fn unit(r: &mut SmallRng) -> [f64; 3] {
     // A coordinate axis half of the time (URDFs are mostly aligned), else a random direction.
     if r.gen_bool(0.5) {
         let mut a = [0.0; 3];
@@ -38,7 +38,7 @@ fn unit(r: &mut StdRng) -> [f64; 3] {
 
 /// A random tree as symdyn TOML: link i hangs from a random earlier link.
 fn random_tree(seed: u64) -> String {
-    let mut r = StdRng::seed_from_u64(seed);
+    let mut r = SmallRng::seed_from_u64(seed);
     let links = r.gen_range(2..=13);
     let mut t = String::from(
         "name = \"random\"\ngravity = [0.0, 0.0, -9.81]\n\n[[links]]\nname = \"l0\"\n",
@@ -133,7 +133,7 @@ fn random_trees_agree_with_the_numeric_reference() {
         let d = derive(&model);
         let (n, p) = (model.dof(), model.param_count());
         let infos = symdyn::dynamics::tree(&model).0;
-        let mut r = StdRng::seed_from_u64(1000 + seed);
+        let mut r = SmallRng::seed_from_u64(1000 + seed);
         let mut vec_n = |s: f64| -> Vec<f64> { (0..n).map(|_| r.gen_range(-s..s)).collect() };
         let (q, qd, qdd) = (vec_n(2.0), vec_n(1.5), vec_n(3.0));
         let theta = model.nominal_params();

@@ -23,8 +23,6 @@ mod expr;
 mod model;
 mod options;
 mod parse;
-#[cfg(feature = "format")]
-pub mod stats;
 mod tape;
 
 use std::path::Path;

@@ -1,8 +1,6 @@
-//! symdyn-derive's own tests, one binary with a module per concern: the command line, the
-//! description formats and their errors, URDF as vendors ship it.
+//! symdyn-derive's own tests, one binary with a module per concern: the description
+//! formats and their errors, URDF as vendors ship it, base parameters.
 
 mod base;
-mod cli;
 mod descriptions;
-mod golden;
 mod urdf;

@@ -2,7 +2,7 @@
 //! condition number of the stacked observation matrix, inside the joint limits, and the
 //! simulated measurements of running it.
 
-use rand::rngs::StdRng;
+use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use serde::Serialize;
 
@@ -151,7 +151,7 @@ pub fn optimise<D: Dynamics<N, P>, const N: usize, const P: usize>(
     seed: u64,
 ) -> (Fourier<N>, Excitation) {
     let bounds = bounds(robot);
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng = SmallRng::seed_from_u64(seed);
     let dim = 2 * harmonics * N;
     let unpack = |z: &[f64]| -> Fourier<N> {
         let joint_scale = |i: usize| 0.5 * (bounds[i].upper - bounds[i].lower);
@@ -200,7 +200,7 @@ pub fn optimise<D: Dynamics<N, P>, const N: usize, const P: usize>(
 }
 
 /// A standard normal sample (Box–Muller).
-pub fn gaussian(rng: &mut StdRng) -> f64 {
+pub fn gaussian(rng: &mut SmallRng) -> f64 {
     let u: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
     let v: f64 = rng.gen_range(0.0..1.0);
     (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
@@ -208,7 +208,7 @@ pub fn gaussian(rng: &mut StdRng) -> f64 {
 
 /// `count` seeded states in q ∈ [−π, π], q̇ ∈ [−2, 2], q̈ ∈ [−4, 4].
 pub fn random_states<const N: usize>(count: usize, seed: u64) -> Vec<Sample<N>> {
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng = SmallRng::seed_from_u64(seed);
     let mut v = |s: f64| -> [f64; N] { std::array::from_fn(|_| rng.gen_range(-s..s)) };
     (0..count)
         .map(|_| (v(std::f64::consts::PI), v(2.0), v(4.0)))
@@ -230,7 +230,7 @@ pub fn measure<D: Dynamics<N, P>, const N: usize, const P: usize>(
     seed: u64,
 ) -> (Vec<f64>, Vec<Sample<N>>, Vec<[f64; N]>, Vec<[f64; N]>) {
     let count = (periods * f.period() * rate).round() as usize;
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng = SmallRng::seed_from_u64(seed);
     let t: Vec<f64> = (0..count).map(|k| k as f64 / rate).collect();
     let states: Vec<Sample<N>> = t.iter().map(|&tk| f.state(tk)).collect();
     let mut q_meas = Vec::with_capacity(count);

@@ -73,7 +73,7 @@ pub struct Realism {
 impl Realism {
     fn measure<const N: usize>(
         &self,
-        rng: &mut rand::rngs::StdRng,
+        rng: &mut rand::rngs::SmallRng,
         (q, qd): &([f64; N], [f64; N]),
     ) -> ([f64; N], [f64; N]) {
         let mut noisy = |x: f64, sigma: f64| {
@@ -100,7 +100,7 @@ impl Realism {
 }
 
 /// A standard normal sample (Box–Muller).
-fn gaussian(rng: &mut rand::rngs::StdRng) -> f64 {
+fn gaussian(rng: &mut rand::rngs::SmallRng) -> f64 {
     use rand::Rng;
     let u: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
     let v: f64 = rng.gen_range(0.0..1.0);
@@ -350,7 +350,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
     let mut diverged = None;
     let mut theta = robot.nominal_params();
     let mut attached = usize::MAX;
-    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(setup.realism.seed);
+    let mut rng = <rand::rngs::SmallRng as rand::SeedableRng>::seed_from_u64(setup.realism.seed);
     let mut pending: std::collections::VecDeque<[f64; N]> = std::collections::VecDeque::new();
     for k in 0..=steps {
         let t = k as f64 * dt;

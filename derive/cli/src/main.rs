@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use symdyn_derive::{derive, eval, load_with, sig4, stats, Id, Model};
+use symdyn_derive::{derive, eval, load_with, sig4, Id, Model};
+use symdyn_derive_cli::{format_code, stats};
 
 #[derive(Parser)]
 #[command(
@@ -119,6 +120,10 @@ fn load(file: &Path, strict: bool) -> Result<Model, String> {
         eprintln!("warning: {w}");
     }
     Ok(model)
+}
+
+fn formatted(code: &str) -> Result<String, String> {
+    format_code(code).map_err(|e| format!("generated code does not parse: {e}"))
 }
 
 fn dump(model: &Model) -> String {
@@ -309,7 +314,7 @@ fn run(cli: Cli) -> Result<(), String> {
             let model = load(&file, strict)?;
             let code = symdyn_derive::generate(&model, &runtime_path, &options)
                 .map_err(|e| e.to_string())?;
-            print!("{code}");
+            print!("{}", formatted(&code)?);
         }
         Command::Dump { file } => print!("{}", dump(&load(&file, strict)?)),
         Command::Stats { file, json } => stats_cmd(&load(&file, strict)?, json)?,

@@ -2,50 +2,50 @@
 //! function and variant (each code path of the generator), and the UR5 with the default set and
 //! variant as a user gets it. A change to the emitted code shows here as a diff.
 //!
+//! The files hold the code as `symdyn-derive emit` prints it: the builder's output, formatted.
 //! After a deliberate change, rewrite them and review the diff:
-//! `SYMDYN_BLESS=1 cargo test --release -p symdyn-derive --test lib golden`.
+//! `SYMDYN_BLESS=1 cargo test --release -p symdyn-derive-cli --test lib golden`.
 
 use std::path::{Path, PathBuf};
 
-use symdyn_derive::{Builder, GeneratedFile};
+use symdyn_derive::Builder;
+use symdyn_derive_cli::format_code;
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn emitted(builder: Builder, robot: &str) -> GeneratedFile {
+/// The first file the builder writes for `robot`, formatted.
+fn emitted(builder: Builder, robot: &str) -> String {
     let path = root().join("generated/robots").join(robot);
     let files = builder.robot(path).generate().unwrap();
-    files.into_iter().next().unwrap()
+    format_code(&files[0].text).expect("the emitted code parses")
 }
 
-fn check(file: &GeneratedFile, golden: &str) {
+fn check(text: &str, golden: &str) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/golden")
         .join(golden);
     if std::env::var_os("SYMDYN_BLESS").is_some() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(&path, &file.text).unwrap();
+        std::fs::write(&path, text).unwrap();
         return;
     }
     let expected = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("{}: {e} (SYMDYN_BLESS=1 writes it)", path.display()));
-    if expected != file.text {
+    if expected != text {
         let line = expected
             .lines()
-            .zip(file.text.lines())
+            .zip(text.lines())
             .position(|(a, b)| a != b)
-            .map_or(
-                expected.lines().count().min(file.text.lines().count()),
-                |i| i,
-            );
+            .map_or(expected.lines().count().min(text.lines().count()), |i| i);
         panic!(
             "{} differs from the emitted code from line {} on (expected {:?}, emitted {:?}); \
              if the change is meant, SYMDYN_BLESS=1 rewrites it",
             path.display(),
             line + 1,
             expected.lines().nth(line),
-            file.text.lines().nth(line)
+            text.lines().nth(line)
         );
     }
 }
@@ -89,7 +89,7 @@ fn only_the_functions_asked_for_are_emitted() {
     let builder = Builder::new()
         .functions(&["inverse_dynamics", "mass_matrix", "gravity"])
         .variants(&none);
-    let text = emitted(builder, "planar_2r.toml").text;
+    let text = emitted(builder, "planar_2r.toml");
     for present in ["InverseDynamics<", "MassMatrix<", "Gravity<", "Robot<"] {
         assert!(
             text.contains(&format!("::symdyn::{present}")),
@@ -116,7 +116,7 @@ fn only_the_functions_asked_for_are_emitted() {
 #[test]
 fn frames_pick_the_task_space_functions() {
     let builder = Builder::new().functions(&["poses"]).frames(&["ee"]);
-    let text = emitted(builder, "planar_2r.toml").text;
+    let text = emitted(builder, "planar_2r.toml");
     assert!(
         text.contains("::symdyn::FrameJacobian<"),
         "frames(..) implies frame_jacobian"
