@@ -10,10 +10,6 @@ use rand::{Rng, SeedableRng};
 use symdyn::dynamics::{reference, Dynamics, Interpreted};
 use symdyn::prelude::*;
 
-/// The shipped robots, generated here as in the tests.
-#[path = "../tests/shipped.rs"]
-mod shipped;
-
 /// The scalar functions this bench times (the shipped robots have every one).
 trait Timed<const N: usize, const P: usize>:
     RobotDynamics<N, P>
@@ -211,7 +207,7 @@ fn all(c: &mut Criterion) {
             bench_robot::<$ty, $n, $p>(c);
         };
     }
-    shipped::for_each_robot!(each);
+    symdyn_shipped::for_each_robot!(each);
 }
 
 criterion_group!(benches, all);

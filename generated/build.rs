@@ -4,7 +4,13 @@
 use std::path::{Path, PathBuf};
 
 fn main() {
-    let dir = Path::new("robots");
+    // symdyn-shipped (shipped/, every robot for symdyn's tests) runs this script from its own
+    // folder, one below the descriptions.
+    let dir = ["robots", "../robots"]
+        .into_iter()
+        .map(Path::new)
+        .find(|d| d.is_dir())
+        .unwrap_or(Path::new("robots"));
     println!("cargo:rerun-if-changed={}", dir.display());
     let feature = |name: &str| std::env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
     let all = feature("ALL");

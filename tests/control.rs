@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use crate::shipped::Planar2r;
 use symdyn::control::Controller;
 use symdyn::dynamics::reference;
 use symdyn::prelude::*;
@@ -11,6 +10,7 @@ use symdyn::simulation::run::{run_scenario, Outcome};
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
 use symdyn::simulation::trajectory::Desired;
 use symdyn::simulation::{simulate, true_params, Integrator, Setup};
+use symdyn_shipped::Planar2r;
 
 fn scenario(name: &str) -> Scenario {
     Scenario::load(

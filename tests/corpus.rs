@@ -34,10 +34,10 @@ fn library_error(path: &Path) -> Option<String> {
             .map_err(|e| e.to_string())
             .and_then(|m| {
                 let layout = symdyn::identification::Layout::new(
-                    &crate::shipped::Planar2r,
+                    &symdyn_shipped::Planar2r,
                     symdyn::identification::FrictionModel::None,
                 );
-                symdyn::identification::identify(&crate::shipped::Planar2r, &layout, &m)
+                symdyn::identification::identify(&symdyn_shipped::Planar2r, &layout, &m)
                     .map(|_| ())
                     .map_err(|e| e.to_string())
             })

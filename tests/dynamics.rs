@@ -833,7 +833,7 @@ macro_rules! robot_tests {
     };
 }
 
-crate::shipped::for_each_robot!(robot_tests);
+symdyn_shipped::for_each_robot!(robot_tests);
 // A robot of the tests' own, from `symdyn::robot!`, with mimic joints: every proof above.
 robot_tests!(gripper_macro, crate::own_robot::Gripper, 2, 40);
 

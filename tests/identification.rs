@@ -4,12 +4,12 @@
 
 use std::path::Path;
 
-use crate::shipped::{Planar2r, Puma560};
 use symdyn::dynamics::Dynamics;
 use symdyn::identification::{
     estimate, excite, filter, identify, FrictionModel, IdentifyError, Layout, Measurements,
 };
 use symdyn::nalgebra::DMatrix;
+use symdyn_shipped::{Planar2r, Puma560};
 
 use crate::common::*;
 

@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::shipped::Puma560;
 use symdyn::dynamics::{Dynamics, Interpreted};
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::Scenario;
+use symdyn_shipped::Puma560;
 
 use crate::common::*;
 

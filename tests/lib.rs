@@ -13,5 +13,4 @@ mod random_trees;
 mod real_arms;
 #[cfg(feature = "report")]
 mod report;
-mod shipped;
 mod task_space;

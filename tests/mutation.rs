@@ -188,8 +188,8 @@ fn scenario_reader_survives_mutations() {
         if let Ok(s) = Scenario::parse(&path, t) {
             if s.robot == "planar_2r" {
                 let _ = s
-                    .setup(&crate::shipped::Planar2r)
-                    .and_then(|_| s.controllers(&crate::shipped::Planar2r, None));
+                    .setup(&symdyn_shipped::Planar2r)
+                    .and_then(|_| s.controllers(&symdyn_shipped::Planar2r, None));
             }
         }
     });

@@ -5,8 +5,8 @@
 //! energy) and prints g with a leading −g (a sign slip: with q measured from the x axis and
 //! gravity along −y, raising a link costs positive torque). symdyn follows the textbook.
 
-use crate::shipped::Planar2r;
 use symdyn::prelude::*;
+use symdyn_shipped::Planar2r;
 
 use crate::common::*;
 

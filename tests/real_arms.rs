@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use crate::shipped::{Planar2r, Puma560};
 use symdyn::prelude::*;
+use symdyn_shipped::{Planar2r, Puma560};
 
 use crate::common::*;
 

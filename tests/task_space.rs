@@ -191,7 +191,7 @@ fn track_circle(controller: &str, payload: f64) -> (f64, f64) {
     use symdyn::dynamics::Dynamics;
     use symdyn::simulation::trajectory::JointTrajectory;
     use symdyn::simulation::{simulate, Integrator, Payload, Realism, Setup};
-    let robot = crate::shipped::Ur5;
+    let robot = symdyn_shipped::Ur5;
     let q0 = [0.0, -1.2, 1.5, -1.9, -1.57, 0.0];
     let tool = robot.frame_index("ee").unwrap();
     let pose = robot.frame_pose(&q0, tool).unwrap();
