@@ -1,6 +1,6 @@
 //! Every generated function of every shipped robot, beside the numeric Newton–Euler /
 //! composite-rigid-body reference and the interpreted derivation, on the same 64 seeded states
-//! per iteration: `cargo bench --bench dynamics [-- FILTER]`. Throughput is in states, so
+//! per iteration: `cargo bench --manifest-path benches/dynamics/Cargo.toml [-- FILTER]`. Throughput is in states, so
 //! criterion's elements/s read back as calls per second; quote ratios measured in one run.
 
 use criterion::{
