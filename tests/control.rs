@@ -4,11 +4,11 @@
 use std::path::Path;
 
 use symdyn::control::Controller;
+use symdyn::control::Desired;
 use symdyn::dynamics::reference;
 use symdyn::prelude::*;
 use symdyn::simulation::run::{run_scenario, Outcome};
 use symdyn::simulation::scenario::{ControllerKind, Scenario};
-use symdyn::simulation::trajectory::Desired;
 use symdyn::simulation::{simulate, true_params, Integrator, Setup};
 use symdyn_shipped::Planar2r;
 
@@ -509,8 +509,8 @@ fn sigma_keeps_the_paper_defaults_stable_under_a_heavy_payload() {
 /// zone wider than ‖s‖ stops adaptation altogether.
 #[test]
 fn sigma_modification_leaks_and_dead_zone_stops() {
+    use symdyn::control::Desired;
     use symdyn::control::{Controller, SlotineLi};
-    use symdyn::simulation::trajectory::Desired;
     let nominal = Planar2r::NOMINAL_PARAMS;
     let mut sl = SlotineLi::new(Planar2r, [1.0; 2], [1.0; 2], [2.0; 20], nominal);
     sl.adaptation.robust.sigma = 0.5;

@@ -2,9 +2,9 @@
 //! each a torque from its current estimate and an update of that estimate.
 
 use super::estimate::{Adapt, Adaptation};
+use super::Desired;
 use super::{errors, with_friction, Controller};
 use crate::dynamics::Dynamics;
-use crate::simulation::trajectory::Desired;
 
 /// Sign of the ACTC adaptation law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

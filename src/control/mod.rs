@@ -16,7 +16,16 @@ pub use task_space::{
 };
 
 use crate::dynamics::Dynamics;
-use crate::simulation::trajectory::Desired;
+
+/// Position, velocity and acceleration wanted at one instant: what a controller tracks. (It is
+/// defined here, not with the trajectories that produce it, so that the controllers depend on
+/// nothing of the simulation, which depends on them.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Desired<const N: usize> {
+    pub q: [f64; N],
+    pub qd: [f64; N],
+    pub qdd: [f64; N],
+}
 
 /// A feedback law. `control` returns the torque for the coming step and then advances the
 /// controller's internal state (its parameter estimate) over `dt`.

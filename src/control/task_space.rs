@@ -6,9 +6,9 @@ use nalgebra::{SMatrix, SVector};
 
 use super::estimate::Adaptation;
 use super::Controller;
+use super::Desired;
 use crate::dynamics::nalgebra_views::rows;
 use crate::dynamics::TaskSpace;
-use crate::simulation::trajectory::Desired;
 use crate::Pose;
 
 /// A frame's wanted pose, velocity [v; ω] and acceleration [a; ω̇] at one instant, world axes.

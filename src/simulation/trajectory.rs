@@ -1,6 +1,7 @@
 //! Desired joint trajectories: per joint an offset plus a sum of sinusoids, with their exact
 //! first and second derivatives.
 
+use crate::control::Desired;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -21,14 +22,6 @@ pub struct JointTrajectory {
     pub offset: f64,
     #[serde(default)]
     pub terms: Vec<Sinusoid>,
-}
-
-/// Position, velocity and acceleration wanted at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Desired<const N: usize> {
-    pub q: [f64; N],
-    pub qd: [f64; N],
-    pub qdd: [f64; N],
 }
 
 impl JointTrajectory {
