@@ -135,28 +135,52 @@ enum Command {
     },
     /// Run a scenario over a grid of varied keys in parallel (`--vary payload.mass=0:10:0.5`),
     /// writing DIR/sweep.csv and heat maps; `sweep merge DIR... --out DIR` joins shards.
-    Sweep {
-        /// The scenario file, or `merge` followed by the shards' folders.
-        scenario: PathBuf,
-        /// With `merge`: the folders to join.
-        dirs: Vec<PathBuf>,
-        /// key=start:stop:step (stop included) or key=a,b,c; repeat for a grid.
-        #[arg(long)]
-        vary: Vec<String>,
-        #[arg(long)]
-        out: PathBuf,
-        /// i/n: run only the points with index ≡ i (mod n), 0-based.
-        #[arg(long, value_parser = commands_sweep::parse_shard)]
-        shard: Option<(usize, usize)>,
-        /// Run only this controller.
-        #[arg(long, value_enum)]
-        controller: Option<ControllerKind>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Sweep(SweepArgs),
     /// List the shipped robots, and which of them this build compiles.
     Robots,
+}
+
+/// `symdyn sweep SCENARIO --vary .. --out DIR`, or `symdyn sweep merge DIR... --out DIR`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    #[command(flatten)]
+    run: SweepRun,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the shards of a sweep run with `--shard i/n` into one sweep.csv and its heat maps.
+    Merge {
+        /// The shards' folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct SweepRun {
+    /// The scenario file.
+    #[arg(required = true)]
+    scenario: Option<PathBuf>,
+    /// key=start:stop:step (stop included) or key=a,b,c; repeat for a grid.
+    #[arg(long)]
+    vary: Vec<String>,
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// i/n: run only the points with index ≡ i (mod n), 0-based.
+    #[arg(long, value_parser = commands_sweep::parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Run only this controller.
+    #[arg(long, value_enum)]
+    controller: Option<ControllerKind>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// Runs `$body` with `$d` the robot named by `$robot` (a generated robot or a description file,
@@ -377,32 +401,24 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             with_any_robot!(&robot, cli.strict, d, N, P => commands::excite(&d, &opts))?
         }
-        Command::Sweep {
-            scenario,
-            dirs,
-            vary,
-            out,
-            shard,
-            controller,
-            quiet,
-        } => {
-            if scenario.as_os_str() == "merge" {
-                commands_sweep::merge(&dirs, &out)?
-            } else {
-                anyhow::ensure!(
-                    dirs.is_empty(),
-                    "unexpected arguments after the scenario: {dirs:?}"
-                );
-                commands_sweep::sweep(&commands_sweep::SweepOptions {
-                    scenario: &scenario,
-                    vary: &vary,
-                    out: &out,
-                    shard,
-                    controller,
-                    quiet,
-                    strict: cli.strict,
-                })?
-            }
+        Command::Sweep(SweepArgs {
+            merge: Some(SweepCommand::Merge { dirs, out }),
+            ..
+        }) => commands_sweep::merge(&dirs, &out)?,
+        Command::Sweep(SweepArgs { merge: None, run }) => {
+            // clap requires both when there is no subcommand.
+            let (Some(scenario), Some(out)) = (run.scenario, run.out) else {
+                anyhow::bail!("sweep needs a scenario and --out DIR");
+            };
+            commands_sweep::sweep(&commands_sweep::SweepOptions {
+                scenario: &scenario,
+                vary: &run.vary,
+                out: &out,
+                shard: run.shard,
+                controller: run.controller,
+                quiet: run.quiet,
+                strict: cli.strict,
+            })?
         }
         Command::Robots => {
             // Every shipped robot; those this build does not compile run interpreted.
