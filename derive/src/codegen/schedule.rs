@@ -313,25 +313,25 @@ fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
 
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    body(graph, out, rt, Lanes::One, false, false, false)
+    body(graph, out, rt, Lanes::One, Target::Plain)
 }
 
 /// [`function_body`] with outputs of the given lane type, for a variant body with a type `T: Arith` in scope, which computes each a·b + c
 /// whose product has no use but sums as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
 pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, true, false, false)
+    body(graph, out, rt, lanes, Target::Arith)
 }
 
 /// [`arith_body`] on `Zmm8` registers rather than `Lanes` (the batched AVX-512 variant).
 pub(super) fn zmm_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, true, true, false)
+    body(graph, out, rt, lanes, Target::Zmm)
 }
 
 /// [`zmm_body`] as statements that write a rectangular array output of `[f64; 8]` leaves
 /// through `out_ptr: *mut [f64; 8]`, each element once (the structural zeros first, in runs),
 /// for an output that starts uninitialised.
 pub(super) fn zmm_body_into(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    body(graph, out, rt, Lanes::Arrays, true, true, true)
+    body(graph, out, rt, Lanes::Arrays, Target::ZmmInto)
 }
 
 fn shape_of(out: &Out) -> Vec<usize> {
@@ -388,15 +388,31 @@ fn zero_runs(
     runs
 }
 
-fn body(
-    graph: &Graph,
-    out: &Out,
-    rt: &TokenStream,
-    lanes: Lanes,
-    fuse: bool,
-    zmm: bool,
-    into: bool,
-) -> TokenStream {
+/// What a body's arithmetic is and where its result goes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Target {
+    /// Plain `f64` (or lane) operations, the result returned.
+    Plain,
+    /// Over a type `T: Arith` in scope, each product used once fused into its sum.
+    Arith,
+    /// As `Arith`, on `Zmm8` registers (the batched AVX-512 variant).
+    Zmm,
+    /// As `Zmm`, the result written through `out_ptr` rather than returned.
+    ZmmInto,
+}
+
+impl Target {
+    fn fuses(self) -> bool {
+        self != Target::Plain
+    }
+
+    fn zmm(self) -> bool {
+        matches!(self, Target::Zmm | Target::ZmmInto)
+    }
+}
+
+fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target) -> TokenStream {
+    let (fuse, zmm, into) = (target.fuses(), target.zmm(), target == Target::ZmmInto);
     let mut roots = Vec::new();
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
