@@ -669,78 +669,42 @@ pub fn write(
     })
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+/// The report's Markdown as a self-contained HTML page (pulldown-cmark, with tables), its images
+/// embedded as data URIs.
+fn html(md: &str, dir: &Path) -> String {
+    use pulldown_cmark::{Event, Options, Parser, Tag};
+    let events = Parser::new_ext(md, Options::ENABLE_TABLES).map(|event| match event {
+        Event::Start(Tag::Image {
+            link_type,
+            dest_url,
+            title,
+            id,
+        }) => Event::Start(Tag::Image {
+            link_type,
+            dest_url: data_uri(dir, &dest_url).map_or(dest_url, Into::into),
+            title,
+            id,
+        }),
+        other => other,
+    });
+    let mut body = String::new();
+    pulldown_cmark::html::push_html(&mut body, events);
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>symdyn report</title>\n\
+         <style>body{{font-family:sans-serif;max-width:1100px;margin:auto}} img{{max-width:100%}} \
+         table{{border-collapse:collapse;font-size:90%}} th,td{{border:1px solid #999;padding:4px}}</style>\n\
+         </head>\n<body>\n{body}</body></html>\n"
+    )
 }
 
-/// A small Markdown-to-HTML rendering of the report's own constructs (headings, lists,
-/// tables, images, paragraphs), with the images embedded as data URIs.
-fn html(md: &str, dir: &Path) -> String {
-    let mut body = String::new();
-    let mut in_table = false;
-    let mut in_list = false;
-    for line in md.lines() {
-        let close = |body: &mut String, in_table: &mut bool, in_list: &mut bool| {
-            if *in_table {
-                body.push_str("</table>\n");
-                *in_table = false;
-            }
-            if *in_list {
-                body.push_str("</ul>\n");
-                *in_list = false;
-            }
-        };
-        if let Some(rest) = line.strip_prefix("![") {
-            close(&mut body, &mut in_table, &mut in_list);
-            let (alt, file) = rest.split_once("](").unwrap_or((rest, ""));
-            let file = file.trim_end_matches(')');
-            let mime = if file.ends_with(".gif") {
-                "image/gif"
-            } else {
-                "image/png"
-            };
-            let data = std::fs::read(dir.join(file))
-                .map(|b| base64::engine::general_purpose::STANDARD.encode(b))
-                .unwrap_or_default();
-            let _ = writeln!(body, "<p><img alt=\"{}\" src=\"data:{mime};base64,{data}\" style=\"max-width:100%\"></p>", escape(alt));
-        } else if let Some(h) = line.strip_prefix("### ") {
-            close(&mut body, &mut in_table, &mut in_list);
-            let _ = writeln!(body, "<h3>{}</h3>", escape(h));
-        } else if let Some(h) = line.strip_prefix("## ") {
-            close(&mut body, &mut in_table, &mut in_list);
-            let _ = writeln!(body, "<h2>{}</h2>", escape(h));
-        } else if let Some(h) = line.strip_prefix("# ") {
-            close(&mut body, &mut in_table, &mut in_list);
-            let _ = writeln!(body, "<h1>{}</h1>", escape(h));
-        } else if line.starts_with('|') {
-            if line.starts_with("|---") {
-                continue;
-            }
-            let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
-            let tag = if in_table { "td" } else { "th" };
-            if !in_table {
-                body.push_str("<table border=\"1\" cellpadding=\"4\" style=\"border-collapse:collapse;font-size:90%\">\n");
-                in_table = true;
-            }
-            let row: String = cells
-                .iter()
-                .map(|c| format!("<{tag}>{}</{tag}>", escape(c)))
-                .collect();
-            let _ = writeln!(body, "<tr>{row}</tr>");
-        } else if let Some(item) = line.strip_prefix("- ") {
-            if !in_list {
-                body.push_str("<ul>\n");
-                in_list = true;
-            }
-            let _ = writeln!(body, "<li>{}</li>", escape(item));
-        } else if line.trim().is_empty() {
-            close(&mut body, &mut in_table, &mut in_list);
-        } else {
-            close(&mut body, &mut in_table, &mut in_list);
-            let _ = writeln!(body, "<p>{}</p>", escape(line));
-        }
-    }
-    format!("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>symdyn report</title></head>\n<body style=\"font-family:sans-serif;max-width:1100px;margin:auto\">\n{body}</body></html>\n")
+/// A figure of the report folder as a data URI, if it is there.
+fn data_uri(dir: &Path, file: &str) -> Option<String> {
+    let mime = if file.ends_with(".gif") {
+        "image/gif"
+    } else {
+        "image/png"
+    };
+    let bytes = std::fs::read(dir.join(file)).ok()?;
+    let data = base64::engine::general_purpose::STANDARD.encode(bytes);
+    Some(format!("data:{mime};base64,{data}"))
 }
