@@ -1,0 +1,380 @@
+//! The batched forms (variant `x8`): eight states a call, the bodies on lanes.
+
+use super::*;
+
+/// The batched forms of the functions generated (variant `x8`): the same bodies on lanes, the
+/// state arguments rebound to lane rows.
+pub(super) fn batched_functions(
+    d: &Derivation,
+    dispatch: &Dispatch,
+    options: &Options,
+) -> Vec<(&'static str, TokenStream)> {
+    let rt = dispatch.rt;
+    let (n, p) = (d.dof, d.params);
+    let avx512 = dispatch.avx512;
+    // Each body on `Lanes<L>` (AVX2 and default variants), and on `Zmm8` for AVX-512.
+    let x8 = |out: &Out| {
+        (
+            arith_body(&d.graph, out, rt, Lanes::Arrays),
+            if avx512 {
+                schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays)
+            } else {
+                TokenStream::new()
+            },
+        )
+    };
+    let rows = |names: &[&str]| {
+        let names: Vec<_> = names.iter().map(|s| format_ident!("{}", s)).collect();
+        (
+            quote!(let (#(#names,)*) = (#(#rt::Lanes::rows(#names),)*);),
+            // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
+            quote!(let (#(#names,)*) = (#(unsafe { #rt::Zmm8::rows(#names) },)*);),
+        )
+    };
+    let (state, fd_state, q) = (
+        rows(&["q", "qd", "qdd"]),
+        rows(&["q", "qd", "tau"]),
+        rows(&["q"]),
+    );
+    let with = |(rl, rz): &(TokenStream, TokenStream), (bl, bz): (TokenStream, TokenStream)| {
+        (quote!(#rl #bl), quote!(#rz #bz))
+    };
+    // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
+    // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
+    // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
+    let nodes = |ids: &[Id]| {
+        let ops = d.graph.reachable(ids).into_iter();
+        ops.filter(|&id| matches!(d.graph.node(id), Node::Add(..) | Node::Mul(..)))
+            .count()
+    };
+    let f = |name: &str,
+             args: &[&str],
+             shape: &[usize],
+             body: (TokenStream, TokenStream),
+             nodes: usize| {
+        let b = Batched {
+            rt,
+            dof: n,
+            params: Some(p),
+            group: if nodes > 1000 { 4 } else { 8 },
+            fallback: None,
+            into: None,
+            avx2: dispatch.avx2,
+            avx512,
+        };
+        b.function(name, args, shape, body)
+    };
+    let mut impls = Vec::new();
+    if options.has(Function::InverseDynamics) {
+        let tau = with(&state, x8(&Out::vector(&d.tau)));
+        let f = f("inverse_dynamics_x8", &["q", "qd", "qdd"], &[n], tau, 0);
+        impls.push(("InverseDynamicsX8", f));
+    }
+    if options.has(Function::MassMatrix) {
+        let mass = with(&q, x8(&Out::matrix(&d.mass)));
+        impls.push((
+            "MassMatrixX8",
+            f("mass_matrix_x8", &["q"], &[n, n], mass, 0),
+        ));
+    }
+    if options.has(Function::Gravity) {
+        let grav = with(&q, x8(&Out::vector(&d.gravity)));
+        impls.push(("GravityX8", f("gravity_x8", &["q"], &[n], grav, 0)));
+    }
+    if options.has(Function::ForwardDynamics) {
+        let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
+        let fd = with(
+            &fd_state,
+            (
+                solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
+                if avx512 {
+                    solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
+                } else {
+                    TokenStream::new()
+                },
+            ),
+        );
+        let args = ["q", "qd", "tau"];
+        let f = f("forward_dynamics_x8", &args, &[n], fd, nodes(&fd_ids));
+        impls.push(("ForwardDynamicsX8", f));
+    }
+    if options.has(Function::Regressor) {
+        impls.push((
+            "RegressorX8",
+            regressor_x8(d, dispatch, &state, &x8, &nodes),
+        ));
+    }
+    impls
+}
+
+/// The batched regressor. Its output (N × P × 8 values, 31 KB for the Panda) bounds it by
+/// stores, not arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the
+/// scalar regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and
+/// the Panda, with half the Panda's machine code; that stays the AVX2 and default variants'
+/// form. On `Zmm8` registers (AVX-512) the lane body is what it should be: UR5 40 against 291
+/// ns per state, Panda 61 against 481. Small regressors run on lanes everywhere: the 2R arm's
+/// took 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
+pub(super) fn regressor_x8(
+    d: &Derivation,
+    dispatch: &Dispatch,
+    state: &(TokenStream, TokenStream),
+    x8: &dyn Fn(&Out) -> (TokenStream, TokenStream),
+    nodes: &dyn Fn(&[Id]) -> usize,
+) -> TokenStream {
+    let rt = dispatch.rt;
+    let (n, p) = (d.dof, d.params);
+    let (nl, pl) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(p));
+    let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
+    let large = nodes(&reg_ids) >= 400;
+    let per_state = quote! {
+        #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(q, qd, qdd))
+    };
+    let (rows, rows_zmm) = state;
+    let reg = if large {
+        Default::default()
+    } else {
+        let (bl, bz) = x8(&Out::matrix(&d.regressor));
+        (quote!(#rows #bl), quote!(#rows_zmm #bz))
+    };
+    Batched {
+        rt,
+        dof: n,
+        params: None,
+        group: 8,
+        fallback: large.then_some(per_state),
+        into: (large && dispatch.avx512).then(|| {
+            let b = schedule::zmm_body_into(&d.graph, &Out::matrix(&d.regressor), rt);
+            quote!(#rows_zmm #b)
+        }),
+        avx2: dispatch.avx2,
+        avx512: dispatch.avx512,
+    }
+    .function("regressor_x8", &["q", "qd", "qdd"], &[n, p], reg)
+}
+
+/// One batched function: eight states in, its body run on groups of lanes.
+pub(super) struct Batched<'a> {
+    pub(super) rt: &'a TokenStream,
+    pub(super) dof: usize,
+    /// θ's length, when the function takes θ.
+    pub(super) params: Option<usize>,
+    /// Lanes per pass of the body (8 or 4), in the AVX2 variant and the default one alike.
+    pub(super) group: usize,
+    /// What the function runs instead of the body on lanes, if not that.
+    pub(super) fallback: Option<TokenStream>,
+    /// With a fallback, the AVX-512 body as statements writing through `out_ptr` (see
+    /// `zmm_body_into`), for an output that starts uninitialised.
+    pub(super) into: Option<TokenStream>,
+    /// Whether to compile an AVX2 + FMA variant, taken at run time where the CPU has them.
+    pub(super) avx2: bool,
+    /// Whether to compile an AVX-512 variant on `Zmm8`.
+    pub(super) avx512: bool,
+}
+
+impl Batched<'_> {
+    /// `[[f64; lanes]; a]` or `[[[f64; lanes]; b]; a]` for `shape` [a] or [a, b].
+    pub(super) fn ty(shape: &[usize], lanes: TokenStream) -> TokenStream {
+        shape.iter().rev().fold(quote!([f64; #lanes]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
+        })
+    }
+
+    /// The function `name(args, theta) -> shape` whose body is written for `L` lanes: on all
+    /// eight at once in a variant compiled with AVX-512 when the CPU has it, else on groups of
+    /// `self.group` lanes in one compiled with AVX2 and FMA, or in the default (SSE2) one. The
+    /// body is generic over `T: Arith`, the same choice of fused multiply-adds as the scalar
+    /// function's variant, so that each lane equals the scalar result to the bit.
+    pub(super) fn function(
+        &self,
+        name: &str,
+        args: &[&str],
+        shape: &[usize],
+        (body, body_zmm): (TokenStream, TokenStream),
+    ) -> TokenStream {
+        let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
+        let group = Literal::usize_unsuffixed(self.group);
+        let name = format_ident!("{}", name);
+        let args: Vec<_> = args.iter().map(|a| format_ident!("{}", a)).collect();
+        let theta_arg = self.params.map(|p| {
+            let p = Literal::usize_unsuffixed(p);
+            quote!(theta: &[f64; #p])
+        });
+        let theta = self.params.map(|_| quote!(theta));
+        let params = |lanes: TokenStream| {
+            let ty = Self::ty(&[self.dof], lanes);
+            let lane_args = args.iter().map(|a| quote!(#a: &#ty));
+            let t = theta_arg.iter();
+            quote!(#(#lane_args),* #(, #t)*)
+        };
+        let (args8, args_l) = (params(quote!(8)), params(quote!(L)));
+        let (ret8, ret_l) = (Self::ty(shape, quote!(8)), Self::ty(shape, quote!(L)));
+        // One pass of eight lanes, inlined; or two of four, each a call of one non-inlined body,
+        // so that the code of a large function is not there twice (measured, the Panda's forward
+        // dynamics x8 was 86 KB of AVX2 code unrolled).
+        let one_pass = self.group == 8;
+        let passes: Vec<TokenStream> = (0..8)
+            .step_by(self.group)
+            .map(|offset| {
+                let offset = Literal::usize_unsuffixed(offset);
+                let group_args = args
+                    .iter()
+                    .map(|a| quote!(&#rt::lane_group::<M, #n>(#a, #offset)));
+                let pass = if one_pass {
+                    quote!(lanes::<M, T>)
+                } else {
+                    quote!(pass)
+                };
+                quote! {
+                    let group = #pass(#(#group_args,)* #theta);
+                    #rt::PutLanes::put_lanes(&mut out, &group, #offset);
+                }
+            })
+            .collect();
+        let th = theta.iter();
+        let call = quote!(#(#args),* #(, #th)*);
+        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
+        });
+        // The argument types alone, for the pass's `Fn` bound.
+        let types_m = {
+            let ty = Self::ty(&[self.dof], quote!(M));
+            let lane_types = args.iter().map(|_| quote!(&#ty));
+            let theta_ty = self.params.map(|p| {
+                let p = Literal::usize_unsuffixed(p);
+                quote!(&[f64; #p])
+            });
+            quote!(#(#lane_types,)* #theta_ty)
+        };
+        let ret_m = Self::ty(shape, quote!(M));
+        let (args_g, ret_g) = (params(quote!(#group)), Self::ty(shape, quote!(#group)));
+        // One pass calls the body directly: through an `Fn` argument, the body of eight lanes
+        // was compiled outside the AVX2 variant (measured: M x8 2x slower).
+        let (pass, pass_avx2, pass_param) = if one_pass {
+            (quote!(), quote!(), quote!())
+        } else {
+            (
+                quote!(, pass_default),
+                quote!(, |#(#args,)* #theta| unsafe { pass_avx2(#call) }),
+                quote!(, pass: impl Fn(#types_m) -> #ret_m),
+            )
+        };
+        // The default variant is the compile target's own arithmetic: fused where the target
+        // enables AVX2 and FMA, and the AVX2 variant is then not compiled.
+        let default_arith = quote!(#rt::NativeArith);
+        let not_native = not_native();
+        let pass_avx2_fn = self.avx2.then(|| {
+            quote! {
+                #not_native
+                #[target_feature(enable = "avx2,fma")]
+                #[inline(never)]
+                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::Fused>(#call) }
+            }
+        });
+        let pass_fns = (!one_pass).then(|| {
+            quote! {
+                #[inline(never)]
+                fn pass_default(#args_g) -> #ret_g { lanes::<#group, #default_arith>(#call) }
+                #pass_avx2_fn
+            }
+        });
+        // With AVX-512 the body runs once on eight lanes, one register a value, whatever its
+        // size: measured, τ x8 1.2-1.5x, M x8 1.5-1.9x, g x8 2.1x faster than on AVX2, and the
+        // Panda's forward dynamics x8 2.3x (no spills with 32 registers).
+        let avx512 = self.avx512.then(|| {
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+                unsafe fn all_avx512(#args8) -> #ret8 {
+                    // The lane count of the zeros an output starts as (not every body has them).
+                    #[allow(dead_code)]
+                    const L: usize = 8;
+                    type T = #rt::Fused;
+                    use #rt::Arith as _;
+                    #body_zmm
+                }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx512() {
+                    // SAFETY: the CPU has AVX-512 (checked just above).
+                    return unsafe { all_avx512(#call) };
+                }
+            }
+        });
+        let avx2 = self.avx2.then(|| {
+            quote! {
+                #not_native
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn groups_avx2(#args8) -> #ret8 {
+                    // SAFETY (the pass): this variant runs only where the CPU has AVX2 and FMA.
+                    groups::<#group, #rt::Fused>(#call #pass_avx2)
+                }
+                #not_native
+                if #rt::has_avx2() {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    return unsafe { groups_avx2(#call) };
+                }
+            }
+        });
+        if let Some(fallback) = &self.fallback {
+            if let Some(into) = self.into.as_ref().filter(|_| self.avx512) {
+                // Zeroed first, the output took a memset of all of it before its stores (the
+                // Panda's 31 KB). Left uninitialised, each element is written once; by a
+                // non-inlined function taking `&mut MaybeUninit`, so that the compiler hands it
+                // the caller's return slot (written inline, the array was built on the stack and
+                // copied out). Measured per state: UR5 35.6 -> 29.5 ns, Panda 53.5 -> 45.8.
+                let avx512 = quote! {
+                    #[cfg(target_arch = "x86_64")]
+                    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+                    #[inline(never)]
+                    unsafe fn write_avx512(#args8, out: &mut ::core::mem::MaybeUninit<#ret8>) {
+                        #[allow(dead_code)]
+                        const L: usize = 8;
+                        type T = #rt::Fused;
+                        use #rt::Arith as _;
+                        let out_ptr = out.as_mut_ptr().cast::<[f64; 8]>();
+                        #into
+                    }
+                    #[cfg(target_arch = "x86_64")]
+                    if #rt::has_avx512() {
+                        let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
+                        // SAFETY: the CPU has AVX-512 (checked just above); `write_avx512`
+                        // writes every element of `out`.
+                        unsafe {
+                            write_avx512(#call, &mut out);
+                            return out.assume_init();
+                        }
+                    }
+                };
+                return quote! {
+                    fn #name(#args8) -> #ret8 {
+                        #avx512
+                        #fallback
+                    }
+                };
+            }
+            return quote! {
+                fn #name(#args8) -> #ret8 {
+                    #avx512
+                    #fallback
+                }
+            };
+        }
+        quote! {
+            fn #name(#args8) -> #ret8 {
+                #[inline(always)]
+                fn lanes<const L: usize, T: #rt::Arith>(#args_l) -> #ret_l { #body }
+                #avx512
+                #pass_fns
+                #[inline(always)]
+                fn groups<const M: usize, T: #rt::Arith>(#args8 #pass_param) -> #ret8 {
+                    let mut out = #zeros;
+                    #(#passes)*
+                    out
+                }
+                #avx2
+                groups::<#group, #default_arith>(#call #pass)
+            }
+        }
+    }
+}

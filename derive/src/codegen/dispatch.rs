@@ -1,0 +1,133 @@
+//! How a function's body is compiled: once for the compile target, or in CPU variants (AVX2 +
+//! FMA, AVX-512) chosen at run time.
+
+use super::*;
+
+/// How a function's body is compiled. The body is generic over the tangent type `T` of the
+/// derivatives it takes in all directions at once, which is also its `Arith` (whether each
+/// a·b + c is one fused operation, see `fusable_products`).
+///
+/// With no variant it is compiled once, for the compile target: `NativeTangent` is `Avx4` where
+/// the target enables AVX2 and FMA (`-C target-cpu=native` on such a CPU), else the portable
+/// type (SSE2 on x86_64). With `avx2` it is compiled twice, AVX2 + FMA taken at run time where
+/// the CPU has them, and the portable type else; `avx512` adds a third compilation of τ (see
+/// [`Dispatch::wide_function`]). The variants agree to rounding; the same variant always gives
+/// the same bits.
+pub(super) struct Dispatch<'a> {
+    pub(super) rt: &'a TokenStream,
+    pub(super) dof: usize,
+    pub(super) params: usize,
+    pub(super) avx2: bool,
+    pub(super) avx512: bool,
+}
+
+impl Dispatch<'_> {
+    /// `fn name(args) -> ret`: each argument `&[f64; N]`, `theta` `&[f64; P]`.
+    pub(super) fn function(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+    ) -> TokenStream {
+        self.variants(name, args, ret, body, false)
+    }
+
+    /// [`Self::function`] with a third variant where the CPU has AVX-512 (variant `avx512`):
+    /// the same AVX2 code, which the compiler then gives 32 vector registers instead of 16, so
+    /// that it spills less (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns on
+    /// a Xeon). Only τ has it: on matrices the compiler's SLP vectoriser joins stores into
+    /// 512-bit registers, and the core's 512-bit mode then cost more than the spills saved
+    /// (Panda Y 187 → 231 ns, the UR5's C 104 → 153).
+    pub(super) fn wide_function(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+    ) -> TokenStream {
+        self.variants(name, args, ret, body, self.avx512)
+    }
+
+    pub(super) fn variants(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+        wide: bool,
+    ) -> TokenStream {
+        let rt = self.rt;
+        let (n, p) = (
+            Literal::usize_unsuffixed(self.dof),
+            Literal::usize_unsuffixed(self.params),
+        );
+        let name = format_ident!("{}", name);
+        let names: Vec<_> = args.iter().map(|a| format_ident!("{}", a)).collect();
+        let params = names.iter().map(|a| match a.to_string().as_str() {
+            "theta" => quote!(#a: &[f64; #p]),
+            _ => quote!(#a: &[f64; #n]),
+        });
+        let params = quote!(#(#params),*);
+        let args = quote!(#(#names),*);
+        // The wide variant's `Wide` is an `Arith` but no tangent: its functions take none.
+        let bound = if wide {
+            quote!(#rt::Arith)
+        } else {
+            quote!(#rt::Tangent)
+        };
+        let generic = quote! {
+            /// # Safety
+            /// The CPU runs `T`'s instructions.
+            #[inline(always)]
+            unsafe fn body<T: #bound>(#params) -> #ret {
+                #body
+            }
+        };
+        if !self.avx2 {
+            return quote! {
+                fn #name(#params) -> #ret {
+                    #generic
+                    // SAFETY: the native type's instructions are those the target enables.
+                    unsafe { body::<#rt::NativeTangent>(#args) }
+                }
+            };
+        }
+        let not_native = not_native();
+        let wide = wide.then(|| {
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+                unsafe fn body_avx512(#params) -> #ret {
+                    // SAFETY: this variant runs only where the CPU has AVX-512.
+                    unsafe { body::<#rt::Wide>(#args) }
+                }
+                #[cfg(target_arch = "x86_64")]
+                if #rt::has_avx512() {
+                    // SAFETY: the CPU has AVX-512 (checked just above).
+                    return unsafe { body_avx512(#args) };
+                }
+            }
+        });
+        quote! {
+            fn #name(#params) -> #ret {
+                #generic
+                #not_native
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn body_avx2(#params) -> #ret {
+                    // SAFETY: this variant runs only where the CPU has AVX2.
+                    unsafe { body::<#rt::Avx4>(#args) }
+                }
+                #wide
+                #not_native
+                if #rt::has_avx2() {
+                    // SAFETY: the CPU has AVX2 (checked just above).
+                    return unsafe { body_avx2(#args) };
+                }
+                // SAFETY: the native type runs on any CPU of the target: the portable one, or
+                // AVX2 where the target enables it (and the variant above is not compiled).
+                unsafe { body::<#rt::NativeTangent>(#args) }
+            }
+        }
+    }
+}
