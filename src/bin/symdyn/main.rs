@@ -173,7 +173,7 @@ struct SweepRun {
     #[arg(long, required = true)]
     out: Option<PathBuf>,
     /// i/n: run only the points with index ≡ i (mod n), 0-based.
-    #[arg(long, value_parser = commands_sweep::parse_shard)]
+    #[arg(long, value_parser = sweep::parse_shard)]
     shard: Option<(usize, usize)>,
     /// Run only this controller.
     #[arg(long, value_enum)]
@@ -212,11 +212,8 @@ macro_rules! with_any_robot {
     }};
 }
 
-#[path = "cli/commands.rs"]
 mod commands;
-#[path = "cli/sweep.rs"]
-mod commands_sweep;
-#[path = "cli/sweep_maps.rs"]
+mod sweep;
 mod sweep_maps;
 
 fn main() -> std::process::ExitCode {
@@ -404,13 +401,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(SweepArgs {
             merge: Some(SweepCommand::Merge { dirs, out }),
             ..
-        }) => commands_sweep::merge(&dirs, &out)?,
+        }) => sweep::merge(&dirs, &out)?,
         Command::Sweep(SweepArgs { merge: None, run }) => {
             // clap requires both when there is no subcommand.
             let (Some(scenario), Some(out)) = (run.scenario, run.out) else {
                 anyhow::bail!("sweep needs a scenario and --out DIR");
             };
-            commands_sweep::sweep(&commands_sweep::SweepOptions {
+            sweep::sweep(&sweep::SweepOptions {
                 scenario: &scenario,
                 vary: &run.vary,
                 out: &out,
