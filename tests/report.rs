@@ -94,10 +94,22 @@ fn paper_report_writes_decodable_files_with_simulate_metrics() {
         md.contains("a12") && md.contains("−Γ Yᵀ s"),
         "report.md lacks the departures from the paper"
     );
+    // The gains of every controller the scenario configures (the paper's four).
+    for controller in ["- CTC:", "- ACTC:", "- ACTC-Craig:", "- Slotine–Li:"] {
+        assert!(
+            md.contains(controller),
+            "report.md lacks the gains `{controller}`"
+        );
+    }
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(
         html.contains("data:image/png;base64,iVBOR")
             && html.contains("data:image/gif;base64,R0lGOD")
+    );
+    // Markdown rendered as HTML: the table, and inline code as code.
+    assert!(
+        html.contains("<table>") && html.contains("<code>planar_2r</code>"),
+        "report.html lacks the rendered table or inline code"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

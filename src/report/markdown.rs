@@ -113,6 +113,21 @@ impl Report<'_> {
                 gain_text(&c.gamma)
             );
         }
+        if let Some(c) = &sc.controllers.actc_craig {
+            let relative = if c.relative_gamma {
+                " · (|θ_j| + 1e-3)²"
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                md,
+                "- ACTC-Craig: K_p = {}, K_d = {}, Λ = {}, Γ = {}{relative}, θ̂(0) = nominal",
+                gain_text(&c.kp),
+                gain_text(&c.kd),
+                gain_text(&c.lambda),
+                gain_text(&c.gamma)
+            );
+        }
         if let Some(c) = &sc.controllers.slotine_li {
             let _ = writeln!(
                 md,
