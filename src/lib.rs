@@ -14,16 +14,18 @@
 
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
+/// What generated code names besides the traits and types above (SIMD lanes, tangents, the
+/// sin/cos kernels); not an API.
+#[doc(hidden)]
+pub use symdyn_core::__private;
 pub use symdyn_core::{
-    allow_avx2, allow_avx512, coulomb_sign, has_avx2, has_avx512, kernel_cos, kernel_sin,
-    lane_group, per_state, sig4, sin_cos_joints, spd_inverse, AllTerms, Arith, BaseRegressor,
-    BaseRegressorSl, Batched, BodyInfo, CombinedTerms, CoriolisMatrix, ForwardDynamics,
-    ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameInfo, FrameJacobian, Friction, Gravity,
-    GravityX8, InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8, JointKind,
-    JointLimits, Kinematics, Lanes, MassMatrix, MassMatrixX8, MulAdd, NativeArith, NativeTangent,
-    PortableTangent, Pose, PutLanes, Regressor, RegressorSl, RegressorX8, Robot, RobotDynamics,
-    Split, Tangent, DESCRIPTION_EXTENSIONS, FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES,
-    PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
+    allow_avx2, allow_avx512, coulomb_sign, has_avx2, has_avx512, sig4, spd_inverse, AllTerms,
+    BaseRegressor, BaseRegressorSl, Batched, BodyInfo, CombinedTerms, CoriolisMatrix,
+    ForwardDynamics, ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameInfo, FrameJacobian,
+    Friction, Gravity, GravityX8, InverseDynamics, InverseDynamicsDerivatives, InverseDynamicsX8,
+    JointKind, JointLimits, Kinematics, MassMatrix, MassMatrixX8, Pose, Regressor, RegressorSl,
+    RegressorX8, Robot, RobotDynamics, DESCRIPTION_EXTENSIONS, FRICTION_PARAMS_PER_JOINT,
+    FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
 
 /// The robot traits, one per generated function, and the nalgebra views: `use
@@ -37,8 +39,6 @@ pub mod prelude {
         MassMatrixX8, Regressor, RegressorSl, RegressorX8, Robot, RobotDynamics,
     };
 }
-#[cfg(target_arch = "x86_64")]
-pub use symdyn_core::{Avx4, Fused, Wide, Zmm8, ZmmValue};
 pub use symdyn_generated as robots;
 pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};
 pub use symdyn_macros::robot;

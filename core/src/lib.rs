@@ -33,6 +33,20 @@ pub use x8::{
 #[cfg(target_arch = "x86_64")]
 pub use zmm::{Zmm8, ZmmValue};
 
+/// What generated code names besides the robot traits and plain types: the SIMD lanes and
+/// tangents its bodies are generic over, the sin/cos kernels and the batched forms' helpers.
+/// Not an API: they change with the generator. (A runtime crate that generated code names by
+/// `runtime_path` re-exports this module as its own `__private`.)
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::{
+        kernel_cos, kernel_sin, lane_group, per_state, sin_cos_joints, Arith, Lanes, MulAdd,
+        NativeArith, NativeTangent, PortableTangent, PutLanes, Split, Tangent,
+    };
+    #[cfg(target_arch = "x86_64")]
+    pub use crate::{Avx4, Fused, Wide, Zmm8, ZmmValue};
+}
+
 /// The file extensions of robot descriptions: symdyn TOML (and DH tables in it) and URDF.
 pub const DESCRIPTION_EXTENSIONS: [&str; 2] = ["toml", "urdf"];
 

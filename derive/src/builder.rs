@@ -74,8 +74,12 @@ impl Builder {
         self
     }
 
-    /// The absolute path by which generated code names its runtime crate, which must export
-    /// `Robot`, `Pose`, `BodyInfo`, `FrameInfo` and `JointKind` (default `::symdyn`).
+    /// The absolute path by which generated code names its runtime crate (default `::symdyn`;
+    /// `::symdyn_core` works too). Generated code names exactly these of it: the traits of the
+    /// functions generated (`Robot`, `MassMatrix`, ..., `FrameJacobian`, `Batched` and the
+    /// `*X8` traits), the plain types `Pose`, `BodyInfo`, `FrameInfo`, `JointKind`,
+    /// `JointLimits` and `AllTerms`, the functions `coulomb_sign`, `has_avx2` and
+    /// `has_avx512`, and the hidden module `__private` (SIMD lanes, tangents, sin/cos kernels).
     pub fn runtime_path(mut self, path: impl Into<String>) -> Self {
         self.runtime_path = path.into();
         self

@@ -26,9 +26,9 @@ pub(super) fn batched_functions(
     let rows = |names: &[&str]| {
         let names: Vec<_> = names.iter().map(|s| format_ident!("{}", s)).collect();
         (
-            quote!(let (#(#names,)*) = (#(#rt::Lanes::rows(#names),)*);),
+            quote!(let (#(#names,)*) = (#(#rt::__private::Lanes::rows(#names),)*);),
             // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
-            quote!(let (#(#names,)*) = (#(unsafe { #rt::Zmm8::rows(#names) },)*);),
+            quote!(let (#(#names,)*) = (#(unsafe { #rt::__private::Zmm8::rows(#names) },)*);),
         )
     };
     let (state, fd_state, q) = (
@@ -127,7 +127,7 @@ pub(super) fn regressor_x8(
     let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
     let large = nodes(&reg_ids) >= 400;
     let per_state = quote! {
-        #rt::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(q, qd, qdd))
+        #rt::__private::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(q, qd, qdd))
     };
     let (rows, rows_zmm) = state;
     let reg = if large {
@@ -219,7 +219,7 @@ impl Batched<'_> {
                 let offset = Literal::usize_unsuffixed(offset);
                 let group_args = args
                     .iter()
-                    .map(|a| quote!(&#rt::lane_group::<M, #n>(#a, #offset)));
+                    .map(|a| quote!(&#rt::__private::lane_group::<M, #n>(#a, #offset)));
                 let pass = if one_pass {
                     quote!(lanes::<M, T>)
                 } else {
@@ -227,7 +227,7 @@ impl Batched<'_> {
                 };
                 quote! {
                     let group = #pass(#(#group_args,)* #theta);
-                    #rt::PutLanes::put_lanes(&mut out, &group, #offset);
+                    #rt::__private::PutLanes::put_lanes(&mut out, &group, #offset);
                 }
             })
             .collect();
@@ -262,14 +262,14 @@ impl Batched<'_> {
         };
         // The default variant is the compile target's own arithmetic: fused where the target
         // enables AVX2 and FMA, and the AVX2 variant is then not compiled.
-        let default_arith = quote!(#rt::NativeArith);
+        let default_arith = quote!(#rt::__private::NativeArith);
         let not_native = not_native();
         let pass_avx2_fn = self.avx2.then(|| {
             quote! {
                 #not_native
                 #[target_feature(enable = "avx2,fma")]
                 #[inline(never)]
-                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::Fused>(#call) }
+                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::__private::Fused>(#call) }
             }
         });
         let pass_fns = (!one_pass).then(|| {
@@ -290,8 +290,8 @@ impl Batched<'_> {
                     // The lane count of the zeros an output starts as (not every body has them).
                     #[allow(dead_code)]
                     const L: usize = 8;
-                    type T = #rt::Fused;
-                    use #rt::Arith as _;
+                    type T = #rt::__private::Fused;
+                    use #rt::__private::Arith as _;
                     #body_zmm
                 }
                 #[cfg(target_arch = "x86_64")]
@@ -307,7 +307,7 @@ impl Batched<'_> {
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn groups_avx2(#args8) -> #ret8 {
                     // SAFETY (the pass): this variant runs only where the CPU has AVX2 and FMA.
-                    groups::<#group, #rt::Fused>(#call #pass_avx2)
+                    groups::<#group, #rt::__private::Fused>(#call #pass_avx2)
                 }
                 #not_native
                 if #rt::has_avx2() {
@@ -330,8 +330,8 @@ impl Batched<'_> {
                     unsafe fn write_avx512(#args8, out: &mut ::core::mem::MaybeUninit<#ret8>) {
                         #[allow(dead_code)]
                         const L: usize = 8;
-                        type T = #rt::Fused;
-                        use #rt::Arith as _;
+                        type T = #rt::__private::Fused;
+                        use #rt::__private::Arith as _;
                         let out_ptr = out.as_mut_ptr().cast::<[f64; 8]>();
                         #into
                     }
@@ -363,11 +363,11 @@ impl Batched<'_> {
         quote! {
             fn #name(#args8) -> #ret8 {
                 #[inline(always)]
-                fn lanes<const L: usize, T: #rt::Arith>(#args_l) -> #ret_l { #body }
+                fn lanes<const L: usize, T: #rt::__private::Arith>(#args_l) -> #ret_l { #body }
                 #avx512
                 #pass_fns
                 #[inline(always)]
-                fn groups<const M: usize, T: #rt::Arith>(#args8 #pass_param) -> #ret8 {
+                fn groups<const M: usize, T: #rt::__private::Arith>(#args8 #pass_param) -> #ret8 {
                     let mut out = #zeros;
                     #(#passes)*
                     out

@@ -72,9 +72,9 @@ impl Dispatch<'_> {
         let args = quote!(#(#names),*);
         // The wide variant's `Wide` is an `Arith` but no tangent: its functions take none.
         let bound = if wide {
-            quote!(#rt::Arith)
+            quote!(#rt::__private::Arith)
         } else {
-            quote!(#rt::Tangent)
+            quote!(#rt::__private::Tangent)
         };
         let generic = quote! {
             /// # Safety
@@ -89,7 +89,7 @@ impl Dispatch<'_> {
                 fn #name(#params) -> #ret {
                     #generic
                     // SAFETY: the native type's instructions are those the target enables.
-                    unsafe { body::<#rt::NativeTangent>(#args) }
+                    unsafe { body::<#rt::__private::NativeTangent>(#args) }
                 }
             };
         }
@@ -100,7 +100,7 @@ impl Dispatch<'_> {
                 #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
                 unsafe fn body_avx512(#params) -> #ret {
                     // SAFETY: this variant runs only where the CPU has AVX-512.
-                    unsafe { body::<#rt::Wide>(#args) }
+                    unsafe { body::<#rt::__private::Wide>(#args) }
                 }
                 #[cfg(target_arch = "x86_64")]
                 if #rt::has_avx512() {
@@ -116,7 +116,7 @@ impl Dispatch<'_> {
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn body_avx2(#params) -> #ret {
                     // SAFETY: this variant runs only where the CPU has AVX2.
-                    unsafe { body::<#rt::Avx4>(#args) }
+                    unsafe { body::<#rt::__private::Avx4>(#args) }
                 }
                 #wide
                 #not_native
@@ -126,7 +126,7 @@ impl Dispatch<'_> {
                 }
                 // SAFETY: the native type runs on any CPU of the target: the portable one, or
                 // AVX2 where the target enables it (and the variant above is not compiled).
-                unsafe { body::<#rt::NativeTangent>(#args) }
+                unsafe { body::<#rt::__private::NativeTangent>(#args) }
             }
         }
     }

@@ -120,8 +120,8 @@ pub enum Lanes {
 pub(super) fn lane_value(rt: &TokenStream, e: TokenStream, zmm: bool) -> TokenStream {
     match zmm {
         // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
-        true => quote!(unsafe { #rt::Zmm8::lane(#e) }),
-        false => quote!(#rt::Lanes::from(#e)),
+        true => quote!(unsafe { #rt::__private::Zmm8::lane(#e) }),
+        false => quote!(#rt::__private::Lanes::from(#e)),
     }
 }
 
@@ -166,7 +166,10 @@ impl Emitter<'_> {
         let g = self.graph;
         // A variant body's sin/cos kernel fuses as its arithmetic does (`T: Arith`).
         let kernel = match self.fusable.is_empty() {
-            true => self.rt.clone(),
+            true => {
+                let rt = self.rt;
+                quote!(#rt::__private)
+            }
             false => quote!(T),
         };
         match g.node(id) {
@@ -274,7 +277,7 @@ impl Emitter<'_> {
             return quote!(#c);
         }
         let (rt, e, l) = (self.rt, self.render(id).0, Literal::usize_unsuffixed(lane));
-        quote!(#rt::Tangent::to_array(#e)[#l])
+        quote!(#rt::__private::Tangent::to_array(#e)[#l])
     }
 
     pub(super) fn out(&self, out: &Out) -> TokenStream {
@@ -291,7 +294,7 @@ impl Emitter<'_> {
                         quote!(#v.to_array())
                     }
                     Lanes::Tangent if self.graph.const_value(*id).is_some() => {
-                        quote!(unsafe { <T as #rt::Tangent>::splat(#e) })
+                        quote!(unsafe { <T as #rt::__private::Tangent>::splat(#e) })
                     }
                     Lanes::Tangent => e,
                 }
@@ -310,7 +313,7 @@ impl Emitter<'_> {
                     }
                     None => {
                         let e = self.render(id).0;
-                        quote!(#rt::Tangent::to_array(#e))
+                        quote!(#rt::__private::Tangent::to_array(#e))
                     }
                 });
                 let cells = (0..*len).map(|j| {

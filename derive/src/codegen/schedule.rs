@@ -132,7 +132,7 @@ impl Schedule<'_> {
             (_, Some(_)) if self.graph.const_value(id).is_some() => value,
             (_, Some(l)) => {
                 let l = Literal::usize_unsuffixed(*l);
-                quote!(#rt::Tangent::to_array(#value)[#l])
+                quote!(#rt::__private::Tangent::to_array(#value)[#l])
             }
             (Lanes::Arrays, None) => {
                 let v = super::emit::lane_value(rt, value, self.zmm);
@@ -253,7 +253,9 @@ fn direction_seeds(graph: &Graph, order: &[Id], rt: &TokenStream) -> Option<Toke
     assert!(n <= lanes, "{n} directions on {lanes} lanes");
     // Opaque to the optimiser: folded, the seeds' zeros and ones would make each lane a different
     // expression. `T` is the body's tangent type, which its caller chose for this CPU.
-    Some(quote!(let dir = ::core::hint::black_box(unsafe { <T as #rt::Tangent>::units() });))
+    Some(
+        quote!(let dir = ::core::hint::black_box(unsafe { <T as #rt::__private::Tangent>::units() });),
+    )
 }
 
 /// An output leaf's index path, and the lane it takes of a tangent if it is one.
@@ -431,16 +433,16 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
     if trig_joints(graph, &order) > 0 {
         lets.push(match (lanes, fuse) {
             (Lanes::One | Lanes::Tangent, false) => {
-                quote!(let (sin_q, cos_q) = #rt::sin_cos_joints(q);)
+                quote!(let (sin_q, cos_q) = #rt::__private::sin_cos_joints(q);)
             }
             (Lanes::One | Lanes::Tangent, true) => {
                 quote!(let (sin_q, cos_q) = T::sin_cos_joints(q);)
             }
             (Lanes::X8 | Lanes::Arrays, false) => {
-                quote!(let (sin_q, cos_q) = #rt::Lanes::sin_cos_joints(&q);)
+                quote!(let (sin_q, cos_q) = #rt::__private::Lanes::sin_cos_joints(&q);)
             }
             (Lanes::X8 | Lanes::Arrays, true) if zmm => {
-                quote!(let (sin_q, cos_q) = #rt::Zmm8::sin_cos_joints(&q);)
+                quote!(let (sin_q, cos_q) = #rt::__private::Zmm8::sin_cos_joints(&q);)
             }
             (Lanes::X8 | Lanes::Arrays, true) => {
                 quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)

@@ -194,8 +194,8 @@ fn group_matrix(
     let rows = (0..n).map(|i| {
         let names: Vec<Ident> = (0..groups.len()).map(|g| format_ident!("g{}", g)).collect();
         let values = groups.iter().map(|x| match &x[i] {
-            Some(v) if negate => quote!(#rt::Tangent::to_array(-#v)),
-            Some(v) => quote!(#rt::Tangent::to_array(#v)),
+            Some(v) if negate => quote!(#rt::__private::Tangent::to_array(-#v)),
+            Some(v) => quote!(#rt::__private::Tangent::to_array(#v)),
             None => quote!([0.0f64; 4]),
         });
         let cells = (0..n).map(|j| {
@@ -252,7 +252,7 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
         let qdd = [#(#xs),*];
         let (tau_dq, tau_dqd) = { #tangents };
         // The identity's columns, opaque to the optimiser as the derivative seeds are.
-        let e = ::core::hint::black_box(unsafe { <T as #rt::Tangent>::units() });
+        let e = ::core::hint::black_box(unsafe { <T as #rt::__private::Tangent>::units() });
         #solves
         (#dq, #dqd, #inv)
     }

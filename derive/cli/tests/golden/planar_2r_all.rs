@@ -8,7 +8,7 @@ pub mod planar_2r {
     impl Planar2r {
         /// World pose of every body frame, in `BODIES` order.
         pub fn body_pose_array(q: &[f64; 2]) -> [::symdyn::Pose; 2] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let t0 = c0 * c1 - s0 * s1;
@@ -26,7 +26,7 @@ pub mod planar_2r {
         }
         /// World pose of every named frame, in `FRAMES` order.
         pub fn frame_poses(q: &[f64; 2]) -> [::symdyn::Pose; 1] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let t0 = c0 * c1 - s0 * s1;
@@ -47,7 +47,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
@@ -85,7 +85,7 @@ pub mod planar_2r {
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
             ) -> [f64; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd) }
             }
             #[cfg(
                 all(
@@ -96,14 +96,16 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd) }
         }
         /// M with θ = `NOMINAL_PARAMS` baked in.
         pub fn mass_matrix_nominal(q: &[f64; 2]) -> [[f64; 2]; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(q: &[f64; 2]) -> [[f64; 2]; 2] {
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
+                q: &[f64; 2],
+            ) -> [[f64; 2]; 2] {
                 let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let c1 = cos_q[1];
                 let t0 = T::mul_add(c1, 0.5, 0.3333333333333333);
@@ -124,7 +126,7 @@ pub mod planar_2r {
             )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2]) -> [[f64; 2]; 2] {
-                unsafe { body::<::symdyn::Avx4>(q) }
+                unsafe { body::<::symdyn::__private::Avx4>(q) }
             }
             #[cfg(
                 all(
@@ -135,14 +137,14 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q) }
         }
         /// g with θ = `NOMINAL_PARAMS` baked in.
         pub fn gravity_nominal(q: &[f64; 2]) -> [f64; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(q: &[f64; 2]) -> [f64; 2] {
+            unsafe fn body<T: ::symdyn::__private::Tangent>(q: &[f64; 2]) -> [f64; 2] {
                 let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -171,7 +173,7 @@ pub mod planar_2r {
             )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2]) -> [f64; 2] {
-                unsafe { body::<::symdyn::Avx4>(q) }
+                unsafe { body::<::symdyn::__private::Avx4>(q) }
             }
             #[cfg(
                 all(
@@ -182,7 +184,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q) }
         }
     }
     impl ::symdyn::Robot<2, 20> for Planar2r {
@@ -323,7 +325,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Arith>(
+            unsafe fn body<T: ::symdyn::__private::Arith>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
@@ -383,7 +385,7 @@ pub mod planar_2r {
                 qdd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [f64; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd, theta) }
             }
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
@@ -393,7 +395,7 @@ pub mod planar_2r {
                 qdd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [f64; 2] {
-                unsafe { body::<::symdyn::Wide>(q, qd, qdd, theta) }
+                unsafe { body::<::symdyn::__private::Wide>(q, qd, qdd, theta) }
             }
             #[cfg(target_arch = "x86_64")]
             if ::symdyn::has_avx512() {
@@ -408,7 +410,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -417,7 +419,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 2]; 2] {
@@ -435,7 +437,7 @@ pub mod planar_2r {
             )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, theta) }
             }
             #[cfg(
                 all(
@@ -446,7 +448,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -459,13 +461,13 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 2]; 2] {
                 let dir = ::core::hint::black_box(unsafe {
-                    <T as ::symdyn::Tangent>::units()
+                    <T as ::symdyn::__private::Tangent>::units()
                 });
                 let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -481,7 +483,7 @@ pub mod planar_2r {
                 [
                     {
                         let (g0,) = (
-                            ::symdyn::Tangent::to_array(
+                            ::symdyn::__private::Tangent::to_array(
                                 (t4
                                     - T::mul_add(
                                         T::mul_add(t3, theta[11], t1 * theta[10]),
@@ -493,7 +495,7 @@ pub mod planar_2r {
                         [g0[0], g0[1]]
                     },
                     {
-                        let (g0,) = (::symdyn::Tangent::to_array(t4 * 0.5),);
+                        let (g0,) = (::symdyn::__private::Tangent::to_array(t4 * 0.5),);
                         [g0[0], g0[1]]
                     },
                 ]
@@ -510,7 +512,7 @@ pub mod planar_2r {
                 qd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 2]; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, theta) }
             }
             #[cfg(
                 all(
@@ -521,7 +523,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -530,7 +532,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [f64; 2] {
@@ -557,7 +559,7 @@ pub mod planar_2r {
             )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 2], theta: &[f64; 20]) -> [f64; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, theta) }
             }
             #[cfg(
                 all(
@@ -568,7 +570,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -577,7 +579,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
@@ -619,7 +621,7 @@ pub mod planar_2r {
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
             ) -> [[f64; 20]; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd) }
             }
             #[cfg(
                 all(
@@ -630,7 +632,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -641,7 +643,7 @@ pub mod planar_2r {
             v: &[f64; 2],
             a: &[f64; 2],
         ) -> [[f64; 20]; 2] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let mut out = [[0.0f64; 20]; 2];
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -681,7 +683,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 tau: &[f64; 2],
@@ -737,7 +739,7 @@ pub mod planar_2r {
                 tau: &[f64; 2],
                 theta: &[f64; 20],
             ) -> [f64; 2] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, tau, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, tau, theta) }
             }
             #[cfg(
                 all(
@@ -748,7 +750,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, tau, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, tau, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, tau, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -762,14 +764,14 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
                 let dir = ::core::hint::black_box(unsafe {
-                    <T as ::symdyn::Tangent>::units()
+                    <T as ::symdyn::__private::Tangent>::units()
                 });
                 let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
@@ -795,7 +797,7 @@ pub mod planar_2r {
                     [
                         {
                             let (g0,) = (
-                                ::symdyn::Tangent::to_array(
+                                ::symdyn::__private::Tangent::to_array(
                                     -(T::mul_add(t8, theta[1], t7 * theta[2])
                                         + (t11
                                             + (T::mul_add(
@@ -821,14 +823,14 @@ pub mod planar_2r {
                             [g0[0], g0[1]]
                         },
                         {
-                            let (g0,) = (::symdyn::Tangent::to_array(-t11),);
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(-t11),);
                             [g0[0], g0[1]]
                         },
                     ],
                     [
                         {
                             let (g0,) = (
-                                ::symdyn::Tangent::to_array(
+                                ::symdyn::__private::Tangent::to_array(
                                     t16
                                         - T::mul_add(
                                             T::mul_add(t15, theta[11], t13 * theta[10]),
@@ -840,7 +842,7 @@ pub mod planar_2r {
                             [g0[0], g0[1]]
                         },
                         {
-                            let (g0,) = (::symdyn::Tangent::to_array(t16),);
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(t16),);
                             [g0[0], g0[1]]
                         },
                     ],
@@ -859,7 +861,7 @@ pub mod planar_2r {
                 qdd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd, theta) }
             }
             #[cfg(
                 all(
@@ -870,7 +872,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -884,7 +886,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 tau: &[f64; 2],
@@ -928,7 +930,7 @@ pub mod planar_2r {
                 let qdd = [x_0, x_1];
                 let (tau_dq, tau_dqd) = {
                     let dir = ::core::hint::black_box(unsafe {
-                        <T as ::symdyn::Tangent>::units()
+                        <T as ::symdyn::__private::Tangent>::units()
                     });
                     let (sin_q, cos_q) = T::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
@@ -991,7 +993,7 @@ pub mod planar_2r {
                     )
                 };
                 let e = ::core::hint::black_box(unsafe {
-                    <T as ::symdyn::Tangent>::units()
+                    <T as ::symdyn::__private::Tangent>::units()
                 });
                 let yq0_0 = tau_dq[0usize][0usize];
                 let yq0_1 = tau_dq[1usize][0usize] - (yq0_0 * l_1_0);
@@ -1008,31 +1010,39 @@ pub mod planar_2r {
                 (
                     [
                         {
-                            let (g0,) = (::symdyn::Tangent::to_array(-xq0_0),);
+                            let (g0,) = (
+                                ::symdyn::__private::Tangent::to_array(-xq0_0),
+                            );
                             [g0[0usize], g0[1usize]]
                         },
                         {
-                            let (g0,) = (::symdyn::Tangent::to_array(-xq0_1),);
-                            [g0[0usize], g0[1usize]]
-                        },
-                    ],
-                    [
-                        {
-                            let (g0,) = (::symdyn::Tangent::to_array(-xv0_0),);
-                            [g0[0usize], g0[1usize]]
-                        },
-                        {
-                            let (g0,) = (::symdyn::Tangent::to_array(-xv0_1),);
+                            let (g0,) = (
+                                ::symdyn::__private::Tangent::to_array(-xq0_1),
+                            );
                             [g0[0usize], g0[1usize]]
                         },
                     ],
                     [
                         {
-                            let (g0,) = (::symdyn::Tangent::to_array(xm0_0),);
+                            let (g0,) = (
+                                ::symdyn::__private::Tangent::to_array(-xv0_0),
+                            );
                             [g0[0usize], g0[1usize]]
                         },
                         {
-                            let (g0,) = (::symdyn::Tangent::to_array(xm0_1),);
+                            let (g0,) = (
+                                ::symdyn::__private::Tangent::to_array(-xv0_1),
+                            );
+                            [g0[0usize], g0[1usize]]
+                        },
+                    ],
+                    [
+                        {
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(xm0_0),);
+                            [g0[0usize], g0[1usize]]
+                        },
+                        {
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(xm0_1),);
                             [g0[0usize], g0[1usize]]
                         },
                     ],
@@ -1051,7 +1061,7 @@ pub mod planar_2r {
                 tau: &[f64; 2],
                 theta: &[f64; 20],
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2], [[f64; 2]; 2]) {
-                unsafe { body::<::symdyn::Avx4>(q, qd, tau, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, tau, theta) }
             }
             #[cfg(
                 all(
@@ -1062,7 +1072,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, tau, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, tau, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, tau, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1076,7 +1086,7 @@ pub mod planar_2r {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 2],
                 qd: &[f64; 2],
                 qdd: &[f64; 2],
@@ -1084,7 +1094,7 @@ pub mod planar_2r {
             ) -> ::symdyn::AllTerms<2> {
                 let (mass, coriolis, gravity, tau) = {
                     let dir = ::core::hint::black_box(unsafe {
-                        <T as ::symdyn::Tangent>::units()
+                        <T as ::symdyn::__private::Tangent>::units()
                     });
                     let (sin_q, cos_q) = T::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
@@ -1122,7 +1132,7 @@ pub mod planar_2r {
                         [
                             {
                                 let (g0,) = (
-                                    ::symdyn::Tangent::to_array(
+                                    ::symdyn::__private::Tangent::to_array(
                                         (t20
                                             - T::mul_add(
                                                 T::mul_add(t19, theta[11], t17 * theta[10]),
@@ -1134,7 +1144,9 @@ pub mod planar_2r {
                                 [g0[0], g0[1]]
                             },
                             {
-                                let (g0,) = (::symdyn::Tangent::to_array(t20 * 0.5),);
+                                let (g0,) = (
+                                    ::symdyn::__private::Tangent::to_array(t20 * 0.5),
+                                );
                                 [g0[0], g0[1]]
                             },
                         ],
@@ -1189,7 +1201,7 @@ pub mod planar_2r {
                 qdd: &[f64; 2],
                 theta: &[f64; 20],
             ) -> ::symdyn::AllTerms<2> {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd, theta) }
             }
             #[cfg(
                 all(
@@ -1200,7 +1212,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1220,7 +1232,7 @@ pub mod planar_2r {
         fn frame_jacobian(frame: usize, q: &[f64; 2]) -> [[f64; 2]; 6] {
             match frame {
                 0 => {
-                    let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+                    let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = c0 + (c0 * c1 - s0 * s1);
@@ -1245,7 +1257,7 @@ pub mod planar_2r {
                     ]
                 }
                 2 => {
-                    let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+                    let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     [
                         [-s0, 0.0],
@@ -1267,7 +1279,7 @@ pub mod planar_2r {
         fn frame_velocity(frame: usize, q: &[f64; 2], qd: &[f64; 2]) -> [f64; 6] {
             match frame {
                 0 => {
-                    let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+                    let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = c0 + (c0 * c1 - s0 * s1);
@@ -1283,7 +1295,7 @@ pub mod planar_2r {
                 }
                 1 => [0.0, 0.0, 0.0, 0.0, 0.0, qd[0]],
                 2 => {
-                    let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+                    let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     [-(qd[0] * s0), qd[0] * c0, 0.0, 0.0, 0.0, qd[0] + qd[1]]
                 }
@@ -1302,7 +1314,7 @@ pub mod planar_2r {
         ) -> [f64; 6] {
             match frame {
                 0 => {
-                    let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+                    let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = c0 * c1 - s0 * s1;
@@ -1322,7 +1334,7 @@ pub mod planar_2r {
                 }
                 1 => [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 2 => {
-                    let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+                    let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     [
                         -(qd[0] * (qd[0] * c0)),
@@ -1372,7 +1384,7 @@ pub mod planar_2r {
             "link2.izz",
         ];
         fn base_regressor(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 6]; 2] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let t0 = s0 * 9.81;
@@ -1415,7 +1427,7 @@ pub mod planar_2r {
             v: &[f64; 2],
             a: &[f64; 2],
         ) -> [[f64; 6]; 2] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let t0 = s0 * 9.81;
@@ -1452,16 +1464,16 @@ pub mod planar_2r {
             theta: &[f64; 20],
         ) -> [[f64; 8]; 2] {
             #[inline(always)]
-            fn lanes<const L: usize, T: ::symdyn::Arith>(
+            fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
                 qd: &[[f64; L]; 2],
                 qdd: &[[f64; L]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; L]; 2] {
                 let (q, qd, qdd) = (
-                    ::symdyn::Lanes::rows(q),
-                    ::symdyn::Lanes::rows(qd),
-                    ::symdyn::Lanes::rows(qdd),
+                    ::symdyn::__private::Lanes::rows(q),
+                    ::symdyn::__private::Lanes::rows(qd),
+                    ::symdyn::__private::Lanes::rows(qdd),
                 );
                 let (sin_q, cos_q) = T::sin_cos_lanes(&q);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
@@ -1481,7 +1493,7 @@ pub mod planar_2r {
                     -T::mul_add(t5, theta[11], t4 * theta[12]),
                 );
                 [
-                    ::symdyn::Lanes::from(
+                    ::symdyn::__private::Lanes::from(
                             T::mul_add(
                                 qdd[0],
                                 theta[9],
@@ -1504,7 +1516,7 @@ pub mod planar_2r {
                                     )),
                         )
                         .to_array(),
-                    ::symdyn::Lanes::from(t9).to_array(),
+                    ::symdyn::__private::Lanes::from(t9).to_array(),
                 ]
             }
             #[cfg(target_arch = "x86_64")]
@@ -1517,14 +1529,14 @@ pub mod planar_2r {
             ) -> [[f64; 8]; 2] {
                 #[allow(dead_code)]
                 const L: usize = 8;
-                type T = ::symdyn::Fused;
-                use ::symdyn::Arith as _;
+                type T = ::symdyn::__private::Fused;
+                use ::symdyn::__private::Arith as _;
                 let (q, qd, qdd) = (
-                    unsafe { ::symdyn::Zmm8::rows(q) },
-                    unsafe { ::symdyn::Zmm8::rows(qd) },
-                    unsafe { ::symdyn::Zmm8::rows(qdd) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(q) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(qd) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(qdd) },
                 );
-                let (sin_q, cos_q) = ::symdyn::Zmm8::sin_cos_joints(&q);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
@@ -1543,7 +1555,7 @@ pub mod planar_2r {
                 );
                 [
                     unsafe {
-                        ::symdyn::Zmm8::lane(
+                        ::symdyn::__private::Zmm8::lane(
                             T::mul_add(
                                 qdd[0],
                                 theta[9],
@@ -1567,7 +1579,7 @@ pub mod planar_2r {
                         )
                     }
                         .to_array(),
-                    unsafe { ::symdyn::Zmm8::lane(t9) }.to_array(),
+                    unsafe { ::symdyn::__private::Zmm8::lane(t9) }.to_array(),
                 ]
             }
             #[cfg(target_arch = "x86_64")]
@@ -1575,7 +1587,7 @@ pub mod planar_2r {
                 return unsafe { all_avx512(q, qd, qdd, theta) };
             }
             #[inline(always)]
-            fn groups<const M: usize, T: ::symdyn::Arith>(
+            fn groups<const M: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; 8]; 2],
                 qd: &[[f64; 8]; 2],
                 qdd: &[[f64; 8]; 2],
@@ -1586,12 +1598,12 @@ pub mod planar_2r {
                     M,
                     T,
                 >(
-                    &::symdyn::lane_group::<M, 2>(q, 0),
-                    &::symdyn::lane_group::<M, 2>(qd, 0),
-                    &::symdyn::lane_group::<M, 2>(qdd, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(q, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(qd, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(qdd, 0),
                     theta,
                 );
-                ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
+                ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
             #[cfg(
@@ -1607,7 +1619,7 @@ pub mod planar_2r {
                 qdd: &[[f64; 8]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 8]; 2] {
-                groups::<8, ::symdyn::Fused>(q, qd, qdd, theta)
+                groups::<8, ::symdyn::__private::Fused>(q, qd, qdd, theta)
             }
             #[cfg(
                 all(
@@ -1618,33 +1630,33 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, qd, qdd, theta) };
             }
-            groups::<8, ::symdyn::NativeArith>(q, qd, qdd, theta)
+            groups::<8, ::symdyn::__private::NativeArith>(q, qd, qdd, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrixX8<2, 20> for Planar2r {
         fn mass_matrix_x8(q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[[f64; 8]; 2]; 2] {
             #[inline(always)]
-            fn lanes<const L: usize, T: ::symdyn::Arith>(
+            fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
                 theta: &[f64; 20],
             ) -> [[[f64; L]; 2]; 2] {
-                let (q,) = (::symdyn::Lanes::rows(q),);
+                let (q,) = (::symdyn::__private::Lanes::rows(q),);
                 let (sin_q, cos_q) = T::sin_cos_lanes(&q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
                 let t1 = theta[19] + t0;
                 [
                     [
-                        ::symdyn::Lanes::from(
+                        ::symdyn::__private::Lanes::from(
                                 theta[9] + (theta[19] + (t0 + (theta[10] + t0))),
                             )
                             .to_array(),
-                        ::symdyn::Lanes::from(t1).to_array(),
+                        ::symdyn::__private::Lanes::from(t1).to_array(),
                     ],
                     [
-                        ::symdyn::Lanes::from(t1).to_array(),
-                        ::symdyn::Lanes::from(theta[19]).to_array(),
+                        ::symdyn::__private::Lanes::from(t1).to_array(),
+                        ::symdyn::__private::Lanes::from(theta[19]).to_array(),
                     ],
                 ]
             }
@@ -1656,26 +1668,26 @@ pub mod planar_2r {
             ) -> [[[f64; 8]; 2]; 2] {
                 #[allow(dead_code)]
                 const L: usize = 8;
-                type T = ::symdyn::Fused;
-                use ::symdyn::Arith as _;
-                let (q,) = (unsafe { ::symdyn::Zmm8::rows(q) },);
-                let (sin_q, cos_q) = ::symdyn::Zmm8::sin_cos_joints(&q);
+                type T = ::symdyn::__private::Fused;
+                use ::symdyn::__private::Arith as _;
+                let (q,) = (unsafe { ::symdyn::__private::Zmm8::rows(q) },);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
                 let t1 = theta[19] + t0;
                 [
                     [
                         unsafe {
-                            ::symdyn::Zmm8::lane(
+                            ::symdyn::__private::Zmm8::lane(
                                 theta[9] + (theta[19] + (t0 + (theta[10] + t0))),
                             )
                         }
                             .to_array(),
-                        unsafe { ::symdyn::Zmm8::lane(t1) }.to_array(),
+                        unsafe { ::symdyn::__private::Zmm8::lane(t1) }.to_array(),
                     ],
                     [
-                        unsafe { ::symdyn::Zmm8::lane(t1) }.to_array(),
-                        unsafe { ::symdyn::Zmm8::lane(theta[19]) }.to_array(),
+                        unsafe { ::symdyn::__private::Zmm8::lane(t1) }.to_array(),
+                        unsafe { ::symdyn::__private::Zmm8::lane(theta[19]) }.to_array(),
                     ],
                 ]
             }
@@ -1684,13 +1696,16 @@ pub mod planar_2r {
                 return unsafe { all_avx512(q, theta) };
             }
             #[inline(always)]
-            fn groups<const M: usize, T: ::symdyn::Arith>(
+            fn groups<const M: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; 8]; 2],
                 theta: &[f64; 20],
             ) -> [[[f64; 8]; 2]; 2] {
                 let mut out = [[[0.0f64; 8]; 2]; 2];
-                let group = lanes::<M, T>(&::symdyn::lane_group::<M, 2>(q, 0), theta);
-                ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
+                let group = lanes::<
+                    M,
+                    T,
+                >(&::symdyn::__private::lane_group::<M, 2>(q, 0), theta);
+                ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
             #[cfg(
@@ -1704,7 +1719,7 @@ pub mod planar_2r {
                 q: &[[f64; 8]; 2],
                 theta: &[f64; 20],
             ) -> [[[f64; 8]; 2]; 2] {
-                groups::<8, ::symdyn::Fused>(q, theta)
+                groups::<8, ::symdyn::__private::Fused>(q, theta)
             }
             #[cfg(
                 all(
@@ -1715,18 +1730,18 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, theta) };
             }
-            groups::<8, ::symdyn::NativeArith>(q, theta)
+            groups::<8, ::symdyn::__private::NativeArith>(q, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::GravityX8<2, 20> for Planar2r {
         fn gravity_x8(q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[f64; 8]; 2] {
             #[inline(always)]
-            fn lanes<const L: usize, T: ::symdyn::Arith>(
+            fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; L]; 2] {
-                let (q,) = (::symdyn::Lanes::rows(q),);
+                let (q,) = (::symdyn::__private::Lanes::rows(q),);
                 let (sin_q, cos_q) = T::sin_cos_lanes(&q);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -1736,13 +1751,13 @@ pub mod planar_2r {
                 let t3 = T::mul_add(s1, t0, -(c1 * t1));
                 let t4 = T::mul_add(theta[11], t3, theta[12] * t2);
                 [
-                    ::symdyn::Lanes::from(
+                    ::symdyn::__private::Lanes::from(
                             T::mul_add(t1, theta[1], -(t0 * theta[2]))
                                 - (t4
                                     - T::mul_add(s1, theta[10] * t2, -(c1 * (theta[10] * t3)))),
                         )
                         .to_array(),
-                    ::symdyn::Lanes::from(-t4).to_array(),
+                    ::symdyn::__private::Lanes::from(-t4).to_array(),
                 ]
             }
             #[cfg(target_arch = "x86_64")]
@@ -1750,10 +1765,10 @@ pub mod planar_2r {
             unsafe fn all_avx512(q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[f64; 8]; 2] {
                 #[allow(dead_code)]
                 const L: usize = 8;
-                type T = ::symdyn::Fused;
-                use ::symdyn::Arith as _;
-                let (q,) = (unsafe { ::symdyn::Zmm8::rows(q) },);
-                let (sin_q, cos_q) = ::symdyn::Zmm8::sin_cos_joints(&q);
+                type T = ::symdyn::__private::Fused;
+                use ::symdyn::__private::Arith as _;
+                let (q,) = (unsafe { ::symdyn::__private::Zmm8::rows(q) },);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
@@ -1763,14 +1778,14 @@ pub mod planar_2r {
                 let t4 = T::mul_add(theta[11], t3, theta[12] * t2);
                 [
                     unsafe {
-                        ::symdyn::Zmm8::lane(
+                        ::symdyn::__private::Zmm8::lane(
                             T::mul_add(t1, theta[1], -(t0 * theta[2]))
                                 - (t4
                                     - T::mul_add(s1, theta[10] * t2, -(c1 * (theta[10] * t3)))),
                         )
                     }
                         .to_array(),
-                    unsafe { ::symdyn::Zmm8::lane(-t4) }.to_array(),
+                    unsafe { ::symdyn::__private::Zmm8::lane(-t4) }.to_array(),
                 ]
             }
             #[cfg(target_arch = "x86_64")]
@@ -1778,13 +1793,16 @@ pub mod planar_2r {
                 return unsafe { all_avx512(q, theta) };
             }
             #[inline(always)]
-            fn groups<const M: usize, T: ::symdyn::Arith>(
+            fn groups<const M: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; 8]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 8]; 2] {
                 let mut out = [[0.0f64; 8]; 2];
-                let group = lanes::<M, T>(&::symdyn::lane_group::<M, 2>(q, 0), theta);
-                ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
+                let group = lanes::<
+                    M,
+                    T,
+                >(&::symdyn::__private::lane_group::<M, 2>(q, 0), theta);
+                ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
             #[cfg(
@@ -1798,7 +1816,7 @@ pub mod planar_2r {
                 q: &[[f64; 8]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 8]; 2] {
-                groups::<8, ::symdyn::Fused>(q, theta)
+                groups::<8, ::symdyn::__private::Fused>(q, theta)
             }
             #[cfg(
                 all(
@@ -1809,7 +1827,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, theta) };
             }
-            groups::<8, ::symdyn::NativeArith>(q, theta)
+            groups::<8, ::symdyn::__private::NativeArith>(q, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1821,16 +1839,16 @@ pub mod planar_2r {
             theta: &[f64; 20],
         ) -> [[f64; 8]; 2] {
             #[inline(always)]
-            fn lanes<const L: usize, T: ::symdyn::Arith>(
+            fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
                 qd: &[[f64; L]; 2],
                 tau: &[[f64; L]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; L]; 2] {
                 let (q, qd, tau) = (
-                    ::symdyn::Lanes::rows(q),
-                    ::symdyn::Lanes::rows(qd),
-                    ::symdyn::Lanes::rows(tau),
+                    ::symdyn::__private::Lanes::rows(q),
+                    ::symdyn::__private::Lanes::rows(qd),
+                    ::symdyn::__private::Lanes::rows(tau),
                 );
                 let [m_0_0, m_1_0, m_1_1, h_0, h_1] = {
                     let (sin_q, cos_q) = T::sin_cos_lanes(&q);
@@ -1846,12 +1864,12 @@ pub mod planar_2r {
                     let t7 = T::mul_add(s1, t2, -(c1 * t1));
                     let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
                     [
-                        ::symdyn::Lanes::from(
+                        ::symdyn::__private::Lanes::from(
                             theta[9] + (theta[19] + (t5 + (theta[10] + t5))),
                         ),
-                        ::symdyn::Lanes::from(theta[19] + t5),
-                        ::symdyn::Lanes::from(theta[19]),
-                        ::symdyn::Lanes::from(
+                        ::symdyn::__private::Lanes::from(theta[19] + t5),
+                        ::symdyn::__private::Lanes::from(theta[19]),
+                        ::symdyn::__private::Lanes::from(
                             T::mul_add(t1, theta[1], -(t0 * theta[2]))
                                 - (t8
                                     + T::mul_add(
@@ -1860,7 +1878,7 @@ pub mod planar_2r {
                                         c1 * T::mul_add(theta[12], t4, theta[10] * t7),
                                     )),
                         ),
-                        ::symdyn::Lanes::from(-t8),
+                        ::symdyn::__private::Lanes::from(-t8),
                     ]
                 };
                 let dinv_0 = 1.0 / (m_0_0);
@@ -1883,15 +1901,15 @@ pub mod planar_2r {
             ) -> [[f64; 8]; 2] {
                 #[allow(dead_code)]
                 const L: usize = 8;
-                type T = ::symdyn::Fused;
-                use ::symdyn::Arith as _;
+                type T = ::symdyn::__private::Fused;
+                use ::symdyn::__private::Arith as _;
                 let (q, qd, tau) = (
-                    unsafe { ::symdyn::Zmm8::rows(q) },
-                    unsafe { ::symdyn::Zmm8::rows(qd) },
-                    unsafe { ::symdyn::Zmm8::rows(tau) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(q) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(qd) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(tau) },
                 );
                 let [m_0_0, m_1_0, m_1_1, h_0, h_1] = {
-                    let (sin_q, cos_q) = ::symdyn::Zmm8::sin_cos_joints(&q);
+                    let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = s0 * 9.81;
@@ -1905,14 +1923,14 @@ pub mod planar_2r {
                     let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
                     [
                         unsafe {
-                            ::symdyn::Zmm8::lane(
+                            ::symdyn::__private::Zmm8::lane(
                                 theta[9] + (theta[19] + (t5 + (theta[10] + t5))),
                             )
                         },
-                        unsafe { ::symdyn::Zmm8::lane(theta[19] + t5) },
-                        unsafe { ::symdyn::Zmm8::lane(theta[19]) },
+                        unsafe { ::symdyn::__private::Zmm8::lane(theta[19] + t5) },
+                        unsafe { ::symdyn::__private::Zmm8::lane(theta[19]) },
                         unsafe {
-                            ::symdyn::Zmm8::lane(
+                            ::symdyn::__private::Zmm8::lane(
                                 T::mul_add(t1, theta[1], -(t0 * theta[2]))
                                     - (t8
                                         + T::mul_add(
@@ -1922,7 +1940,7 @@ pub mod planar_2r {
                                         )),
                             )
                         },
-                        unsafe { ::symdyn::Zmm8::lane(-t8) },
+                        unsafe { ::symdyn::__private::Zmm8::lane(-t8) },
                     ]
                 };
                 let dinv_0 = 1.0 / (m_0_0);
@@ -1940,7 +1958,7 @@ pub mod planar_2r {
                 return unsafe { all_avx512(q, qd, tau, theta) };
             }
             #[inline(always)]
-            fn groups<const M: usize, T: ::symdyn::Arith>(
+            fn groups<const M: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; 8]; 2],
                 qd: &[[f64; 8]; 2],
                 tau: &[[f64; 8]; 2],
@@ -1951,12 +1969,12 @@ pub mod planar_2r {
                     M,
                     T,
                 >(
-                    &::symdyn::lane_group::<M, 2>(q, 0),
-                    &::symdyn::lane_group::<M, 2>(qd, 0),
-                    &::symdyn::lane_group::<M, 2>(tau, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(q, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(qd, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(tau, 0),
                     theta,
                 );
-                ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
+                ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
             #[cfg(
@@ -1972,7 +1990,7 @@ pub mod planar_2r {
                 tau: &[[f64; 8]; 2],
                 theta: &[f64; 20],
             ) -> [[f64; 8]; 2] {
-                groups::<8, ::symdyn::Fused>(q, qd, tau, theta)
+                groups::<8, ::symdyn::__private::Fused>(q, qd, tau, theta)
             }
             #[cfg(
                 all(
@@ -1983,7 +2001,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, qd, tau, theta) };
             }
-            groups::<8, ::symdyn::NativeArith>(q, qd, tau, theta)
+            groups::<8, ::symdyn::__private::NativeArith>(q, qd, tau, theta)
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1994,43 +2012,47 @@ pub mod planar_2r {
             qdd: &[[f64; 8]; 2],
         ) -> [[[f64; 8]; 20]; 2] {
             #[inline(always)]
-            fn lanes<const L: usize, T: ::symdyn::Arith>(
+            fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
                 qd: &[[f64; L]; 2],
                 qdd: &[[f64; L]; 2],
             ) -> [[[f64; L]; 20]; 2] {
                 let (q, qd, qdd) = (
-                    ::symdyn::Lanes::rows(q),
-                    ::symdyn::Lanes::rows(qd),
-                    ::symdyn::Lanes::rows(qdd),
+                    ::symdyn::__private::Lanes::rows(q),
+                    ::symdyn::__private::Lanes::rows(qd),
+                    ::symdyn::__private::Lanes::rows(qdd),
                 );
                 let (sin_q, cos_q) = T::sin_cos_lanes(&q);
                 let mut out = [[[0.0f64; L]; 20]; 2];
-                out[0][9] = ::symdyn::Lanes::from(qdd[0]).to_array();
+                out[0][9] = ::symdyn::__private::Lanes::from(qdd[0]).to_array();
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
                 let t1 = c0 * 9.81;
-                out[0][1] = ::symdyn::Lanes::from(t1).to_array();
+                out[0][1] = ::symdyn::__private::Lanes::from(t1).to_array();
                 let t2 = t0 - qd[0] * qd[0];
                 let t3 = qdd[0] + t1;
                 let t4 = T::mul_add(c1, t2, s1 * t3);
                 let t5 = T::mul_add(s1, t2, -(c1 * t3));
-                out[1][11] = ::symdyn::Lanes::from(-t5).to_array();
+                out[1][11] = ::symdyn::__private::Lanes::from(-t5).to_array();
                 let t6 = qd[0] + qd[1];
                 let t7 = qdd[0] + qdd[1];
-                out[0][19] = ::symdyn::Lanes::from(t7).to_array();
-                out[1][19] = ::symdyn::Lanes::from(t7).to_array();
+                out[0][19] = ::symdyn::__private::Lanes::from(t7).to_array();
+                out[1][19] = ::symdyn::__private::Lanes::from(t7).to_array();
                 let t8 = t6 * t6;
-                out[0][2] = ::symdyn::Lanes::from(-t0).to_array();
-                out[1][12] = ::symdyn::Lanes::from(-t4).to_array();
-                out[0][11] = ::symdyn::Lanes::from(
+                out[0][2] = ::symdyn::__private::Lanes::from(-t0).to_array();
+                out[1][12] = ::symdyn::__private::Lanes::from(-t4).to_array();
+                out[0][11] = ::symdyn::__private::Lanes::from(
                         -(t5 + T::mul_add(s1, t8, -(c1 * t7))),
                     )
                     .to_array();
-                out[0][12] = ::symdyn::Lanes::from(-(t4 + T::mul_add(s1, t7, c1 * t8)))
+                out[0][12] = ::symdyn::__private::Lanes::from(
+                        -(t4 + T::mul_add(s1, t7, c1 * t8)),
+                    )
                     .to_array();
-                out[0][10] = ::symdyn::Lanes::from(T::mul_add(s1, t4, -(c1 * t5)))
+                out[0][10] = ::symdyn::__private::Lanes::from(
+                        T::mul_add(s1, t4, -(c1 * t5)),
+                    )
                     .to_array();
                 out
             }
@@ -2043,43 +2065,46 @@ pub mod planar_2r {
             ) -> [[[f64; 8]; 20]; 2] {
                 #[allow(dead_code)]
                 const L: usize = 8;
-                type T = ::symdyn::Fused;
-                use ::symdyn::Arith as _;
+                type T = ::symdyn::__private::Fused;
+                use ::symdyn::__private::Arith as _;
                 let (q, qd, qdd) = (
-                    unsafe { ::symdyn::Zmm8::rows(q) },
-                    unsafe { ::symdyn::Zmm8::rows(qd) },
-                    unsafe { ::symdyn::Zmm8::rows(qdd) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(q) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(qd) },
+                    unsafe { ::symdyn::__private::Zmm8::rows(qdd) },
                 );
-                let (sin_q, cos_q) = ::symdyn::Zmm8::sin_cos_joints(&q);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
                 let mut out = [[[0.0f64; L]; 20]; 2];
-                out[0][9] = unsafe { ::symdyn::Zmm8::lane(qdd[0]) }.to_array();
+                out[0][9] = unsafe { ::symdyn::__private::Zmm8::lane(qdd[0]) }
+                    .to_array();
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
                 let t1 = c0 * 9.81;
-                out[0][1] = unsafe { ::symdyn::Zmm8::lane(t1) }.to_array();
+                out[0][1] = unsafe { ::symdyn::__private::Zmm8::lane(t1) }.to_array();
                 let t2 = t0 - qd[0] * qd[0];
                 let t3 = qdd[0] + t1;
                 let t4 = T::mul_add(c1, t2, s1 * t3);
                 let t5 = T::mul_add(s1, t2, -(c1 * t3));
-                out[1][11] = unsafe { ::symdyn::Zmm8::lane(-t5) }.to_array();
+                out[1][11] = unsafe { ::symdyn::__private::Zmm8::lane(-t5) }.to_array();
                 let t6 = qd[0] + qd[1];
                 let t7 = qdd[0] + qdd[1];
-                out[0][19] = unsafe { ::symdyn::Zmm8::lane(t7) }.to_array();
-                out[1][19] = unsafe { ::symdyn::Zmm8::lane(t7) }.to_array();
+                out[0][19] = unsafe { ::symdyn::__private::Zmm8::lane(t7) }.to_array();
+                out[1][19] = unsafe { ::symdyn::__private::Zmm8::lane(t7) }.to_array();
                 let t8 = t6 * t6;
-                out[0][2] = unsafe { ::symdyn::Zmm8::lane(-t0) }.to_array();
-                out[1][12] = unsafe { ::symdyn::Zmm8::lane(-t4) }.to_array();
+                out[0][2] = unsafe { ::symdyn::__private::Zmm8::lane(-t0) }.to_array();
+                out[1][12] = unsafe { ::symdyn::__private::Zmm8::lane(-t4) }.to_array();
                 out[0][11] = unsafe {
-                    ::symdyn::Zmm8::lane(-(t5 + T::mul_add(s1, t8, -(c1 * t7))))
+                    ::symdyn::__private::Zmm8::lane(
+                        -(t5 + T::mul_add(s1, t8, -(c1 * t7))),
+                    )
                 }
                     .to_array();
                 out[0][12] = unsafe {
-                    ::symdyn::Zmm8::lane(-(t4 + T::mul_add(s1, t7, c1 * t8)))
+                    ::symdyn::__private::Zmm8::lane(-(t4 + T::mul_add(s1, t7, c1 * t8)))
                 }
                     .to_array();
                 out[0][10] = unsafe {
-                    ::symdyn::Zmm8::lane(T::mul_add(s1, t4, -(c1 * t5)))
+                    ::symdyn::__private::Zmm8::lane(T::mul_add(s1, t4, -(c1 * t5)))
                 }
                     .to_array();
                 out
@@ -2089,7 +2114,7 @@ pub mod planar_2r {
                 return unsafe { all_avx512(q, qd, qdd) };
             }
             #[inline(always)]
-            fn groups<const M: usize, T: ::symdyn::Arith>(
+            fn groups<const M: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; 8]; 2],
                 qd: &[[f64; 8]; 2],
                 qdd: &[[f64; 8]; 2],
@@ -2099,11 +2124,11 @@ pub mod planar_2r {
                     M,
                     T,
                 >(
-                    &::symdyn::lane_group::<M, 2>(q, 0),
-                    &::symdyn::lane_group::<M, 2>(qd, 0),
-                    &::symdyn::lane_group::<M, 2>(qdd, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(q, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(qd, 0),
+                    &::symdyn::__private::lane_group::<M, 2>(qdd, 0),
                 );
-                ::symdyn::PutLanes::put_lanes(&mut out, &group, 0);
+                ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
             #[cfg(
@@ -2118,7 +2143,7 @@ pub mod planar_2r {
                 qd: &[[f64; 8]; 2],
                 qdd: &[[f64; 8]; 2],
             ) -> [[[f64; 8]; 20]; 2] {
-                groups::<8, ::symdyn::Fused>(q, qd, qdd)
+                groups::<8, ::symdyn::__private::Fused>(q, qd, qdd)
             }
             #[cfg(
                 all(
@@ -2129,7 +2154,7 @@ pub mod planar_2r {
             if ::symdyn::has_avx2() {
                 return unsafe { groups_avx2(q, qd, qdd) };
             }
-            groups::<8, ::symdyn::NativeArith>(q, qd, qdd)
+            groups::<8, ::symdyn::__private::NativeArith>(q, qd, qdd)
         }
     }
 }

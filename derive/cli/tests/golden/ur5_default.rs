@@ -8,7 +8,7 @@ pub mod ur5 {
     impl Ur5 {
         /// World pose of every body frame, in `BODIES` order.
         pub fn body_pose_array(q: &[f64; 6]) -> [::symdyn::Pose; 6] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let (s2, c2) = (sin_q[2], cos_q[2]);
@@ -82,7 +82,7 @@ pub mod ur5 {
         }
         /// World pose of every named frame, in `FRAMES` order.
         pub fn frame_poses(q: &[f64; 6]) -> [::symdyn::Pose; 1] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let (s2, c2) = (sin_q[2], cos_q[2]);
@@ -471,7 +471,7 @@ pub mod ur5 {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 6],
                 qd: &[f64; 6],
                 qdd: &[f64; 6],
@@ -968,7 +968,7 @@ pub mod ur5 {
                 qdd: &[f64; 6],
                 theta: &[f64; 60],
             ) -> [f64; 6] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd, theta) }
             }
             #[cfg(
                 all(
@@ -979,7 +979,7 @@ pub mod ur5 {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -988,7 +988,7 @@ pub mod ur5 {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 6],
                 theta: &[f64; 60],
             ) -> [[f64; 6]; 6] {
@@ -1187,7 +1187,7 @@ pub mod ur5 {
             )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 6], theta: &[f64; 60]) -> [[f64; 6]; 6] {
-                unsafe { body::<::symdyn::Avx4>(q, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, theta) }
             }
             #[cfg(
                 all(
@@ -1198,7 +1198,7 @@ pub mod ur5 {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1211,13 +1211,13 @@ pub mod ur5 {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 6],
                 qd: &[f64; 6],
                 theta: &[f64; 60],
             ) -> [[f64; 6]; 6] {
                 let dir = ::core::hint::black_box(unsafe {
-                    <T as ::symdyn::Tangent>::units()
+                    <T as ::symdyn::__private::Tangent>::units()
                 });
                 let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -1698,7 +1698,7 @@ pub mod ur5 {
                 [
                     {
                         let (g0, g1) = (
-                            ::symdyn::Tangent::to_array(
+                            ::symdyn::__private::Tangent::to_array(
                                 -(T::mul_add(
                                     T::mul_add(
                                         t21,
@@ -1742,7 +1742,7 @@ pub mod ur5 {
                                         )) * c1),
                                 ) * 0.5),
                             ),
-                            ::symdyn::Tangent::to_array(
+                            ::symdyn::__private::Tangent::to_array(
                                 T::mul_add(
                                     T::mul_add(t177, c2, -(t178 * s2)),
                                     s1,
@@ -1755,7 +1755,7 @@ pub mod ur5 {
                     },
                     {
                         let (g0, g1) = (
-                            ::symdyn::Tangent::to_array(
+                            ::symdyn::__private::Tangent::to_array(
                                 (T::mul_add(
                                     t25 - t26,
                                     theta[15],
@@ -1787,7 +1787,7 @@ pub mod ur5 {
                                         t136,
                                     )) * 0.5,
                             ),
-                            ::symdyn::Tangent::to_array(
+                            ::symdyn::__private::Tangent::to_array(
                                 T::mul_add(
                                     T::mul_add(
                                         T::mul_add(t171, c3, -(t168 * s3)),
@@ -1803,29 +1803,29 @@ pub mod ur5 {
                     },
                     {
                         let (g0, g1) = (
-                            ::symdyn::Tangent::to_array(t136 * 0.5),
-                            ::symdyn::Tangent::to_array(t179 * 0.5),
+                            ::symdyn::__private::Tangent::to_array(t136 * 0.5),
+                            ::symdyn::__private::Tangent::to_array(t179 * 0.5),
                         );
                         [g0[0], g0[1], g0[2], g0[3], g1[0], g1[1]]
                     },
                     {
                         let (g0, g1) = (
-                            ::symdyn::Tangent::to_array(t132 * 0.5),
-                            ::symdyn::Tangent::to_array(t173 * 0.5),
+                            ::symdyn::__private::Tangent::to_array(t132 * 0.5),
+                            ::symdyn::__private::Tangent::to_array(t173 * 0.5),
                         );
                         [g0[0], g0[1], g0[2], g0[3], g1[0], g1[1]]
                     },
                     {
                         let (g0, g1) = (
-                            ::symdyn::Tangent::to_array(t125 * 0.5),
-                            ::symdyn::Tangent::to_array(-(t165 * 0.5)),
+                            ::symdyn::__private::Tangent::to_array(t125 * 0.5),
+                            ::symdyn::__private::Tangent::to_array(-(t165 * 0.5)),
                         );
                         [g0[0], g0[1], g0[2], g0[3], g1[0], g1[1]]
                     },
                     {
                         let (g0, g1) = (
-                            ::symdyn::Tangent::to_array(t118 * 0.5),
-                            ::symdyn::Tangent::to_array(-(t163 * 0.5)),
+                            ::symdyn::__private::Tangent::to_array(t118 * 0.5),
+                            ::symdyn::__private::Tangent::to_array(-(t163 * 0.5)),
                         );
                         [g0[0], g0[1], g0[2], g0[3], g1[0], g1[1]]
                     },
@@ -1843,7 +1843,7 @@ pub mod ur5 {
                 qd: &[f64; 6],
                 theta: &[f64; 60],
             ) -> [[f64; 6]; 6] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, theta) }
             }
             #[cfg(
                 all(
@@ -1854,7 +1854,7 @@ pub mod ur5 {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1863,7 +1863,7 @@ pub mod ur5 {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 6],
                 theta: &[f64; 60],
             ) -> [f64; 6] {
@@ -1955,7 +1955,7 @@ pub mod ur5 {
             )]
             #[target_feature(enable = "avx2,fma")]
             unsafe fn body_avx2(q: &[f64; 6], theta: &[f64; 60]) -> [f64; 6] {
-                unsafe { body::<::symdyn::Avx4>(q, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, theta) }
             }
             #[cfg(
                 all(
@@ -1966,7 +1966,7 @@ pub mod ur5 {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -1975,7 +1975,7 @@ pub mod ur5 {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 6],
                 qd: &[f64; 6],
                 qdd: &[f64; 6],
@@ -2462,7 +2462,7 @@ pub mod ur5 {
                 qd: &[f64; 6],
                 qdd: &[f64; 6],
             ) -> [[f64; 60]; 6] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, qdd) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd) }
             }
             #[cfg(
                 all(
@@ -2473,7 +2473,7 @@ pub mod ur5 {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, qdd) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, qdd) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
@@ -2484,7 +2484,7 @@ pub mod ur5 {
             v: &[f64; 6],
             a: &[f64; 6],
         ) -> [[f64; 60]; 6] {
-            let (sin_q, cos_q) = ::symdyn::sin_cos_joints(q);
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let mut out = [[0.0f64; 60]; 6];
             let (s1, c1) = (sin_q[1], cos_q[1]);
             let (s2, c2) = (sin_q[2], cos_q[2]);
@@ -3354,7 +3354,7 @@ pub mod ur5 {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
-            unsafe fn body<T: ::symdyn::Tangent>(
+            unsafe fn body<T: ::symdyn::__private::Tangent>(
                 q: &[f64; 6],
                 qd: &[f64; 6],
                 tau: &[f64; 6],
@@ -4066,7 +4066,7 @@ pub mod ur5 {
                 tau: &[f64; 6],
                 theta: &[f64; 60],
             ) -> [f64; 6] {
-                unsafe { body::<::symdyn::Avx4>(q, qd, tau, theta) }
+                unsafe { body::<::symdyn::__private::Avx4>(q, qd, tau, theta) }
             }
             #[cfg(
                 all(
@@ -4077,7 +4077,7 @@ pub mod ur5 {
             if ::symdyn::has_avx2() {
                 return unsafe { body_avx2(q, qd, tau, theta) };
             }
-            unsafe { body::<::symdyn::NativeTangent>(q, qd, tau, theta) }
+            unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, tau, theta) }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
