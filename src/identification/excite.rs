@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use super::{estimate, Layout, Sample};
 use crate::dynamics::Dynamics;
+use crate::simulation::gaussian;
 use crate::JointKind;
 
 /// Bounds used where the description gives none: revolute ±π rad, 2 rad/s, 8 rad/s²;
@@ -197,13 +198,6 @@ pub fn optimise<D: Dynamics<N, P>, const N: usize, const P: usize>(
         evaluations: iterations + 1,
     };
     (f, e)
-}
-
-/// A standard normal sample (Box–Muller).
-pub fn gaussian(rng: &mut SmallRng) -> f64 {
-    let u: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
-    let v: f64 = rng.gen_range(0.0..1.0);
-    (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
 }
 
 /// `count` seeded states in q ∈ [−π, π], q̇ ∈ [−2, 2], q̈ ∈ [−4, 4].

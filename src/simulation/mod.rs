@@ -100,7 +100,7 @@ impl Realism {
 }
 
 /// A standard normal sample (Box–Muller).
-fn gaussian(rng: &mut rand::rngs::SmallRng) -> f64 {
+pub(crate) fn gaussian(rng: &mut rand::rngs::SmallRng) -> f64 {
     use rand::Rng;
     let u: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
     let v: f64 = rng.gen_range(0.0..1.0);
