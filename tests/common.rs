@@ -109,7 +109,8 @@ pub fn flat<const N: usize>(m: &[[f64; N]; N]) -> Vec<f64> {
 
 /// Every scalar function of a generated robot: what the proofs per robot take.
 pub trait Full<const N: usize, const P: usize>:
-    symdyn::RobotDynamics<N, P>
+    Default
+    + symdyn::RobotDynamics<N, P>
     + symdyn::InverseDynamicsDerivatives<N, P>
     + symdyn::ForwardDynamicsDerivatives<N, P>
     + symdyn::CombinedTerms<N, P>
@@ -120,7 +121,8 @@ pub trait Full<const N: usize, const P: usize>:
 }
 
 impl<R, const N: usize, const P: usize> Full<N, P> for R where
-    R: symdyn::RobotDynamics<N, P>
+    R: Default
+        + symdyn::RobotDynamics<N, P>
         + symdyn::InverseDynamicsDerivatives<N, P>
         + symdyn::ForwardDynamicsDerivatives<N, P>
         + symdyn::CombinedTerms<N, P>

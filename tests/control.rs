@@ -68,7 +68,7 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
     let arr = |v: &Vec<f64>| -> [f64; 2] { v.clone().try_into().unwrap() };
     let q = arr(&series.q[last - 1]);
     let qd = arr(&series.qd[last - 1]);
-    let m = Planar2r::mass_matrix(&q, &nominal);
+    let m = Planar2r.mass_matrix(&q, &nominal);
     let solve = |r: [f64; 2]| {
         let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
         [
@@ -84,8 +84,8 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
     let e = series.error(last - 1);
     let ed: [f64; 2] = std::array::from_fn(|j| des.qd[j] - qd[j]);
     let edd: [f64; 2] = std::array::from_fn(|j| des.qdd[j] - qdd[j]);
-    let tau_true = Planar2r::inverse_dynamics(&q, &qd, &qdd, &theta_true);
-    let tau_nom = Planar2r::inverse_dynamics(&q, &qd, &qdd, &nominal);
+    let tau_true = Planar2r.inverse_dynamics(&q, &qd, &qdd, &theta_true);
+    let tau_nom = Planar2r.inverse_dynamics(&q, &qd, &qdd, &nominal);
     let lhs = solve([tau_true[0] - tau_nom[0], tau_true[1] - tau_nom[1]]);
     for j in 0..2 {
         let rhs = edd[j] + kd * ed[j] + kp * e[j];
@@ -97,9 +97,9 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
     }
     // Quasi-static gravity prediction at the final sample.
     let q = arr(&series.q[last]);
-    let m = Planar2r::mass_matrix(&q, &nominal);
-    let g_true = Planar2r::gravity(&q, &theta_true);
-    let g_nom = Planar2r::gravity(&q, &nominal);
+    let m = Planar2r.mass_matrix(&q, &nominal);
+    let g_true = Planar2r.gravity(&q, &theta_true);
+    let g_nom = Planar2r.gravity(&q, &nominal);
     let det = kp * kp * (m[0][0] * m[1][1] - m[0][1] * m[1][0]);
     let dg = [g_true[0] - g_nom[0], g_true[1] - g_nom[1]];
     let predicted = [
@@ -389,7 +389,6 @@ fn modelled_friction_is_compensated_and_unmodelled_is_not() {
 /// 20: only the base law's adaptation has no unexcited directions to drift in.
 #[test]
 fn base_parameter_adaptation_tracks_and_converges() {
-    use symdyn::dynamics::Dynamics;
     let standard = scenario("paper.toml");
     let base = scenario("paper_base.toml");
     let ctc = rms(&run(&standard, ControllerKind::Ctc).metrics.rms_error_after);
@@ -434,7 +433,7 @@ fn base_parameter_adaptation_tracks_and_converges() {
     let yb = Layout::new(&Planar2r, FrictionModel::None).stack(&Planar2r, &states);
     let mut y = DMatrix::<f64>::zeros(2 * states.len(), 20);
     for (s, (q, qd, qdd)) in states.iter().enumerate() {
-        let ys = <Planar2r as Regressor<2, 20>>::regressor(q, qd, qdd);
+        let ys = Planar2r.regressor(q, qd, qdd);
         for i in 0..2 {
             for j in 0..20 {
                 y[(2 * s + i, j)] = ys[i][j];

@@ -25,12 +25,13 @@ fn add<const N: usize>(a: &[f64; N], b: &[f64; N], s: f64) -> [f64; N] {
 /// T is quadratic in q̇, so central second differences with a large step are exact up to
 /// rounding, which is ~1e-16·T/h²: with h = 0.5 a 1e-10 relative bound is generous.
 pub fn mass_is_kinetic_hessian<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(1);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
         let qd = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let t = |v: &[f64; N]| reference::kinetic_energy(R::BODIES, &q, v, &theta);
+        let t = |v: &[f64; N]| reference::kinetic_energy(r.bodies(), &q, v, &theta);
         let h = 0.5;
         let mut hess = vec![0.0; N * N];
         for i in 0..N {
@@ -45,7 +46,7 @@ pub fn mass_is_kinetic_hessian<R: Full<N, P>, const N: usize, const P: usize>() 
                     (e(1.0, 1.0) - e(1.0, -1.0) - e(-1.0, 1.0) + e(-1.0, -1.0)) / (4.0 * h * h);
             }
         }
-        let m = R::mass_matrix(&q, &theta);
+        let m = r.mass_matrix(&q, &theta);
         assert_close("M vs ∂²T/∂q̇²", &flat(&m), &hess, 1e-10, None);
     }
 }
@@ -54,11 +55,13 @@ pub fn mass_is_kinetic_hessian<R: Full<N, P>, const N: usize, const P: usize>() 
 /// truncation error ~h²·U''' ≈ 1e-10·|U| and rounding ~1e-16·|U|/h ≈ 1e-11·|U|, so 1e-7 of
 /// the energy scale bounds both with margin.
 pub fn gravity_is_potential_gradient<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(2);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
         let theta = physical_params::<P>(&mut rng);
-        let u = |q: &[f64; N]| reference::potential_energy(R::BODIES, R::GRAVITY, q, &theta);
+        let u =
+            |q: &[f64; N]| reference::potential_energy(r.bodies(), r.gravity_vector(), q, &theta);
         let h = 1e-5;
         let grad: Vec<f64> = (0..N)
             .map(|i| {
@@ -71,7 +74,7 @@ pub fn gravity_is_potential_gradient<R: Full<N, P>, const N: usize, const P: usi
         let scale = max_abs(&grad).max(theta[0] * 9.81);
         assert_close(
             "g vs ∂U/∂q",
-            &R::gravity(&q, &theta),
+            &r.gravity(&q, &theta),
             &grad,
             1e-7,
             Some(scale),
@@ -83,6 +86,7 @@ pub fn gravity_is_potential_gradient<R: Full<N, P>, const N: usize, const P: usi
 /// positions. ∂L/∂q̇ by exact quadratic differences, time and q derivatives by central
 /// differences (h = 1e-4: truncation ~1e-8 relative, rounding ~1e-12/h ≈ 1e-8): bound 1e-6.
 pub fn euler_lagrange_residual_vanishes<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(3);
     for _ in 0..5 {
         let theta = physical_params::<P>(&mut rng);
@@ -99,8 +103,8 @@ pub fn euler_lagrange_residual_vanishes<R: Full<N, P>, const N: usize, const P: 
             )
         };
         let lagrangian = |q: &[f64; N], qd: &[f64; N]| {
-            reference::kinetic_energy(R::BODIES, q, qd, &theta)
-                - reference::potential_energy(R::BODIES, R::GRAVITY, q, &theta)
+            reference::kinetic_energy(r.bodies(), q, qd, &theta)
+                - reference::potential_energy(r.bodies(), r.gravity_vector(), q, &theta)
         };
         let dl_dqd = |q: &[f64; N], qd: &[f64; N]| -> [f64; N] {
             std::array::from_fn(|i| {
@@ -127,7 +131,7 @@ pub fn euler_lagrange_residual_vanishes<R: Full<N, P>, const N: usize, const P: 
                 })
                 .collect();
             let residual_free: Vec<f64> = (0..N).map(|i| dp[i] - dl_dq[i]).collect();
-            let tau = R::inverse_dynamics(&q, &qd, &qdd, &theta);
+            let tau = r.inverse_dynamics(&q, &qd, &qdd, &theta);
             assert_close("d/dt ∂L/∂q̇ − ∂L/∂q vs τ", &residual_free, &tau, 1e-6, None);
         }
     }
@@ -136,13 +140,14 @@ pub fn euler_lagrange_residual_vanishes<R: Full<N, P>, const N: usize, const P: 
 /// M symmetric positive definite (Cholesky succeeds); Ṁ − 2C skew, Ṁ by central differences
 /// along q̇ (h = 1e-6: error ~1e-10 relative); and τ = M q̈ + C q̇ + g.
 pub fn structure<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(4);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
         let qd = vector::<N>(&mut rng, 2.0);
         let qdd = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let m = R::mass_matrix(&q, &theta);
+        let m = r.mass_matrix(&q, &theta);
         let mm = nalgebra::DMatrix::from_fn(N, N, |i, j| m[i][j]);
         assert_eq!(mm, mm.transpose(), "M is not symmetric");
         assert!(
@@ -150,9 +155,9 @@ pub fn structure<R: Full<N, P>, const N: usize, const P: usize>() {
             "M is not positive definite at q = {q:?}"
         );
         let h = 1e-6;
-        let ma = R::mass_matrix(&add(&q, &qd, h), &theta);
-        let mb = R::mass_matrix(&add(&q, &qd, -h), &theta);
-        let c = R::coriolis_matrix(&q, &qd, &theta);
+        let ma = r.mass_matrix(&add(&q, &qd, h), &theta);
+        let mb = r.mass_matrix(&add(&q, &qd, -h), &theta);
+        let c = r.coriolis_matrix(&q, &qd, &theta);
         let mut n = vec![0.0; N * N];
         for i in 0..N {
             for j in 0..N {
@@ -163,13 +168,13 @@ pub fn structure<R: Full<N, P>, const N: usize, const P: usize>() {
         // Ṁ and C scale like |M| |q̇|; the central difference's rounding is ~1e-16 |M| / h.
         let scale = max_abs(&flat(&c)).max(max_abs(&flat(&m)) * max_abs(&qd));
         assert_close("Ṁ − 2C vs −(Ṁ − 2C)ᵀ", &n, &nt, 1e-7, Some(scale));
-        let g = R::gravity(&q, &theta);
+        let g = r.gravity(&q, &theta);
         let lhs: [f64; N] =
             std::array::from_fn(|i| mat_vec(&m, &qdd)[i] + mat_vec(&c, &qd)[i] + g[i]);
         assert_close(
             "M q̈ + C q̇ + g vs τ",
             &lhs,
-            &R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            &r.inverse_dynamics(&q, &qd, &qdd, &theta),
             1e-12,
             None,
         );
@@ -180,6 +185,7 @@ pub fn structure<R: Full<N, P>, const N: usize, const P: usize>() {
 /// (exactly: τ is linear, so a unit step difference is exact up to rounding);
 /// Y_sl(q, q̇, q̇, q̈) = Y(q, q̇, q̈) and Y_sl θ = M a + C v + g.
 pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(5);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -188,14 +194,14 @@ pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
         let t1 = physical_params::<P>(&mut rng);
         let t2 = physical_params::<P>(&mut rng);
         let alpha = 0.37;
-        let y = R::regressor(&q, &qd, &qdd);
-        let tau1 = R::inverse_dynamics(&q, &qd, &qdd, &t1);
-        let tau2 = R::inverse_dynamics(&q, &qd, &qdd, &t2);
+        let y = r.regressor(&q, &qd, &qdd);
+        let tau1 = r.inverse_dynamics(&q, &qd, &qdd, &t1);
+        let tau2 = r.inverse_dynamics(&q, &qd, &qdd, &t2);
         assert_close("Y θ vs τ", &y_theta(&y, &t1), &tau1, 1e-12, None);
         let mix = add(&t1, &t2, alpha);
         assert_close(
             "τ(θ1 + α θ2) vs τ(θ1) + α τ(θ2)",
-            &R::inverse_dynamics(&q, &qd, &qdd, &mix),
+            &r.inverse_dynamics(&q, &qd, &qdd, &mix),
             &add(&tau1, &tau2, alpha),
             1e-12,
             None,
@@ -205,7 +211,7 @@ pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
             let mut e = t1;
             e[j] += 1.0;
             let d: Vec<f64> = (0..N)
-                .map(|i| R::inverse_dynamics(&q, &qd, &qdd, &e)[i] - tau1[i])
+                .map(|i| r.inverse_dynamics(&q, &qd, &qdd, &e)[i] - tau1[i])
                 .collect();
             let col: Vec<f64> = (0..N).map(|i| y[i][j]).collect();
             assert_close(
@@ -216,7 +222,7 @@ pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
                 Some(scale.max(max_abs(&tau1))),
             );
         }
-        let ysl = R::regressor_sl(&q, &qd, &qd, &qdd);
+        let ysl = r.regressor_sl(&q, &qd, &qd, &qdd);
         assert_close(
             "Y_sl(q, q̇, q̇, q̈) vs Y",
             &ysl.iter().flatten().copied().collect::<Vec<_>>(),
@@ -226,13 +232,13 @@ pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
         );
         let v = vector::<N>(&mut rng, 2.0);
         let a = vector::<N>(&mut rng, 2.0);
-        let m = R::mass_matrix(&q, &t1);
-        let c = R::coriolis_matrix(&q, &qd, &t1);
-        let g = R::gravity(&q, &t1);
+        let m = r.mass_matrix(&q, &t1);
+        let c = r.coriolis_matrix(&q, &qd, &t1);
+        let g = r.gravity(&q, &t1);
         let rhs: [f64; N] = std::array::from_fn(|i| mat_vec(&m, &a)[i] + mat_vec(&c, &v)[i] + g[i]);
         assert_close(
             "Y_sl θ vs M a + C v + g",
-            &y_theta(&R::regressor_sl(&q, &qd, &v, &a), &t1),
+            &y_theta(&r.regressor_sl(&q, &qd, &v, &a), &t1),
             &rhs,
             1e-12,
             None,
@@ -243,38 +249,46 @@ pub fn regressors<R: Full<N, P>, const N: usize, const P: usize>() {
 /// The generated code agrees with the numeric world-frame Newton–Euler and composite-rigid-body
 /// reference to 1e-12 of the magnitudes involved (a few dozen flops of rounding each side).
 pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(6);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
         let qd = vector::<N>(&mut rng, 2.0);
         let qdd = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let tau = reference::rnea(R::BODIES, R::GRAVITY, &q, &qd, &qdd, &theta);
+        let tau = reference::rnea(r.bodies(), r.gravity_vector(), &q, &qd, &qdd, &theta);
         assert_close(
             "τ vs RNEA",
-            &R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            &r.inverse_dynamics(&q, &qd, &qdd, &theta),
             &tau,
             1e-12,
             None,
         );
-        let m = reference::crba(R::BODIES, &q, &theta);
+        let m = reference::crba(r.bodies(), &q, &theta);
         assert_close(
             "M vs CRBA",
-            &flat(&R::mass_matrix(&q, &theta)),
+            &flat(&r.mass_matrix(&q, &theta)),
             &m.concat(),
             1e-12,
             None,
         );
-        let g = reference::rnea(R::BODIES, R::GRAVITY, &q, &[0.0; N], &[0.0; N], &theta);
+        let g = reference::rnea(
+            r.bodies(),
+            r.gravity_vector(),
+            &q,
+            &[0.0; N],
+            &[0.0; N],
+            &theta,
+        );
         assert_close(
             "g vs RNEA(q, 0, 0)",
-            &R::gravity(&q, &theta),
+            &r.gravity(&q, &theta),
             &g,
             1e-12,
             None,
         );
-        let cqd = reference::rnea(R::BODIES, [0.0; 3], &q, &qd, &[0.0; N], &theta);
-        let c = R::coriolis_matrix(&q, &qd, &theta);
+        let cqd = reference::rnea(r.bodies(), [0.0; 3], &q, &qd, &[0.0; N], &theta);
+        let c = r.coriolis_matrix(&q, &qd, &theta);
         assert_close(
             "C q̇ vs RNEA(q, q̇, 0) without gravity",
             &mat_vec(&c, &qd),
@@ -282,8 +296,8 @@ pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>(
             1e-12,
             None,
         );
-        let poses: Vec<symdyn::Pose> = R::body_poses(&q).collect();
-        let pl = reference::placements(R::BODIES, &q);
+        let poses: Vec<symdyn::Pose> = r.body_poses(&q);
+        let pl = reference::placements(r.bodies(), &q);
         for (i, p) in poses.iter().enumerate() {
             let o = pl[i].origin;
             assert_close(
@@ -302,9 +316,9 @@ pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>(
                 Some(1.0),
             );
         }
-        for (k, f) in R::FRAMES.iter().enumerate() {
-            let (r, o) = reference::frame_pose(R::BODIES, &q, f.body, &f.offset);
-            let p = R::frame_pose(&q, k).expect("frame index in range");
+        for (k, f) in r.frames().iter().enumerate() {
+            let (rot, o) = reference::frame_pose(r.bodies(), &q, f.body, &f.offset);
+            let p = r.frame_pose(&q, k).expect("frame index in range");
             assert_close(
                 "frame origin vs reference",
                 &p.translation,
@@ -312,11 +326,11 @@ pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>(
                 1e-12,
                 Some(1.0),
             );
-            let r: Vec<f64> = (0..9).map(|k| r[(k / 3, k % 3)]).collect();
+            let rot: Vec<f64> = (0..9).map(|k| rot[(k / 3, k % 3)]).collect();
             assert_close(
                 "frame rotation vs reference",
                 &p.rotation.concat(),
-                &r,
+                &rot,
                 1e-12,
                 Some(1.0),
             );
@@ -327,10 +341,11 @@ pub fn matches_numeric_reference<R: Full<N, P>, const N: usize, const P: usize>(
 /// The generated Rust agrees with the derivation's graph interpreted by `symdyn-derive` on the
 /// robot's own description file: emission and formatting lose nothing.
 pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>() {
-    let model = symdyn_derive::load(&description_file(R::SOURCE))
+    let r = R::default();
+    let model = symdyn_derive::load(&description_file(r.source()))
         .expect("the description that generated the code loads");
     let d = symdyn_derive::derive(&model);
-    assert_eq!(model.nominal_params(), R::NOMINAL_PARAMS.to_vec());
+    assert_eq!(model.nominal_params(), r.nominal_params().to_vec());
     let mut rng = rng(7);
     for _ in 0..SAMPLES {
         let q = vector::<N>(&mut rng, 3.0);
@@ -350,33 +365,35 @@ pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>(
         let tol = 1e-13;
         assert_close(
             "M vs graph",
-            &flat(&R::mass_matrix(&q, &theta)),
+            &flat(&r.mass_matrix(&q, &theta)),
             &e.m.concat(),
             tol,
             None,
         );
         assert_close(
             "C vs graph",
-            &flat(&R::coriolis_matrix(&q, &qd, &theta)),
+            &flat(&r.coriolis_matrix(&q, &qd, &theta)),
             &e.c.concat(),
             tol,
             None,
         );
-        assert_close("g vs graph", &R::gravity(&q, &theta), &e.g, tol, None);
+        assert_close("g vs graph", &r.gravity(&q, &theta), &e.g, tol, None);
         assert_close(
             "τ vs graph",
-            &R::inverse_dynamics(&q, &qd, &qdd, &theta),
+            &r.inverse_dynamics(&q, &qd, &qdd, &theta),
             &e.tau,
             tol,
             None,
         );
-        let y: Vec<f64> = R::regressor(&q, &qd, &qdd)
+        let y: Vec<f64> = r
+            .regressor(&q, &qd, &qdd)
             .iter()
             .flatten()
             .copied()
             .collect();
         assert_close("Y vs graph", &y, &e.y.concat(), tol, None);
-        let ysl: Vec<f64> = R::regressor_sl(&q, &qd, &v, &a)
+        let ysl: Vec<f64> = r
+            .regressor_sl(&q, &qd, &v, &a)
             .iter()
             .flatten()
             .copied()
@@ -388,6 +405,7 @@ pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>(
 /// Forward dynamics inverts inverse dynamics: FD(q, q̇, ID(q, q̇, q̈)) = q̈. The LDLᵀ solve loses
 /// about cond(M)·ε; the random boxes keep cond(M) below ~1e4, so 1e-9 of |q̈| is generous.
 pub fn forward_inverts_inverse<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(31);
     for _ in 0..SAMPLES {
         let (q, qd, qdd) = (
@@ -396,10 +414,10 @@ pub fn forward_inverts_inverse<R: Full<N, P>, const N: usize, const P: usize>() 
             vector::<N>(&mut rng, 2.0),
         );
         let theta = physical_params::<P>(&mut rng);
-        let tau = R::inverse_dynamics(&q, &qd, &qdd, &theta);
+        let tau = r.inverse_dynamics(&q, &qd, &qdd, &theta);
         assert_close(
             "FD(ID(q̈))",
-            &R::forward_dynamics(&q, &qd, &tau, &theta),
+            &r.forward_dynamics(&q, &qd, &tau, &theta),
             &qdd,
             1e-9,
             None,
@@ -434,6 +452,7 @@ pub fn inverse_dynamics_derivatives_match_differences<
     const N: usize,
     const P: usize,
 >() {
+    let r = R::default();
     let mut rng = rng(32);
     for _ in 0..SAMPLES {
         let (q, qd, qdd) = (
@@ -442,10 +461,10 @@ pub fn inverse_dynamics_derivatives_match_differences<
             vector::<N>(&mut rng, 2.0),
         );
         let theta = physical_params::<P>(&mut rng);
-        let (dq, dqd) = R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
-        let fq = central(&q, 1e-5, |x| R::inverse_dynamics(x, &qd, &qdd, &theta));
-        let fqd = central(&qd, 1e-5, |x| R::inverse_dynamics(&q, x, &qdd, &theta));
-        let scale = max_abs(&R::inverse_dynamics(&q, &qd, &qdd, &theta)).max(max_abs(&flat(&dq)));
+        let (dq, dqd) = r.inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let fq = central(&q, 1e-5, |x| r.inverse_dynamics(x, &qd, &qdd, &theta));
+        let fqd = central(&qd, 1e-5, |x| r.inverse_dynamics(&q, x, &qdd, &theta));
+        let scale = max_abs(&r.inverse_dynamics(&q, &qd, &qdd, &theta)).max(max_abs(&flat(&dq)));
         assert_close("∂τ/∂q", &flat(&dq), &flat(&fq), 1e-7, Some(scale));
         assert_close("∂τ/∂q̇", &flat(&dqd), &flat(&fqd), 1e-7, Some(scale));
     }
@@ -458,6 +477,7 @@ pub fn forward_dynamics_derivatives_match_differences<
     const N: usize,
     const P: usize,
 >() {
+    let r = R::default();
     let mut rng = rng(33);
     for _ in 0..SAMPLES {
         let (q, qd, tau) = (
@@ -466,15 +486,15 @@ pub fn forward_dynamics_derivatives_match_differences<
             vector::<N>(&mut rng, 5.0),
         );
         let theta = physical_params::<P>(&mut rng);
-        let (dq, dqd, minv) = R::forward_dynamics_derivatives(&q, &qd, &tau, &theta);
-        let fq = central(&q, 1e-5, |x| R::forward_dynamics(x, &qd, &tau, &theta));
-        let fqd = central(&qd, 1e-5, |x| R::forward_dynamics(&q, x, &tau, &theta));
-        let scale = max_abs(&R::forward_dynamics(&q, &qd, &tau, &theta))
+        let (dq, dqd, minv) = r.forward_dynamics_derivatives(&q, &qd, &tau, &theta);
+        let fq = central(&q, 1e-5, |x| r.forward_dynamics(x, &qd, &tau, &theta));
+        let fqd = central(&qd, 1e-5, |x| r.forward_dynamics(&q, x, &tau, &theta));
+        let scale = max_abs(&r.forward_dynamics(&q, &qd, &tau, &theta))
             .max(max_abs(&flat(&dq)))
             .max(max_abs(&flat(&dqd)));
         assert_close("∂q̈/∂q", &flat(&dq), &flat(&fq), 1e-5, Some(scale));
         assert_close("∂q̈/∂q̇", &flat(&dqd), &flat(&fqd), 1e-5, Some(scale));
-        let m = R::mass_matrix(&q, &theta);
+        let m = r.mass_matrix(&q, &theta);
         let prod: [[f64; N]; N] = std::array::from_fn(|i| {
             std::array::from_fn(|j| (0..N).map(|k| minv[i][k] * m[k][j]).sum())
         });
@@ -487,6 +507,7 @@ pub fn forward_dynamics_derivatives_match_differences<
 /// all_terms computes every node as the single functions do, in the same order of operations,
 /// so its results are the same to the bit.
 pub fn all_terms_equal_the_single_functions<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let _variant = same_variant();
     let mut rng = rng(34);
     for _ in 0..SAMPLES {
@@ -496,11 +517,11 @@ pub fn all_terms_equal_the_single_functions<R: Full<N, P>, const N: usize, const
             vector::<N>(&mut rng, 2.0),
         );
         let theta = physical_params::<P>(&mut rng);
-        let all = R::all_terms(&q, &qd, &qdd, &theta);
-        assert_eq!(all.mass, R::mass_matrix(&q, &theta));
-        assert_eq!(all.coriolis, R::coriolis_matrix(&q, &qd, &theta));
-        assert_eq!(all.gravity, R::gravity(&q, &theta));
-        assert_eq!(all.tau, R::inverse_dynamics(&q, &qd, &qdd, &theta));
+        let all = r.all_terms(&q, &qd, &qdd, &theta);
+        assert_eq!(all.mass, r.mass_matrix(&q, &theta));
+        assert_eq!(all.coriolis, r.coriolis_matrix(&q, &qd, &theta));
+        assert_eq!(all.gravity, r.gravity(&q, &theta));
+        assert_eq!(all.tau, r.inverse_dynamics(&q, &qd, &qdd, &theta));
     }
 }
 
@@ -509,6 +530,7 @@ pub fn all_terms_equal_the_single_functions<R: Full<N, P>, const N: usize, const
 /// the same sin/cos kernel; Y to rounding, as below. Forward dynamics of the batched τ returns q̈ within the solve's
 /// rounding, cond(M) ≲ 1e4 times 1e-16 of q̈'s scale: 1e-9.
 pub fn batched_equal_scalar<R: Full<N, P> + Batched<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let _variant = same_variant();
     let mut rng = rng(35);
     let theta = physical_params::<P>(&mut rng);
@@ -525,24 +547,25 @@ pub fn batched_equal_scalar<R: Full<N, P> + Batched<N, P>, const N: usize, const
         std::array::from_fn(|i| std::array::from_fn(|l| states[l][k][i]))
     };
     let (q, qd, qdd) = (soa(0), soa(1), soa(2));
-    let tau = R::inverse_dynamics_x8(&q, &qd, &qdd, &theta);
-    let m = R::mass_matrix_x8(&q, &theta);
-    let g = R::gravity_x8(&q, &theta);
-    let y = R::regressor_x8(&q, &qd, &qdd);
-    let fd = R::forward_dynamics_x8(&q, &qd, &tau, &theta);
-    let fd_exact = R::forward_dynamics_x8(&q, &qd, &qdd, &theta);
+    let tau = r.inverse_dynamics_x8(&q, &qd, &qdd, &theta);
+    let m = r.mass_matrix_x8(&q, &theta);
+    let g = r.gravity_x8(&q, &theta);
+    let y = r.regressor_x8(&q, &qd, &qdd);
+    let fd = r.forward_dynamics_x8(&q, &qd, &tau, &theta);
+    let fd_exact = r.forward_dynamics_x8(&q, &qd, &qdd, &theta);
     for (l, [ql, qdl, qddl]) in states.iter().enumerate() {
         let lane = |v: &[[f64; 8]; N]| -> Vec<f64> { v.iter().map(|x| x[l]).collect() };
         assert_eq!(
             lane(&tau),
-            R::inverse_dynamics(ql, qdl, qddl, &theta),
+            r.inverse_dynamics(ql, qdl, qddl, &theta),
             "τ x8"
         );
-        assert_eq!(lane(&g), R::gravity(ql, &theta), "g x8");
+        assert_eq!(lane(&g), r.gravity(ql, &theta), "g x8");
         let ml: Vec<f64> = m.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
-        assert_eq!(ml, flat(&R::mass_matrix(ql, &theta)), "M x8");
+        assert_eq!(ml, flat(&r.mass_matrix(ql, &theta)), "M x8");
         let yl: Vec<f64> = y.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
-        let ys: Vec<f64> = R::regressor(ql, qdl, qddl)
+        let ys: Vec<f64> = r
+            .regressor(ql, qdl, qddl)
             .iter()
             .flatten()
             .copied()
@@ -555,7 +578,7 @@ pub fn batched_equal_scalar<R: Full<N, P> + Batched<N, P>, const N: usize, const
         assert_close("Y x8", &yl, &ys, 1e-14, Some(max_abs(&ys)));
         assert_eq!(
             lane(&fd_exact),
-            R::forward_dynamics(ql, qdl, qddl, &theta),
+            r.forward_dynamics(ql, qdl, qddl, &theta),
             "FD x8"
         );
         assert_close("FD x8 (of ID x8)", &lane(&fd), qddl, 1e-9, None);
@@ -571,6 +594,7 @@ pub fn batched_equal_scalar<R: Full<N, P> + Batched<N, P>, const N: usize, const
 /// which multiplies that by cond(M) ≲ 1e4 here: 1e-8. With AVX2 off, the batched forms still
 /// equal the scalar ones to the bit.
 pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let _switch = switch_variants();
     let mut rng = rng(37);
     let theta = physical_params::<P>(&mut rng);
@@ -587,21 +611,21 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
     let rows = |m: &[[f64; N]; N]| flat(m);
     let x8 = |v: &[[f64; 8]; N]| v.iter().flatten().copied().collect::<Vec<f64>>();
     let run = || -> Vec<(&'static str, Vec<f64>, f64)> {
-        let (dq, dqd) = R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
-        let (fq, fqd, minv) = R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta);
-        let all = R::all_terms(&q, &qd, &qdd, &theta);
-        let m8 = R::mass_matrix_x8(&q8, &theta);
+        let (dq, dqd) = r.inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let (fq, fqd, minv) = r.forward_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let all = r.all_terms(&q, &qd, &qdd, &theta);
+        let m8 = r.mass_matrix_x8(&q8, &theta);
         vec![
             (
                 "τ",
-                R::inverse_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                r.inverse_dynamics(&q, &qd, &qdd, &theta).to_vec(),
                 1e-12,
             ),
-            ("M", rows(&R::mass_matrix(&q, &theta)), 1e-12),
-            ("g", R::gravity(&q, &theta).to_vec(), 1e-12),
+            ("M", rows(&r.mass_matrix(&q, &theta)), 1e-12),
+            ("g", r.gravity(&q, &theta).to_vec(), 1e-12),
             (
                 "Y",
-                R::regressor(&q, &qd, &qdd)
+                r.regressor(&q, &qd, &qdd)
                     .iter()
                     .flatten()
                     .copied()
@@ -610,10 +634,10 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
             ),
             (
                 "FD",
-                R::forward_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                r.forward_dynamics(&q, &qd, &qdd, &theta).to_vec(),
                 1e-8,
             ),
-            ("C", rows(&R::coriolis_matrix(&q, &qd, &theta)), 1e-12),
+            ("C", rows(&r.coriolis_matrix(&q, &qd, &theta)), 1e-12),
             ("∂τ/∂q", rows(&dq), 1e-12),
             ("∂τ/∂q̇", rows(&dqd), 1e-12),
             ("∂q̈/∂q", rows(&fq), 1e-8),
@@ -623,7 +647,7 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
             ("all_terms τ", all.tau.to_vec(), 1e-12),
             (
                 "τ x8",
-                x8(&R::inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta)),
+                x8(&r.inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta)),
                 1e-12,
             ),
             (
@@ -633,7 +657,7 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
             ),
             (
                 "FD x8",
-                x8(&R::forward_dynamics_x8(&q8, &qd8, &qdd8, &theta)),
+                x8(&r.forward_dynamics_x8(&q8, &qd8, &qdd8, &theta)),
                 1e-8,
             ),
         ]
@@ -650,8 +674,8 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
     let portable = run();
     let lane0 = |v: &[[f64; 8]; N]| v.map(|x| x[0]);
     let (tau8, tau0) = (
-        R::inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta),
-        R::inverse_dynamics(&lane0(&q8), &lane0(&qd8), &lane0(&qdd8), &theta),
+        r.inverse_dynamics_x8(&q8, &qd8, &qdd8, &theta),
+        r.inverse_dynamics(&lane0(&q8), &lane0(&qd8), &lane0(&qdd8), &theta),
     );
     symdyn::allow_avx2(true);
     assert_eq!(lane0(&tau8), tau0, "portable τ x8 lane 0 vs portable τ");
@@ -663,6 +687,7 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
 /// The scalar functions' AVX2 variant (every generated robot's default) against the portable
 /// one, with the tolerances of [`portable_variants_agree`], for robots without batched forms.
 pub fn scalar_variants_agree<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let _switch = switch_variants();
     let mut rng = rng(41);
     let theta = physical_params::<P>(&mut rng);
@@ -672,9 +697,10 @@ pub fn scalar_variants_agree<R: Full<N, P>, const N: usize, const P: usize>() {
         vector::<N>(&mut rng, 2.0),
     );
     let run = || -> Vec<(&'static str, Vec<f64>, f64)> {
-        let (dq, dqd) = R::inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
-        let (fq, _, minv) = R::forward_dynamics_derivatives(&q, &qd, &qdd, &theta);
-        let y: Vec<f64> = R::regressor(&q, &qd, &qdd)
+        let (dq, dqd) = r.inverse_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let (fq, _, minv) = r.forward_dynamics_derivatives(&q, &qd, &qdd, &theta);
+        let y: Vec<f64> = r
+            .regressor(&q, &qd, &qdd)
             .iter()
             .flatten()
             .copied()
@@ -682,16 +708,16 @@ pub fn scalar_variants_agree<R: Full<N, P>, const N: usize, const P: usize>() {
         vec![
             (
                 "τ",
-                R::inverse_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                r.inverse_dynamics(&q, &qd, &qdd, &theta).to_vec(),
                 1e-12,
             ),
-            ("M", flat(&R::mass_matrix(&q, &theta)), 1e-12),
-            ("g", R::gravity(&q, &theta).to_vec(), 1e-12),
+            ("M", flat(&r.mass_matrix(&q, &theta)), 1e-12),
+            ("g", r.gravity(&q, &theta).to_vec(), 1e-12),
             ("Y", y, 1e-12),
-            ("C", flat(&R::coriolis_matrix(&q, &qd, &theta)), 1e-12),
+            ("C", flat(&r.coriolis_matrix(&q, &qd, &theta)), 1e-12),
             (
                 "FD",
-                R::forward_dynamics(&q, &qd, &qdd, &theta).to_vec(),
+                r.forward_dynamics(&q, &qd, &qdd, &theta).to_vec(),
                 1e-8,
             ),
             ("∂τ/∂q", flat(&dq), 1e-12),
@@ -767,8 +793,9 @@ macro_rules! robot_tests {
             #[test]
             fn nominal_variants_equal_the_theta_argument_forms() {
                 use crate::common::*;
-                use symdyn::Robot;
-                let t = <R as Robot<$n, $p>>::NOMINAL_PARAMS;
+                use symdyn::prelude::*;
+                let r = R::default();
+                let t = R::NOMINAL_PARAMS;
                 let mut rng = rng(36);
                 for _ in 0..super::SAMPLES {
                     let (q, qd, qdd) = (
@@ -776,27 +803,26 @@ macro_rules! robot_tests {
                         vector::<$n>(&mut rng, 2.0),
                         vector::<$n>(&mut rng, 2.0),
                     );
-                    let tau =
-                        <R as symdyn::InverseDynamics<$n, $p>>::inverse_dynamics(&q, &qd, &qdd, &t);
+                    let tau = r.inverse_dynamics(&q, &qd, &qdd, &t);
                     assert_close(
                         "τ nominal",
-                        &R::inverse_dynamics_nominal(&q, &qd, &qdd),
+                        &r.inverse_dynamics_nominal(&q, &qd, &qdd),
                         &tau,
                         1e-12,
                         None,
                     );
-                    let m = flat(&<R as symdyn::MassMatrix<$n, $p>>::mass_matrix(&q, &t));
+                    let m = flat(&r.mass_matrix(&q, &t));
                     assert_close(
                         "M nominal",
-                        &flat(&R::mass_matrix_nominal(&q)),
+                        &flat(&r.mass_matrix_nominal(&q)),
                         &m,
                         1e-12,
                         None,
                     );
-                    let g = <R as symdyn::Gravity<$n, $p>>::gravity(&q, &t);
+                    let g = r.gravity(&q, &t);
                     assert_close(
                         "g nominal",
-                        &R::gravity_nominal(&q),
+                        &r.gravity_nominal(&q),
                         &g,
                         1e-12,
                         Some(max_abs(&tau).max(1.0)),

@@ -19,6 +19,7 @@ use crate::common::*;
 /// column sit at 1e-15, the smallest true ones of these robots above 1e-4). The friction
 /// regressor is the joint model, row i non-zero only in joint i's four columns.
 pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>() {
+    let r = R::default();
     let mut rng = rng(41);
     for _ in 0..10 {
         let (q, qd, qdd, v) = (
@@ -28,9 +29,9 @@ pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>(
             vector::<N>(&mut rng, 2.0),
         );
         let theta = physical_params::<P>(&mut rng);
-        let beta = R::base_params(&theta);
-        let yb = R::base_regressor(&q, &qd, &qdd);
-        let tau = R::inverse_dynamics(&q, &qd, &qdd, &theta);
+        let beta = r.base_params(&theta);
+        let yb = r.base_regressor(&q, &qd, &qdd);
+        let tau = r.inverse_dynamics(&q, &qd, &qdd, &theta);
         let dot = |row: &R::BaseRow| -> f64 {
             row.as_ref()
                 .iter()
@@ -40,17 +41,18 @@ pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>(
         };
         let ybb: Vec<f64> = yb.iter().map(dot).collect();
         assert_close("Y_base β vs τ", &ybb, &tau, 1e-11, None);
-        let ysl = R::regressor_sl(&q, &qd, &v, &qdd);
+        let ysl = r.regressor_sl(&q, &qd, &v, &qdd);
         let sl: Vec<f64> = (0..N)
             .map(|i| (0..P).map(|j| ysl[i][j] * theta[j]).sum())
             .collect();
-        let ybsl: Vec<f64> = R::base_regressor_sl(&q, &qd, &v, &qdd)
+        let ybsl: Vec<f64> = r
+            .base_regressor_sl(&q, &qd, &v, &qdd)
             .iter()
             .map(dot)
             .collect();
         assert_close("Y_base_sl β vs Y_sl θ", &ybsl, &sl, 1e-11, None);
         let phi: Vec<f64> = (0..4 * N).map(|k| k as f64 * 0.1 + 0.3).collect();
-        let tf = R::friction_torque(&qd, &qdd, &phi);
+        let tf = r.friction_torque(&qd, &qdd, &phi);
         for i in 0..N {
             let p = &phi[4 * i..4 * i + 4];
             let want = p[0] * qd[i] + p[1] * qd[i].signum() + p[2] + p[3] * qdd[i];
@@ -63,14 +65,14 @@ pub fn base_parameters_are_exact<R: Full<N, P>, const N: usize, const P: usize>(
     let states = excite::random_states::<N>(3 * P / N + 10, 42);
     let mut y = DMatrix::<f64>::zeros(N * states.len(), P);
     for (s, (q, qd, qdd)) in states.iter().enumerate() {
-        let ys = R::regressor(q, qd, qdd);
+        let ys = r.regressor(q, qd, qdd);
         for i in 0..N {
             for j in 0..P {
                 y[(s * N + i, j)] = ys[i][j];
             }
         }
     }
-    let b = R::BASE_PARAM_NAMES.len();
+    let b = r.base_param_names().len();
     assert_eq!(
         estimate::numerical_rank(&y, 1e-9),
         b,

@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use symdyn::dynamics::{Dynamics, Interpreted};
+use symdyn::dynamics::Interpreted;
+use symdyn::prelude::*;
 use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::Scenario;
 use symdyn_shipped::Puma560;

@@ -26,15 +26,15 @@ symdyn::robot!(
 /// with the fix rather than returning a wrong value.
 #[test]
 fn macro_frames_pick_the_task_space_functions() {
-    let f = GripperFinger::frame_index("finger_right").unwrap();
-    assert_eq!(Gripper::frame_index("finger_right"), Some(f));
+    let f = GripperFinger.frame_index("finger_right").unwrap();
+    assert_eq!(Gripper.frame_index("finger_right"), Some(f));
     let q = [0.4, 0.02];
     assert_eq!(
-        GripperFinger::frame_jacobian(f, &q),
-        Gripper::frame_jacobian(f, &q)
+        GripperFinger.frame_jacobian(f, &q),
+        Gripper.frame_jacobian(f, &q)
     );
-    let other = GripperFinger::frame_index("arm").unwrap();
-    let e = std::panic::catch_unwind(|| GripperFinger::frame_jacobian(other, &q)).unwrap_err();
+    let other = GripperFinger.frame_index("arm").unwrap();
+    let e = std::panic::catch_unwind(|| GripperFinger.frame_jacobian(other, &q)).unwrap_err();
     let message = e.downcast_ref::<&str>().copied().unwrap_or_default();
     assert!(
         message.contains("`arm`") && message.contains("frames(..)"),
@@ -67,7 +67,7 @@ fn macro_robot_carries_the_readers_warnings() {
 /// along the palm's y axis) and j_tilt = 0.5 j1 + 0.1 (a rotation about the wrist's x).
 #[test]
 fn mimic_joints_follow_their_joint() {
-    let bodies = |q: [f64; 2]| Gripper::body_pose_array(&q);
+    let bodies = |q: [f64; 2]| Gripper.body_pose_array(&q);
     let (a, b) = (bodies([0.3, 0.0]), bodies([0.3, 0.01]));
     let palm_y = [0, 1, 2].map(|i| a[1].rotation[i][1]);
     for i in 0..3 {
@@ -114,17 +114,17 @@ fn nalgebra_views_are_not_transposed() {
     let qd = vector::<2>(&mut rng, 2.0);
     let qdd = vector::<2>(&mut rng, 2.0);
     let theta = Gripper::NOMINAL_PARAMS;
-    let c = Gripper::coriolis_smatrix(&q, &qd, &theta);
-    let rows = Gripper::coriolis_matrix(&q, &qd, &theta);
+    let c = Gripper.coriolis_smatrix(&q, &qd, &theta);
+    let rows = Gripper.coriolis_matrix(&q, &qd, &theta);
     assert!(
         (rows[0][1] - rows[1][0]).abs() > 1e-6,
         "the test needs an asymmetric C"
     );
     assert_eq!(c[(0, 1)], rows[0][1]);
-    let m = Gripper::mass_smatrix(&q, &theta);
-    let g = Gripper::gravity_svector(&q, &theta);
+    let m = Gripper.mass_smatrix(&q, &theta);
+    let g = Gripper.gravity_svector(&q, &theta);
     let tau = m * nalgebra::SVector::from(qdd) + c * nalgebra::SVector::from(qd) + g;
-    let direct = Gripper::inverse_dynamics_svector(&q, &qd, &qdd, &theta);
+    let direct = Gripper.inverse_dynamics_svector(&q, &qd, &qdd, &theta);
     assert_close(
         "M q̈ + C q̇ + g",
         tau.as_slice(),
@@ -132,7 +132,7 @@ fn nalgebra_views_are_not_transposed() {
         1e-12,
         None,
     );
-    let y = Gripper::regressor_smatrix(&q, &qd, &qdd);
+    let y = Gripper.regressor_smatrix(&q, &qd, &qdd);
     let y_theta = y * nalgebra::SVector::from(theta);
     assert_close("Y θ", y_theta.as_slice(), direct.as_slice(), 1e-12, None);
 }

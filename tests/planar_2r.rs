@@ -33,21 +33,21 @@ fn matches_textbook_closed_form() {
         ];
         assert_close(
             "M",
-            &flat(&Planar2r::mass_matrix(&q, &theta)),
+            &flat(&Planar2r.mass_matrix(&q, &theta)),
             &[m11, m12, m12, m22],
             1e-14,
             Some(m11),
         );
         assert_close(
             "C",
-            &flat(&Planar2r::coriolis_matrix(&q, &qd, &theta)),
+            &flat(&Planar2r.coriolis_matrix(&q, &qd, &theta)),
             &c,
             1e-14,
             Some(4.0),
         );
         assert_close(
             "g",
-            &Planar2r::gravity(&q, &theta),
+            &Planar2r.gravity(&q, &theta),
             &g,
             1e-14,
             Some(15.0 * g0),
@@ -55,7 +55,7 @@ fn matches_textbook_closed_form() {
         // The paper's a12 is not the mass matrix: it misses I2 + m2 lc2² = 1/3.
         let paper_a12 = m2 * (l1 * l2 / 2.0) * c2;
         assert!(
-            (Planar2r::mass_matrix(&q, &theta)[0][1] - paper_a12 - (i2 + m2 * lc2 * lc2)).abs()
+            (Planar2r.mass_matrix(&q, &theta)[0][1] - paper_a12 - (i2 + m2 * lc2 * lc2)).abs()
                 < 1e-14
         );
     }
@@ -64,7 +64,9 @@ fn matches_textbook_closed_form() {
 #[test]
 fn end_effector_is_at_the_tip() {
     let q = [0.3, -0.8];
-    let p = Planar2r::frame_pose(&q, Planar2r::frame_index("ee").unwrap()).unwrap();
+    let p = Planar2r
+        .frame_pose(&q, Planar2r.frame_index("ee").unwrap())
+        .unwrap();
     let x = q[0].cos() + (q[0] + q[1]).cos();
     let y = q[0].sin() + (q[0] + q[1]).sin();
     assert_close("ee", &p.translation, &[x, y, 0.0], 1e-15, Some(1.0));

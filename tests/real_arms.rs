@@ -21,7 +21,7 @@ const QN: [f64; 6] = [
 /// [0, 31.6399, 6.0351, 0, 0.0283, 0] N·m (printed to 4 decimals).
 #[test]
 fn puma560_gravity_matches_the_published_values() {
-    let g = Puma560::gravity(&QN, &Puma560::NOMINAL_PARAMS);
+    let g = Puma560.gravity(&QN, &Puma560::NOMINAL_PARAMS);
     assert_close(
         "g(qn)",
         &g,
@@ -30,7 +30,7 @@ fn puma560_gravity_matches_the_published_values() {
         Some(31.6399),
     );
     // τ at rest is the gravity load.
-    let tau = Puma560::inverse_dynamics(&QN, &[0.0; 6], &[0.0; 6], &Puma560::NOMINAL_PARAMS);
+    let tau = Puma560.inverse_dynamics(&QN, &[0.0; 6], &[0.0; 6], &Puma560::NOMINAL_PARAMS);
     assert_close("τ(qn, 0, 0)", &tau, &g, 1e-15, Some(31.6399));
 }
 
@@ -39,7 +39,7 @@ fn puma560_gravity_matches_the_published_values() {
 /// parameter and which symdyn's M leaves out.
 #[test]
 fn puma560_inertia_matches_the_published_values() {
-    let m = Puma560::mass_matrix(&QN, &Puma560::NOMINAL_PARAMS);
+    let m = Puma560.mass_matrix(&QN, &Puma560::NOMINAL_PARAMS);
     let armature = 200e-6 * 62.6111f64.powi(2);
     let row = [
         m[0][0] + armature,
@@ -103,15 +103,15 @@ fn dh_tables_reproduce_the_planar_arm() {
             assert_close(
                 "M",
                 &e.m.concat(),
-                &flat(&Planar2r::mass_matrix(&q, &p)),
+                &flat(&Planar2r.mass_matrix(&q, &p)),
                 1e-13,
                 None,
             );
-            assert_close("g", &e.g, &Planar2r::gravity(&q, &p), 1e-13, Some(30.0));
+            assert_close("g", &e.g, &Planar2r.gravity(&q, &p), 1e-13, Some(30.0));
             assert_close(
                 "τ",
                 &e.tau,
-                &Planar2r::inverse_dynamics(&q, &qd, &qdd, &p),
+                &Planar2r.inverse_dynamics(&q, &qd, &qdd, &p),
                 1e-13,
                 Some(30.0),
             );
@@ -226,7 +226,7 @@ fn urdf_unsupported_features_are_named() {
 /// UR5 and the Panda are features, so their descriptions are read here, compiled in or not.
 #[test]
 fn shipped_real_arms_have_their_joints() {
-    use symdyn::dynamics::{Dynamics, Interpreted};
+    use symdyn::dynamics::Interpreted;
     assert_eq!(
         Puma560::JOINT_NAMES,
         ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]

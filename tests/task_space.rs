@@ -4,7 +4,8 @@
 
 use crate::common::*;
 use symdyn::control::rotation_log as log_so3;
-use symdyn::{FrameJacobian, Kinematics, Pose, Robot};
+use symdyn::prelude::*;
+use symdyn::Pose;
 
 /// Central-difference step: the truncation error is h²/6 · |third derivative| (≈ 1e-11 for
 /// joint-space curvatures of order 1-10 on these robots) and the rounding error
@@ -20,8 +21,9 @@ pub fn relative_rotation(a: &Pose, b: &Pose) -> [[f64; 3]; 3] {
     })
 }
 
-fn frame_count<R: Robot<N, P>, const N: usize, const P: usize>() -> usize {
-    R::FRAMES.len() + R::BODIES.len()
+fn frame_count<R: Robot<N, P> + Default, const N: usize, const P: usize>() -> usize {
+    let r = R::default();
+    r.frames().len() + r.bodies().len()
 }
 
 fn step<const N: usize>(q: &[f64; N], dir: &[f64; N], h: f64) -> [f64; N] {
@@ -30,6 +32,7 @@ fn step<const N: usize>(q: &[f64; N], dir: &[f64; N], h: f64) -> [f64; N] {
 
 /// J by differences of the pose: column j from q ± h e_j.
 fn jacobian_by_differences<R, const N: usize, const P: usize>(
+    r: &R,
     frame: usize,
     q: &[f64; N],
 ) -> [[f64; N]; 6]
@@ -39,8 +42,8 @@ where
     let mut j = [[0.0; N]; 6];
     for c in 0..N {
         let e: [f64; N] = std::array::from_fn(|i| if i == c { 1.0 } else { 0.0 });
-        let plus = R::frame_pose(&step(q, &e, H), frame).unwrap();
-        let minus = R::frame_pose(&step(q, &e, -H), frame).unwrap();
+        let plus = r.frame_pose(&step(q, &e, H), frame).unwrap();
+        let minus = r.frame_pose(&step(q, &e, -H), frame).unwrap();
         let w = log_so3(&relative_rotation(&plus, &minus));
         for k in 0..3 {
             j[k][c] = (plus.translation[k] - minus.translation[k]) / (2.0 * H);
@@ -53,17 +56,18 @@ where
 /// The proofs of the task-space functions, for every frame of a robot.
 pub fn frames_match_differences<R, const N: usize, const P: usize>()
 where
-    R: Kinematics<N, P> + FrameJacobian<N, P>,
+    R: Kinematics<N, P> + FrameJacobian<N, P> + Default,
 {
+    let r = R::default();
     let mut rng = rng(23);
     for _ in 0..4 {
         let q = vector::<N>(&mut rng, 3.0);
         let qd = vector::<N>(&mut rng, 2.0);
         for frame in 0..frame_count::<R, N, P>() {
-            let j = R::frame_jacobian(frame, &q);
+            let j = r.frame_jacobian(frame, &q);
             let flat_j: Vec<f64> = j.iter().flatten().copied().collect();
             let scale = Some(max_abs(&flat_j).max(1.0));
-            let fd: Vec<f64> = jacobian_by_differences::<R, N, P>(frame, &q)
+            let fd: Vec<f64> = jacobian_by_differences(&r, frame, &q)
                 .iter()
                 .flatten()
                 .copied()
@@ -72,21 +76,21 @@ where
 
             // v = J q̇ to rounding: the generated velocity is the same sum, reassociated.
             let jqd: [f64; 6] = std::array::from_fn(|k| (0..N).map(|c| j[k][c] * qd[c]).sum());
-            let v = R::frame_velocity(frame, &q, &qd);
+            let v = r.frame_velocity(frame, &q, &qd);
             let vs = Some(max_abs(&jqd).max(1.0));
             assert_close("frame velocity vs J q̇", &v, &jqd, 1e-12, vs);
 
             // J̇ q̇ = d/dt (J) q̇ along q(t) = q + t q̇.
             let (jp, jm) = (
-                R::frame_jacobian(frame, &step(&q, &qd, H)),
-                R::frame_jacobian(frame, &step(&q, &qd, -H)),
+                r.frame_jacobian(frame, &step(&q, &qd, H)),
+                r.frame_jacobian(frame, &step(&q, &qd, -H)),
             );
             let bias_fd: [f64; 6] = std::array::from_fn(|k| {
                 (0..N)
                     .map(|c| (jp[k][c] - jm[k][c]) / (2.0 * H) * qd[c])
                     .sum()
             });
-            let bias = R::frame_acceleration_bias(frame, &q, &qd);
+            let bias = r.frame_acceleration_bias(frame, &q, &qd);
             let bs = Some(max_abs(&bias_fd).max(1.0));
             assert_close("J̇ q̇ vs differences of J", &bias, &bias_fd, FD_TOL, bs);
         }
@@ -97,22 +101,23 @@ where
 /// index is its frame's.
 pub fn frame_index_covers_frames_and_links<R, const N: usize, const P: usize>()
 where
-    R: Kinematics<N, P>,
+    R: Kinematics<N, P> + Default,
 {
+    let r = R::default();
     let q = [0.3; N];
-    for (i, f) in R::FRAMES.iter().enumerate() {
-        assert_eq!(R::frame_index(f.name), Some(i), "{}", f.name);
+    for (i, f) in r.frames().iter().enumerate() {
+        assert_eq!(r.frame_index(f.name), Some(i), "{}", f.name);
     }
-    for (b, body) in R::BODIES.iter().enumerate() {
-        let i = R::frame_index(body.link).unwrap();
+    for (b, body) in r.bodies().iter().enumerate() {
+        let i = r.frame_index(body.link).unwrap();
         // A link may share its name with a named frame (then the named frame wins).
-        if i >= R::FRAMES.len() {
-            assert_eq!(i, R::FRAMES.len() + b);
-            assert_eq!(R::frame_pose(&q, i), R::body_pose(&q, b));
+        if i >= r.frames().len() {
+            assert_eq!(i, r.frames().len() + b);
+            assert_eq!(r.frame_pose(&q, i), r.body_pose(&q, b));
         }
     }
-    assert_eq!(R::frame_index("no such frame"), None);
-    assert_eq!(R::frame_pose(&q, frame_count::<R, N, P>()), None);
+    assert_eq!(r.frame_index("no such frame"), None);
+    assert_eq!(r.frame_pose(&q, frame_count::<R, N, P>()), None);
 }
 
 /// The interpreted description's task-space functions equal the generated ones: one graph,
@@ -120,19 +125,20 @@ where
 #[cfg(feature = "interpreted")]
 pub fn interpreted_frames_equal_generated<R, const N: usize, const P: usize>()
 where
-    R: FrameJacobian<N, P>,
+    R: FrameJacobian<N, P> + Default,
 {
-    use symdyn::dynamics::{Interpreted, TaskSpace};
-    let model = symdyn_derive::load(&description_file(R::SOURCE)).unwrap();
+    let r = R::default();
+    use symdyn::dynamics::Interpreted;
+    let model = symdyn_derive::load(&description_file(r.source())).unwrap();
     let interp = Interpreted::<N, P>::new(&model).unwrap();
     let mut rng = rng(24);
     let (q, qd) = (vector::<N>(&mut rng, 3.0), vector::<N>(&mut rng, 2.0));
     for frame in 0..frame_count::<R, N, P>() {
-        let a: Vec<f64> = R::frame_jacobian(frame, &q).concat();
+        let a: Vec<f64> = r.frame_jacobian(frame, &q).concat();
         let b: Vec<f64> = interp.frame_jacobian(frame, &q).concat();
         assert_close("interpreted J", &b, &a, 1e-12, Some(max_abs(&a).max(1.0)));
         let (va, vb) = (
-            R::frame_velocity(frame, &q, &qd),
+            r.frame_velocity(frame, &q, &qd),
             interp.frame_velocity(frame, &q, &qd),
         );
         assert_close(
@@ -143,7 +149,7 @@ where
             Some(max_abs(&va).max(1.0)),
         );
         let (ba, bb) = (
-            R::frame_acceleration_bias(frame, &q, &qd),
+            r.frame_acceleration_bias(frame, &q, &qd),
             interp.frame_acceleration_bias(frame, &q, &qd),
         );
         assert_close(
@@ -188,7 +194,6 @@ fn rotation_log_inverts_known_rotations() {
 /// orientation error (rad) over the run after the load.
 fn track_circle(controller: &str, payload: f64) -> (f64, f64) {
     use symdyn::control::{AdaptiveTaskSpace, Circle, Controller, Osc, Posture};
-    use symdyn::dynamics::Dynamics;
     use symdyn::simulation::trajectory::JointTrajectory;
     use symdyn::simulation::{simulate, Integrator, Payload, Realism, Setup};
     let robot = symdyn_shipped::Ur5;

@@ -175,14 +175,33 @@ pub fn coulomb_sign(x: f64) -> f64 {
     }
 }
 
-/// A joint's limits from the description; infinite where it gives none.
+/// A joint's limits from the description; infinite where it gives none (URDF's `effort` and
+/// `velocity` of 0 mean "not given").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimits {
+    /// Lowest position, rad or m.
     pub lower: f64,
+    /// Highest position, rad or m.
     pub upper: f64,
+    /// Largest speed, rad/s or m/s.
     pub velocity: f64,
+    /// Largest acceleration, rad/s² or m/s².
     pub acceleration: f64,
+    /// Largest torque or force, N·m or N.
     pub effort: f64,
+}
+
+impl Default for JointLimits {
+    /// No limits: every bound infinite.
+    fn default() -> Self {
+        JointLimits {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity: f64::INFINITY,
+            acceleration: f64::INFINITY,
+            effort: f64::INFINITY,
+        }
+    }
 }
 
 /// M, C, g and τ at one state, computed by one pass that shares trigonometry and kinematics.
@@ -194,45 +213,51 @@ pub struct AllTerms<const N: usize> {
     pub tau: [f64; N],
 }
 
-/// One generated robot with `N` independent joints and `P = 10 ×` (moving bodies) standard
-/// inertial parameters: its data. Without mimic joints there is one body per joint and
-/// `P = 10 N`.
+/// A robot with `N` independent joints and `P = 10 ×` (moving bodies) standard inertial
+/// parameters: its data. Without mimic joints there is one body per joint and `P = 10 N`.
 ///
-/// The functions are extension traits, one per function ([`MassMatrix`], [`Gravity`], ...), so
-/// that a robot generated with `functions(..)` implements only those it has and calling any
-/// other is a compile error. [`RobotDynamics`] bundles the default set; `use symdyn_core::*`
-/// (or `symdyn::prelude::*`) brings them all into scope.
+/// This is the one robot abstraction: a generated robot (a unit type, so that `&self` costs
+/// nothing) and a description interpreted at run time (`symdyn::dynamics::Interpreted`) both
+/// implement it and the function traits. The functions are extension traits, one per function
+/// ([`MassMatrix`], [`Gravity`], ...), so that a robot generated with `functions(..)`
+/// implements only those it has and calling any other is a compile error. [`RobotDynamics`]
+/// bundles the default set; `use symdyn_core::*` (or `symdyn::prelude::*`) brings them all into
+/// scope. A generated type also has its data as inherent constants (`Arm::NOMINAL_PARAMS`).
 ///
-/// Every dynamics function is straight-line code; θ is an argument so parameters may change at
-/// run time. Joints are ordered depth first from the root, parents before children, siblings
-/// in file order; mimic joints are not coordinates.
-pub trait Robot<const N: usize, const P: usize>: Copy + Default + Send + Sync + 'static {
-    const NAME: &'static str;
-    /// File name of the description the code was generated from.
-    const SOURCE: &'static str;
-    const JOINT_NAMES: [&'static str; N];
-    const PARAM_NAMES: [&'static str; P];
+/// Every generated function is straight-line code; θ is an argument so parameters may change
+/// at run time. Joints are ordered depth first from the root, parents before children,
+/// siblings in file order; mimic joints are not coordinates.
+pub trait Robot<const N: usize, const P: usize>: Clone + Send + Sync + 'static {
+    /// The robot's name (the description's, a valid Rust identifier).
+    fn name(&self) -> &'static str;
+    /// File name of the description the robot comes from.
+    fn source(&self) -> &'static str;
+    /// The joint of each coordinate, in q order.
+    fn joint_names(&self) -> &'static [&'static str];
+    /// `<link>.<suffix>` for each entry of θ ([`PARAM_SUFFIXES`]).
+    fn param_names(&self) -> &'static [&'static str];
     /// θ of the description.
-    const NOMINAL_PARAMS: [f64; P];
+    fn nominal_params(&self) -> [f64; P];
     /// Gravity acceleration in the root frame.
-    const GRAVITY: [f64; 3];
+    fn gravity_vector(&self) -> [f64; 3];
     /// Every moving body, mimic bodies included, parents first.
-    const BODIES: &'static [BodyInfo];
-    const FRAMES: &'static [FrameInfo];
+    fn bodies(&self) -> &'static [BodyInfo];
+    /// The named frames of the description.
+    fn frames(&self) -> &'static [FrameInfo];
     /// What the generator warned about (e.g. inertias that break the triangle inequality).
-    const WARNINGS: &'static [&'static str];
+    fn warnings(&self) -> &'static [&'static str];
     /// Joint limits of the description, in q order.
-    const LIMITS: [JointLimits; N];
+    fn limits(&self) -> [JointLimits; N];
     /// `<joint>.fv`, `<joint>.fc`, `<joint>.fo`, `<joint>.ia` for each joint: the names of φ.
-    const FRICTION_PARAM_NAMES: &'static [&'static str];
+    fn friction_param_names(&self) -> &'static [&'static str];
     /// φ of the description (URDF `<dynamics damping friction>`, TOML `dynamics`), 4 N values.
-    const NOMINAL_FRICTION: &'static [f64];
+    fn nominal_friction(&self) -> &'static [f64];
 
     /// Index of the frame called `name`, if any. Frames are numbered the named frames first
-    /// (`FRAMES` order), then the body frames by link name (`FRAMES.len() + body`), the index
-    /// that [`Kinematics::frame_pose`] and the [`FrameJacobian`] functions take.
-    fn frame_index(name: &str) -> Option<usize> {
-        frame_index(Self::FRAMES, Self::BODIES, name)
+    /// (`frames()` order), then the body frames by link name (`frames().len() + body`), the
+    /// index that [`Kinematics::frame_pose`] and the [`FrameJacobian`] functions take.
+    fn frame_index(&self, name: &str) -> Option<usize> {
+        frame_index(self.frames(), self.bodies(), name)
     }
 }
 
@@ -256,70 +281,103 @@ pub fn frame_index(frames: &[FrameInfo], bodies: &[BodyInfo], name: &str) -> Opt
 pub trait FrameJacobian<const N: usize, const P: usize>: Robot<N, P> {
     /// J(q), 6 × N: rows v_x, v_y, v_z, ω_x, ω_y, ω_z. Columns are the independent joints (a
     /// mimic joint's motion is in its coordinate's column).
-    fn frame_jacobian(frame: usize, q: &[f64; N]) -> [[f64; N]; 6];
+    fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 6];
     /// J(q) q̇: the frame's velocity [v; ω].
-    fn frame_velocity(frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+    fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
     /// J̇(q, q̇) q̇: the classical acceleration of the frame's origin (and its angular
     /// acceleration) when q̈ = 0, so that [a; ω̇] = J q̈ + J̇ q̇.
-    fn frame_acceleration_bias(frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+    fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6];
+    /// (J, J q̇, J̇ q̇) at once, what a task-space controller takes each step (an interpreted
+    /// robot evaluates them in one pass).
+    fn frame_terms(
+        &self,
+        frame: usize,
+        q: &[f64; N],
+        qd: &[f64; N],
+    ) -> ([[f64; N]; 6], [f64; 6], [f64; 6]) {
+        (
+            self.frame_jacobian(frame, q),
+            self.frame_velocity(frame, q, qd),
+            self.frame_acceleration_bias(frame, q, qd),
+        )
+    }
 }
 
 /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
 pub trait InverseDynamics<const N: usize, const P: usize>: Robot<N, P> {
     /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
-    fn inverse_dynamics(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> [f64; N];
+    fn inverse_dynamics(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        theta: &[f64; P],
+    ) -> [f64; N];
 }
 
 /// The joint-space inertia matrix.
 pub trait MassMatrix<const N: usize, const P: usize>: Robot<N, P> {
     /// The joint-space inertia matrix M(q), as rows.
-    fn mass_matrix(q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
+    fn mass_matrix(&self, q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
 }
 
 /// The Coriolis matrix in Christoffel form.
 pub trait CoriolisMatrix<const N: usize, const P: usize>: Robot<N, P> {
     /// The Coriolis matrix in Christoffel form, as rows: Ṁ − 2C is skew-symmetric.
-    fn coriolis_matrix(q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
+    fn coriolis_matrix(&self, q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N];
 }
 
 /// The gravity torque.
 pub trait Gravity<const N: usize, const P: usize>: Robot<N, P> {
     /// The gravity torque g(q).
-    fn gravity(q: &[f64; N], theta: &[f64; P]) -> [f64; N];
+    fn gravity(&self, q: &[f64; N], theta: &[f64; P]) -> [f64; N];
 }
 
 /// The regressor of the standard parameters.
 pub trait Regressor<const N: usize, const P: usize>: Robot<N, P> {
     /// Y(q, q̇, q̈) with τ = Y θ, as N rows of P.
-    fn regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N];
+    fn regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N];
 }
 
 /// The Slotine–Li regressor.
 pub trait RegressorSl<const N: usize, const P: usize>: Robot<N, P> {
     /// The Slotine–Li regressor: Y(q, q̇, v, a) θ = M a + C v + g.
-    fn regressor_sl(q: &[f64; N], qd: &[f64; N], v: &[f64; N], a: &[f64; N]) -> [[f64; P]; N];
+    fn regressor_sl(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> [[f64; P]; N];
 }
 
 /// The forward dynamics.
 pub trait ForwardDynamics<const N: usize, const P: usize>: Robot<N, P> {
     /// q̈ = M⁻¹(τ − C q̇ − g): generated M and bias, then an unrolled LDLᵀ solve. Not finite
     /// when M is not positive definite (θ that no body has).
-    fn forward_dynamics(q: &[f64; N], qd: &[f64; N], tau: &[f64; N], theta: &[f64; P]) -> [f64; N];
+    fn forward_dynamics(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        tau: &[f64; N],
+        theta: &[f64; P],
+    ) -> [f64; N];
 }
 
 /// The world poses of the bodies and named frames (function name `poses`).
 pub trait Kinematics<const N: usize, const P: usize>: Robot<N, P> {
     /// World pose of body `body` (index into `BODIES`).
-    fn body_pose(q: &[f64; N], body: usize) -> Option<Pose>;
+    fn body_pose(&self, q: &[f64; N], body: usize) -> Option<Pose>;
     /// World pose of frame `frame` (an index of [`Robot::frame_index`]: named frames, then
     /// bodies).
-    fn frame_pose(q: &[f64; N], frame: usize) -> Option<Pose>;
+    fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose>;
 
     /// World pose of every body, in `BODIES` order (for drawing; the generated type's
     /// `body_pose_array` gives them as an array in one pass).
-    fn body_poses(q: &[f64; N]) -> impl Iterator<Item = Pose> {
-        let q = *q;
-        (0..Self::BODIES.len()).filter_map(move |b| Self::body_pose(&q, b))
+    fn body_poses(&self, q: &[f64; N]) -> alloc::vec::Vec<Pose> {
+        (0..self.bodies().len())
+            .filter_map(|b| self.body_pose(q, b))
+            .collect()
     }
 }
 
@@ -352,6 +410,7 @@ impl<R, const N: usize, const P: usize> RobotDynamics<N, P> for R where
 pub trait InverseDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P> {
     /// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈), as rows: entry (i, j) is ∂τ_i/∂q_j.
     fn inverse_dynamics_derivatives(
+        &self,
         q: &[f64; N],
         qd: &[f64; N],
         qdd: &[f64; N],
@@ -365,6 +424,7 @@ pub trait ForwardDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P
     /// ∂q̈/∂x = −M⁻¹ ∂τ/∂x at that q̈ (differentiating M q̈ + h = τ).
     #[allow(clippy::type_complexity)]
     fn forward_dynamics_derivatives(
+        &self,
         q: &[f64; N],
         qd: &[f64; N],
         tau: &[f64; N],
@@ -375,30 +435,37 @@ pub trait ForwardDynamicsDerivatives<const N: usize, const P: usize>: Robot<N, P
 /// M, C, g and τ from one pass (opt-in: `all_terms`).
 pub trait CombinedTerms<const N: usize, const P: usize>: Robot<N, P> {
     /// M, C, g and τ = M q̈ + C q̇ + g from one pass.
-    fn all_terms(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N], theta: &[f64; P]) -> AllTerms<N>;
+    fn all_terms(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        theta: &[f64; P],
+    ) -> AllTerms<N>;
 }
 
 /// The base parameters and their regressor (opt-in: `base_regressor`).
 pub trait BaseRegressor<const N: usize, const P: usize>: Robot<N, P> {
     /// A row of [`base_regressor`](Self::base_regressor): `[f64; B]`, B base parameters.
-    type BaseRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    type BaseRow: Clone + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
     /// Names of the base parameters β: the parameter of each kept column, with `R` appended
     /// when others are grouped into it.
-    const BASE_PARAM_NAMES: &'static [&'static str];
+    fn base_param_names(&self) -> &'static [&'static str];
     /// Each β as a combination of standard parameters, with the description's numbers, e.g.
     /// `link2.izz + 0.4318^2·link3.m`; terms found by the rank test rather than by a grouping
     /// rule carry `≈`.
-    const BASE_PARAM_FORMULAS: &'static [&'static str];
+    fn base_param_formulas(&self) -> &'static [&'static str];
     /// Y_base(q, q̇, q̈) with τ = Y_base β: the columns of Y that the base parameters keep.
-    fn base_regressor(q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Self::BaseRow; N];
+    fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Self::BaseRow; N];
     /// β = K θ, the base parameters of standard parameters θ.
-    fn base_params(theta: &[f64; P]) -> Self::BaseRow;
+    fn base_params(&self, theta: &[f64; P]) -> Self::BaseRow;
 }
 
 /// The Slotine–Li form of the base regressor (opt-in: `base_regressor_sl`).
 pub trait BaseRegressorSl<const N: usize, const P: usize>: BaseRegressor<N, P> {
     /// The Slotine–Li form: Y_base(q, q̇, v, a) β = M a + C v + g.
     fn base_regressor_sl(
+        &self,
         q: &[f64; N],
         qd: &[f64; N],
         v: &[f64; N],
@@ -409,14 +476,14 @@ pub trait BaseRegressorSl<const N: usize, const P: usize>: BaseRegressor<N, P> {
 /// Joint friction and armature (opt-in: `friction_regressor`).
 pub trait Friction<const N: usize, const P: usize>: Robot<N, P> {
     /// A row of [`friction_regressor`](Self::friction_regressor): `[f64; 4 N]`.
-    type FrictionRow: Copy + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
+    type FrictionRow: Clone + AsRef<[f64]> + AsMut<[f64]> + core::fmt::Debug;
     /// Y_f(q̇, q̈), N rows of 4 N, with τ = Y θ + Y_f φ: row i has q̇_i, sign q̇_i (0 at rest),
     /// 1 and q̈_i in the columns of joint i's `fv`, `fc`, `fo` and `ia`, and zeros elsewhere.
-    fn friction_regressor(qd: &[f64; N], qdd: &[f64; N]) -> [Self::FrictionRow; N];
+    fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> [Self::FrictionRow; N];
 
     /// τ_f = Y_f φ: the friction and armature torque for friction parameters `phi` (4 N).
-    fn friction_torque(qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
-        let y = Self::friction_regressor(qd, qdd);
+    fn friction_torque(&self, qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
+        let y = self.friction_regressor(qd, qdd);
         core::array::from_fn(|i| y[i].as_ref().iter().zip(phi).map(|(a, b)| a * b).sum())
     }
 }
@@ -427,6 +494,7 @@ pub trait Friction<const N: usize, const P: usize>: Robot<N, P> {
 pub trait InverseDynamicsX8<const N: usize, const P: usize>: Robot<N, P> {
     /// τ of 8 states.
     fn inverse_dynamics_x8(
+        &self,
         q: &[[f64; 8]; N],
         qd: &[[f64; 8]; N],
         qdd: &[[f64; 8]; N],
@@ -437,19 +505,20 @@ pub trait InverseDynamicsX8<const N: usize, const P: usize>: Robot<N, P> {
 /// [`MassMatrix`] of 8 states (variant `x8`).
 pub trait MassMatrixX8<const N: usize, const P: usize>: Robot<N, P> {
     /// M of 8 states: entry `[i][j][l]`.
-    fn mass_matrix_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[[f64; 8]; N]; N];
+    fn mass_matrix_x8(&self, q: &[[f64; 8]; N], theta: &[f64; P]) -> [[[f64; 8]; N]; N];
 }
 
 /// [`Gravity`] of 8 states (variant `x8`).
 pub trait GravityX8<const N: usize, const P: usize>: Robot<N, P> {
     /// g of 8 states.
-    fn gravity_x8(q: &[[f64; 8]; N], theta: &[f64; P]) -> [[f64; 8]; N];
+    fn gravity_x8(&self, q: &[[f64; 8]; N], theta: &[f64; P]) -> [[f64; 8]; N];
 }
 
 /// [`Regressor`] of 8 states (variant `x8`).
 pub trait RegressorX8<const N: usize, const P: usize>: Robot<N, P> {
     /// Y of 8 states: entry `[i][j][l]`.
     fn regressor_x8(
+        &self,
         q: &[[f64; 8]; N],
         qd: &[[f64; 8]; N],
         qdd: &[[f64; 8]; N],
@@ -460,6 +529,7 @@ pub trait RegressorX8<const N: usize, const P: usize>: Robot<N, P> {
 pub trait ForwardDynamicsX8<const N: usize, const P: usize>: Robot<N, P> {
     /// q̈ of 8 states.
     fn forward_dynamics_x8(
+        &self,
         q: &[[f64; 8]; N],
         qd: &[[f64; 8]; N],
         tau: &[[f64; 8]; N],

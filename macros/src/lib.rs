@@ -88,9 +88,10 @@ impl Parse for Input {
     }
 }
 
-/// Generates a robot type from a description file (symdyn TOML, DH table or URDF).
+/// Generates a robot type from a description file (symdyn TOML, DH table or URDF). Its forms
+/// (symdyn's crate documentation runs an example of the first as a doctest):
 ///
-/// ```ignore
+/// ```text
 /// symdyn::robot!(Arm, "robots/arm.urdf");          // path relative to CARGO_MANIFEST_DIR
 /// symdyn::robot!(Arm, "robots/arm.urdf", strict);  // triangle-inequality warnings are errors
 /// symdyn::robot!(Arm, "robots/arm.urdf", functions(inverse_dynamics, mass_matrix, gravity));
@@ -107,7 +108,7 @@ impl Parse for Input {
 /// J̇ q̇; the `FrameJacobian` trait) for the frames or links named; `functions(frame_jacobian)`
 /// alone gives every frame of a robot up to 8 joints and the named frames of a larger one.
 ///
-/// The type gets `Arm::WARNINGS` (through `Robot::WARNINGS`): what the generator warned about.
+/// The type gets `Arm::WARNINGS` (and `Robot::warnings`): what the generator warned about.
 /// Every file read is `include_bytes!`-ed, so editing one rebuilds the crate. A bad description
 /// is a compile error with the generator's message (file, line, field).
 #[proc_macro]

@@ -5,7 +5,7 @@ use crate::dynamics::params;
 use crate::dynamics::Dynamics;
 
 /// Which parameters an adaptive law estimates: the 10 per body of θ, or the base parameters β
-/// (`Robot::BASE_PARAM_NAMES`), which are all the dynamics can see: fewer to adapt, and no
+/// (`BaseRegressor::base_param_names`), which are all the dynamics can see: fewer to adapt, and no
 /// direction in which the estimate can drift without changing the torque.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -102,7 +102,7 @@ impl<const P: usize> Adaptation<P> {
         gamma: Vec<f64>,
         initial: &[f64; P],
     ) {
-        self.theta = robot.base_params(initial);
+        self.theta = robot.base_params(initial).as_ref().to_vec();
         self.robust.prior = self.theta.clone();
         self.gamma = gamma;
         self.adapt = Adapt::Base;
@@ -118,12 +118,12 @@ impl<const P: usize> Adaptation<P> {
         qd: &[f64; N],
         qdd: &[f64; N],
     ) -> Vec<f64> {
-        let flat = |y: [[f64; P]; N]| y.iter().flatten().copied().collect();
+        use crate::dynamics::flatten;
         match (self.adapt, sl) {
-            (Adapt::Standard, None) => flat(robot.regressor(q, qd, qdd)),
-            (Adapt::Standard, Some((v, a))) => flat(robot.regressor_sl(q, qd, v, a)),
-            (Adapt::Base, None) => robot.base_regressor(q, qd, qdd),
-            (Adapt::Base, Some((v, a))) => robot.base_regressor_sl(q, qd, v, a),
+            (Adapt::Standard, None) => flatten(&robot.regressor(q, qd, qdd)),
+            (Adapt::Standard, Some((v, a))) => flatten(&robot.regressor_sl(q, qd, v, a)),
+            (Adapt::Base, None) => flatten(&robot.base_regressor(q, qd, qdd)),
+            (Adapt::Base, Some((v, a))) => flatten(&robot.base_regressor_sl(q, qd, v, a)),
         }
     }
 

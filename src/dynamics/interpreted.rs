@@ -9,12 +9,17 @@ use std::sync::Arc;
 
 use symdyn_derive::{Model, Tape, Var};
 
-use super::{Dynamics, TaskSpace};
 use crate::error::{Error, Result};
-use crate::{coulomb_sign, BodyInfo, FrameInfo, JointKind, JointLimits, Pose};
+use crate::{
+    coulomb_sign, spd_inverse, BaseRegressor, BaseRegressorSl, BodyInfo, CoriolisMatrix,
+    ForwardDynamics, FrameInfo, FrameJacobian, Friction, Gravity, InverseDynamics, JointLimits,
+    Kinematics, MassMatrix, Pose, Regressor, RegressorSl, Robot,
+};
 
 struct Inner {
     name: &'static str,
+    source: &'static str,
+    warnings: &'static [&'static str],
     joint_names: &'static [&'static str],
     param_names: &'static [&'static str],
     nominal: Vec<f64>,
@@ -30,7 +35,7 @@ struct Inner {
     body_poses: Tape,
     frame_poses: Tape,
     friction_names: &'static [&'static str],
-    friction: Vec<f64>,
+    friction: &'static [f64],
     limits: Vec<JointLimits>,
     base_names: &'static [&'static str],
     base_formulas: &'static [&'static str],
@@ -60,6 +65,13 @@ fn leak_names(v: Vec<String>) -> &'static [&'static str] {
     )
 }
 
+/// The file name of a description path (what generated code records as its source).
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 fn pose(m: [[f64; 3]; 3], t: [f64; 3]) -> Pose {
     Pose {
         rotation: m,
@@ -77,10 +89,7 @@ pub fn tree(model: &Model) -> (&'static [BodyInfo], &'static [FrameInfo]) {
             link: leak(&b.link),
             joint: leak(&b.joint),
             parent: b.parent,
-            kind: match b.kind {
-                symdyn_derive::JointKind::Revolute => JointKind::Revolute,
-                symdyn_derive::JointKind::Prismatic => JointKind::Prismatic,
-            },
+            kind: b.kind,
             axis: b.axis,
             origin: pose(b.origin.rotation, b.origin.translation),
             coordinate: b.coordinate,
@@ -143,14 +152,16 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
         };
         let inner = Inner {
             friction_names: leak_names(model.friction_param_names()),
-            friction: model.nominal_friction(),
-            limits: model.limits.iter().map(limits).collect(),
+            friction: Box::leak(model.nominal_friction().into_boxed_slice()),
+            limits: model.limits.clone(),
             base_names: leak_names(base.names.clone()),
             base_formulas: leak_names(base.formulas.clone()),
             base_map: base.map.clone(),
             base_regressor: flat(&select(&d.regressor)),
             base_regressor_sl: flat(&select(&d.regressor_sl)),
             name: leak(&model.name),
+            source: leak(&file_name(&model.source)),
+            warnings: leak_names(model.warnings.clone()),
             joint_names: leak_names(model.joint_names()),
             param_names: leak_names(model.param_names()),
             nominal: model.nominal_params(),
@@ -187,16 +198,6 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
     }
 }
 
-fn limits(l: &symdyn_derive::JointLimits) -> JointLimits {
-    JointLimits {
-        lower: l.lower,
-        upper: l.upper,
-        velocity: l.velocity,
-        acceleration: l.acceleration,
-        effort: l.effort,
-    }
-}
-
 /// The value of each input variable from the state arguments.
 fn inputs<'a>(
     q: &'a [f64],
@@ -228,9 +229,30 @@ fn poses(flat: &[f64]) -> Vec<Pose> {
         .collect()
 }
 
-impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
+impl<const N: usize, const P: usize> Interpreted<N, P> {
+    /// Evaluates `tape` at the state, into a vector of its length.
+    fn eval(&self, tape: &Tape, at: impl Fn(Var) -> f64) -> Vec<f64> {
+        let mut out = vec![0.0; tape.len()];
+        tape.eval(at, &mut out);
+        out
+    }
+
+    /// J (6 N), J q̇ and J̇ q̇ of `frame`, in one evaluation.
+    fn eval_frame_terms(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
+        let count = self.inner.frame_terms.len();
+        let Some(tape) = self.inner.frame_terms.get(frame) else {
+            panic!("frame index {frame} out of range: the robot has {count} frames");
+        };
+        self.eval(tape, inputs(q, qd, &[], &[], &[], &[]))
+    }
+}
+
+impl<const N: usize, const P: usize> Robot<N, P> for Interpreted<N, P> {
     fn name(&self) -> &'static str {
         self.inner.name
+    }
+    fn source(&self) -> &'static str {
+        self.inner.source
     }
     fn joint_names(&self) -> &'static [&'static str] {
         self.inner.joint_names
@@ -250,6 +272,21 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
     fn frames(&self) -> &'static [FrameInfo] {
         self.inner.frames
     }
+    fn warnings(&self) -> &'static [&'static str] {
+        self.inner.warnings
+    }
+    fn limits(&self) -> [JointLimits; N] {
+        std::array::from_fn(|i| self.inner.limits[i])
+    }
+    fn friction_param_names(&self) -> &'static [&'static str] {
+        self.inner.friction_names
+    }
+    fn nominal_friction(&self) -> &'static [f64] {
+        self.inner.friction
+    }
+}
+
+impl<const N: usize, const P: usize> InverseDynamics<N, P> for Interpreted<N, P> {
     fn inverse_dynamics(
         &self,
         q: &[f64; N],
@@ -257,40 +294,37 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
         qdd: &[f64; N],
         theta: &[f64; P],
     ) -> [f64; N] {
-        let mut out = [0.0; N];
-        self.inner
-            .tau
-            .eval(inputs(q, qd, qdd, &[], &[], theta), &mut out);
-        out
+        let at = inputs(q, qd, qdd, &[], &[], theta);
+        rows::<1, N>(&self.eval(&self.inner.tau, at))[0]
     }
+}
+
+impl<const N: usize, const P: usize> MassMatrix<N, P> for Interpreted<N, P> {
     fn mass_matrix(&self, q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
-        let mut out = vec![0.0; N * N];
-        self.inner
-            .mass
-            .eval(inputs(q, &[], &[], &[], &[], theta), &mut out);
-        rows(&out)
+        rows(&self.eval(&self.inner.mass, inputs(q, &[], &[], &[], &[], theta)))
     }
+}
+
+impl<const N: usize, const P: usize> CoriolisMatrix<N, P> for Interpreted<N, P> {
     fn coriolis_matrix(&self, q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
-        let mut out = vec![0.0; N * N];
-        self.inner
-            .coriolis
-            .eval(inputs(q, qd, &[], &[], &[], theta), &mut out);
-        rows(&out)
+        rows(&self.eval(&self.inner.coriolis, inputs(q, qd, &[], &[], &[], theta)))
     }
+}
+
+impl<const N: usize, const P: usize> Gravity<N, P> for Interpreted<N, P> {
     fn gravity(&self, q: &[f64; N], theta: &[f64; P]) -> [f64; N] {
-        let mut out = [0.0; N];
-        self.inner
-            .grav
-            .eval(inputs(q, &[], &[], &[], &[], theta), &mut out);
-        out
+        let at = inputs(q, &[], &[], &[], &[], theta);
+        rows::<1, N>(&self.eval(&self.inner.grav, at))[0]
     }
+}
+
+impl<const N: usize, const P: usize> Regressor<N, P> for Interpreted<N, P> {
     fn regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N] {
-        let mut out = vec![0.0; N * P];
-        self.inner
-            .regressor
-            .eval(inputs(q, qd, qdd, &[], &[], &[]), &mut out);
-        rows(&out)
+        rows(&self.eval(&self.inner.regressor, inputs(q, qd, qdd, &[], &[], &[])))
     }
+}
+
+impl<const N: usize, const P: usize> RegressorSl<N, P> for Interpreted<N, P> {
     fn regressor_sl(
         &self,
         q: &[f64; N],
@@ -298,59 +332,55 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
         v: &[f64; N],
         a: &[f64; N],
     ) -> [[f64; P]; N] {
-        let mut out = vec![0.0; N * P];
-        self.inner
-            .regressor_sl
-            .eval(inputs(q, qd, &[], v, a, &[]), &mut out);
-        rows(&out)
+        rows(&self.eval(&self.inner.regressor_sl, inputs(q, qd, &[], v, a, &[])))
     }
-    fn friction_param_names(&self) -> &'static [&'static str] {
-        self.inner.friction_names
+}
+
+impl<const N: usize, const P: usize> ForwardDynamics<N, P> for Interpreted<N, P> {
+    /// M⁻¹(τ − C q̇ − g) by LDLᵀ, as the generated code solves it.
+    fn forward_dynamics(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        tau: &[f64; N],
+        theta: &[f64; P],
+    ) -> [f64; N] {
+        let bias = self.inverse_dynamics(q, qd, &[0.0; N], theta);
+        let inv = spd_inverse(&self.mass_matrix(q, theta));
+        std::array::from_fn(|i| (0..N).map(|j| inv[i][j] * (tau[j] - bias[j])).sum())
     }
-    fn nominal_friction(&self) -> Vec<f64> {
-        self.inner.friction.clone()
+}
+
+impl<const N: usize, const P: usize> Kinematics<N, P> for Interpreted<N, P> {
+    fn body_pose(&self, q: &[f64; N], body: usize) -> Option<Pose> {
+        self.body_poses(q).get(body).copied()
     }
-    fn limits(&self) -> [JointLimits; N] {
-        std::array::from_fn(|i| self.inner.limits[i])
+    fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
+        let Some(body) = frame.checked_sub(self.inner.frames.len()) else {
+            let at = inputs(q, &[], &[], &[], &[], &[]);
+            return poses(&self.eval(&self.inner.frame_poses, at))
+                .get(frame)
+                .copied();
+        };
+        self.body_pose(q, body)
     }
+    fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
+        poses(&self.eval(&self.inner.body_poses, inputs(q, &[], &[], &[], &[], &[])))
+    }
+}
+
+impl<const N: usize, const P: usize> BaseRegressor<N, P> for Interpreted<N, P> {
+    /// The number of base parameters is the description's, known at run time only.
+    type BaseRow = Vec<f64>;
     fn base_param_names(&self) -> &'static [&'static str] {
         self.inner.base_names
     }
     fn base_param_formulas(&self) -> &'static [&'static str] {
         self.inner.base_formulas
     }
-    fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
-        // The model of symdyn_derive::JointDynamics, as the generated code writes it.
-        let mut y = vec![0.0; N * 4 * N];
-        for i in 0..N {
-            let row = &mut y[i * 4 * N + 4 * i..][..4];
-            row.copy_from_slice(&[qd[i], coulomb_sign(qd[i]), 1.0, qdd[i]]);
-        }
-        y
-    }
-    fn friction_torque(&self, qd: &[f64; N], qdd: &[f64; N], phi: &[f64]) -> [f64; N] {
-        let y = self.friction_regressor(qd, qdd);
-        std::array::from_fn(|i| (0..4 * N).map(|k| y[i * 4 * N + k] * phi[k]).sum())
-    }
-    fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> Vec<f64> {
-        let mut out = vec![0.0; self.inner.base_regressor.len()];
-        self.inner
-            .base_regressor
-            .eval(inputs(q, qd, qdd, &[], &[], &[]), &mut out);
-        out
-    }
-    fn base_regressor_sl(
-        &self,
-        q: &[f64; N],
-        qd: &[f64; N],
-        v: &[f64; N],
-        a: &[f64; N],
-    ) -> Vec<f64> {
-        let mut out = vec![0.0; self.inner.base_regressor_sl.len()];
-        self.inner
-            .base_regressor_sl
-            .eval(inputs(q, qd, &[], v, a, &[]), &mut out);
-        out
+    fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Vec<f64>; N] {
+        let at = inputs(q, qd, qdd, &[], &[], &[]);
+        split_rows(self.eval(&self.inner.base_regressor, at))
     }
     fn base_params(&self, theta: &[f64; P]) -> Vec<f64> {
         self.inner
@@ -359,49 +389,42 @@ impl<const N: usize, const P: usize> Dynamics<N, P> for Interpreted<N, P> {
             .map(|row| row.iter().map(|&(j, c)| c * theta[j]).sum())
             .collect()
     }
-    fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
-        let mut out = vec![0.0; self.inner.body_poses.len()];
-        self.inner
-            .body_poses
-            .eval(inputs(q, &[], &[], &[], &[], &[]), &mut out);
-        poses(&out)
-    }
-    fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
-        let Some(body) = frame.checked_sub(self.inner.frames.len()) else {
-            let mut out = vec![0.0; self.inner.frame_poses.len()];
-            self.inner
-                .frame_poses
-                .eval(inputs(q, &[], &[], &[], &[], &[]), &mut out);
-            return poses(&out).get(frame).copied();
-        };
-        self.body_poses(q).get(body).copied()
+}
+
+impl<const N: usize, const P: usize> BaseRegressorSl<N, P> for Interpreted<N, P> {
+    fn base_regressor_sl(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        v: &[f64; N],
+        a: &[f64; N],
+    ) -> [Vec<f64>; N] {
+        let at = inputs(q, qd, &[], v, a, &[]);
+        split_rows(self.eval(&self.inner.base_regressor_sl, at))
     }
 }
 
-impl<const N: usize, const P: usize> Interpreted<N, P> {
-    /// J (6 N), J q̇ and J̇ q̇ of `frame`, in one evaluation.
-    fn eval_frame_terms(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
-        let count = self.inner.frame_terms.len();
-        let Some(tape) = self.inner.frame_terms.get(frame) else {
-            panic!("frame index {frame} out of range: the robot has {count} frames");
-        };
-        let mut out = vec![0.0; tape.len()];
-        tape.eval(inputs(q, qd, &[], &[], &[], &[]), &mut out);
-        out
+impl<const N: usize, const P: usize> Friction<N, P> for Interpreted<N, P> {
+    type FrictionRow = Vec<f64>;
+    fn friction_regressor(&self, qd: &[f64; N], qdd: &[f64; N]) -> [Vec<f64>; N] {
+        // The model of symdyn_derive::JointDynamics, as the generated code writes it.
+        std::array::from_fn(|i| {
+            let mut row = vec![0.0; 4 * N];
+            row[4 * i..][..4].copy_from_slice(&[qd[i], coulomb_sign(qd[i]), 1.0, qdd[i]]);
+            row
+        })
     }
 }
 
-impl<const N: usize, const P: usize> TaskSpace<N, P> for Interpreted<N, P> {
+impl<const N: usize, const P: usize> FrameJacobian<N, P> for Interpreted<N, P> {
     fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 6] {
         rows(&self.eval_frame_terms(frame, q, &[0.0; N]))
     }
     fn frame_velocity(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
-        let t = self.eval_frame_terms(frame, q, qd);
-        std::array::from_fn(|k| t[6 * N + k])
+        self.frame_terms(frame, q, qd).1
     }
     fn frame_acceleration_bias(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> [f64; 6] {
-        let t = self.eval_frame_terms(frame, q, qd);
-        std::array::from_fn(|k| t[6 * N + 6 + k])
+        self.frame_terms(frame, q, qd).2
     }
     fn frame_terms(
         &self,
@@ -416,6 +439,12 @@ impl<const N: usize, const P: usize> TaskSpace<N, P> for Interpreted<N, P> {
             std::array::from_fn(|k| t[6 * N + 6 + k]),
         )
     }
+}
+
+/// A row-major N × B matrix as its N rows.
+fn split_rows<const N: usize>(flat: Vec<f64>) -> [Vec<f64>; N] {
+    let b = flat.len() / N;
+    std::array::from_fn(|i| flat[i * b..(i + 1) * b].to_vec())
 }
 
 /// Runs `$body` with `$d` the interpreted robot of `$model` (a `symdyn_derive::Model`) and

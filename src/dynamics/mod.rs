@@ -12,3 +12,10 @@ pub mod reference;
 pub use interpreted::{tree, Interpreted};
 pub use model::{Dynamics, TaskSpace};
 pub use nalgebra_views::RobotExt;
+
+/// Rows (of a regressor, generated as arrays or interpreted as vectors) as one row-major vector.
+pub(crate) fn flatten<T: AsRef<[f64]>>(rows: &[T]) -> Vec<f64> {
+    rows.iter()
+        .flat_map(|r| r.as_ref().iter().copied())
+        .collect()
+}

@@ -3,7 +3,7 @@
 //! exciting trajectories.
 //!
 //! The model identified is τ = Y_base(q, q̇, q̈) β + Y_f(q̇, q̈) φ, with β the robot's base
-//! parameters (`Robot::BASE_PARAM_NAMES`, grouping formulas in `BASE_PARAM_FORMULAS`) and φ
+//! parameters (`BaseRegressor::base_param_names`, grouping formulas in `base_param_formulas`) and φ
 //! the friction and armature parameters asked for ([`FrictionModel`]).
 
 pub mod data;
@@ -177,8 +177,8 @@ impl Layout {
         let yf = robot.friction_regressor(qd, qdd);
         let mut out = Vec::with_capacity(N * self.len());
         for i in 0..N {
-            out.extend_from_slice(&yb[i * self.base..(i + 1) * self.base]);
-            out.extend(self.friction.iter().map(|&f| yf[i * 4 * N + f]));
+            out.extend_from_slice(yb[i].as_ref());
+            out.extend(self.friction.iter().map(|&f| yf[i].as_ref()[f]));
         }
         out
     }
@@ -244,7 +244,7 @@ impl Layout {
         theta: &[f64; P],
         phi: &[f64],
     ) -> Vec<f64> {
-        let mut x = robot.base_params(theta);
+        let mut x = robot.base_params(theta).as_ref().to_vec();
         x.extend(self.friction.iter().map(|&f| phi[f]));
         for (f, into) in &self.grouping {
             for &(k, c) in into {

@@ -246,7 +246,7 @@ fn full_blocks<D: Dynamics<N, P>, const N: usize, const P: usize>(
                 a[(s, j)] = y[i][j];
             }
             for (k, &f) in layout.friction.iter().enumerate() {
-                a[(s, P + k)] = yf[i * 4 * N + f];
+                a[(s, P + k)] = yf[i].as_ref()[f];
             }
         }
     }
@@ -330,7 +330,7 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
     let x = fit.x();
     let theta: [f64; P] = std::array::from_fn(|j| x[j]);
     // The grouped friction parameters (the first armature) are in θ's inertia here.
-    let mut params = robot.base_params(&theta);
+    let mut params = robot.base_params(&theta).as_ref().to_vec();
     params.extend_from_slice(&x[P..]);
     let rms = super::prediction_rms(robot, layout, &params, m);
     Ok(Identification {

@@ -473,7 +473,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         },
         series,
         params_true: if controller.adapts_base() {
-            robot.base_params(&theta)
+            robot.base_params(&theta).as_ref().to_vec()
         } else {
             theta.to_vec()
         },

@@ -7,12 +7,13 @@ use criterion::{
     black_box, criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput,
 };
 use rand::{Rng, SeedableRng};
-use symdyn::dynamics::{reference, Dynamics, Interpreted};
+use symdyn::dynamics::{reference, Interpreted};
 use symdyn::prelude::*;
 
 /// The scalar functions this bench times (the shipped robots have every one).
 trait Timed<const N: usize, const P: usize>:
-    RobotDynamics<N, P>
+    Default
+    + RobotDynamics<N, P>
     + InverseDynamicsDerivatives<N, P>
     + ForwardDynamicsDerivatives<N, P>
     + CombinedTerms<N, P>
@@ -20,7 +21,8 @@ trait Timed<const N: usize, const P: usize>:
 }
 
 impl<R, const N: usize, const P: usize> Timed<N, P> for R where
-    R: RobotDynamics<N, P>
+    R: Default
+        + RobotDynamics<N, P>
         + InverseDynamicsDerivatives<N, P>
         + ForwardDynamicsDerivatives<N, P>
         + CombinedTerms<N, P>
@@ -95,39 +97,40 @@ fn generated<R: Timed<N, P>, const N: usize, const P: usize>(
     xs: &[State<N>],
     t: &[f64; P],
 ) {
+    let r = R::default();
     per_state(g, "inverse_dynamics/generated", xs, |(q, qd, qdd)| {
-        R::inverse_dynamics(q, qd, qdd, t)
+        r.inverse_dynamics(q, qd, qdd, t)
     });
     per_state(g, "mass_matrix/generated", xs, |(q, _, _)| {
-        R::mass_matrix(q, t)
+        r.mass_matrix(q, t)
     });
     per_state(g, "coriolis_matrix/generated", xs, |(q, qd, _)| {
-        R::coriolis_matrix(q, qd, t)
+        r.coriolis_matrix(q, qd, t)
     });
-    per_state(g, "gravity/generated", xs, |(q, _, _)| R::gravity(q, t));
+    per_state(g, "gravity/generated", xs, |(q, _, _)| r.gravity(q, t));
     per_state(g, "regressor/generated", xs, |(q, qd, qdd)| {
-        R::regressor(q, qd, qdd)
+        r.regressor(q, qd, qdd)
     });
     per_state(g, "regressor_sl/generated", xs, |(q, qd, a)| {
-        R::regressor_sl(q, qd, qd, a)
+        r.regressor_sl(q, qd, qd, a)
     });
     per_state(g, "forward_dynamics/generated", xs, |(q, qd, tau)| {
-        R::forward_dynamics(q, qd, tau, t)
+        r.forward_dynamics(q, qd, tau, t)
     });
     per_state(g, "all_terms/generated", xs, |(q, qd, qdd)| {
-        R::all_terms(q, qd, qdd, t)
+        r.all_terms(q, qd, qdd, t)
     });
     per_state(
         g,
         "inverse_dynamics_derivatives/generated",
         xs,
-        |(q, qd, qdd)| R::inverse_dynamics_derivatives(q, qd, qdd, t),
+        |(q, qd, qdd)| r.inverse_dynamics_derivatives(q, qd, qdd, t),
     );
     per_state(
         g,
         "forward_dynamics_derivatives/generated",
         xs,
-        |(q, qd, tau)| R::forward_dynamics_derivatives(q, qd, tau, t),
+        |(q, qd, tau)| r.forward_dynamics_derivatives(q, qd, tau, t),
     );
 }
 
@@ -137,19 +140,18 @@ fn batched<R: Timed<N, P> + Batched<N, P>, const N: usize, const P: usize>(
     xs: &[State<N>],
     t: &[f64; P],
 ) {
+    let r = R::default();
     let bs = batches(xs);
     per_batch(g, "inverse_dynamics/x8", &bs, |[q, qd, qdd]| {
-        R::inverse_dynamics_x8(q, qd, qdd, t)
+        r.inverse_dynamics_x8(q, qd, qdd, t)
     });
-    per_batch(g, "mass_matrix/x8", &bs, |[q, _, _]| {
-        R::mass_matrix_x8(q, t)
-    });
-    per_batch(g, "gravity/x8", &bs, |[q, _, _]| R::gravity_x8(q, t));
+    per_batch(g, "mass_matrix/x8", &bs, |[q, _, _]| r.mass_matrix_x8(q, t));
+    per_batch(g, "gravity/x8", &bs, |[q, _, _]| r.gravity_x8(q, t));
     per_batch(g, "regressor/x8", &bs, |[q, qd, qdd]| {
-        R::regressor_x8(q, qd, qdd)
+        r.regressor_x8(q, qd, qdd)
     });
     per_batch(g, "forward_dynamics/x8", &bs, |[q, qd, tau]| {
-        R::forward_dynamics_x8(q, qd, tau, t)
+        r.forward_dynamics_x8(q, qd, tau, t)
     });
 }
 
@@ -158,30 +160,32 @@ fn baselines<R: Timed<N, P>, const N: usize, const P: usize>(
     xs: &[State<N>],
     t: &[f64; P],
 ) {
+    let r = R::default();
     per_state(g, "inverse_dynamics/reference_rnea", xs, |(q, qd, qdd)| {
-        reference::rnea(R::BODIES, R::GRAVITY, q, qd, qdd, t)
+        reference::rnea(r.bodies(), r.gravity_vector(), q, qd, qdd, t)
     });
     per_state(g, "mass_matrix/reference_crba", xs, |(q, _, _)| {
-        reference::crba(R::BODIES, q, t)
+        reference::crba(r.bodies(), q, t)
     });
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("generated/robots")
-        .join(R::SOURCE);
+        .join(r.source());
     if let Ok(interp) = Interpreted::<N, P>::load(&path) {
         per_state(g, "inverse_dynamics/interpreted", xs, |(q, qd, qdd)| {
-            Dynamics::inverse_dynamics(&interp, q, qd, qdd, t)
+            interp.inverse_dynamics(q, qd, qdd, t)
         });
         per_state(g, "mass_matrix/interpreted", xs, |(q, _, _)| {
-            Dynamics::mass_matrix(&interp, q, t)
+            interp.mass_matrix(q, t)
         });
     }
 }
 
 #[cfg(feature = "x8")]
 fn bench_robot<R: Timed<N, P> + Batched<N, P>, const N: usize, const P: usize>(c: &mut Criterion) {
+    let r = R::default();
     let xs = states::<N>();
-    let theta = R::NOMINAL_PARAMS;
-    let mut g = c.benchmark_group(R::NAME);
+    let theta = r.nominal_params();
+    let mut g = c.benchmark_group(r.name());
     g.throughput(Throughput::Elements(STATES as u64));
     generated::<R, N, P>(&mut g, &xs, &theta);
     batched::<R, N, P>(&mut g, &xs, &theta);
@@ -192,9 +196,10 @@ fn bench_robot<R: Timed<N, P> + Batched<N, P>, const N: usize, const P: usize>(c
 /// Without the batched forms (feature `x8`), the scalar functions and the baselines.
 #[cfg(not(feature = "x8"))]
 fn bench_robot<R: Timed<N, P>, const N: usize, const P: usize>(c: &mut Criterion) {
+    let r = R::default();
     let xs = states::<N>();
-    let theta = R::NOMINAL_PARAMS;
-    let mut g = c.benchmark_group(R::NAME);
+    let theta = r.nominal_params();
+    let mut g = c.benchmark_group(r.name());
     g.throughput(Throughput::Elements(STATES as u64));
     generated::<R, N, P>(&mut g, &xs, &theta);
     baselines::<R, N, P>(&mut g, &xs, &theta);

@@ -3,7 +3,11 @@
 //! the variants instead, to time what a user's default or chosen build runs.
 fn main() {
     println!("cargo:rerun-if-env-changed=SYMDYN_SIDE_VARIANTS");
-    let robots = ["../robots/planar_2r.urdf", "../robots/ur5.urdf", "../robots/panda.urdf"];
+    let robots = [
+        "../robots/planar_2r.urdf",
+        "../robots/ur5.urdf",
+        "../robots/panda.urdf",
+    ];
     let variants = std::env::var("SYMDYN_SIDE_VARIANTS").unwrap_or_else(|_| "avx512,x8".into());
     let variants: Vec<&str> = variants.split(',').filter(|v| !v.is_empty()).collect();
     // main.rs times the batched forms where they are generated.

@@ -127,7 +127,7 @@ pub(super) fn regressor_x8(
     let reg_ids: Vec<Id> = d.regressor.iter().flatten().copied().collect();
     let large = nodes(&reg_ids) >= 400;
     let per_state = quote! {
-        #rt::__private::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(q, qd, qdd))
+        #rt::__private::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(self, q, qd, qdd))
     };
     let (rows, rows_zmm) = state;
     let reg = if large {
@@ -347,21 +347,21 @@ impl Batched<'_> {
                     }
                 };
                 return quote! {
-                    fn #name(#args8) -> #ret8 {
+                    fn #name(&self, #args8) -> #ret8 {
                         #avx512
                         #fallback
                     }
                 };
             }
             return quote! {
-                fn #name(#args8) -> #ret8 {
+                fn #name(&self, #args8) -> #ret8 {
                     #avx512
                     #fallback
                 }
             };
         }
         quote! {
-            fn #name(#args8) -> #ret8 {
+            fn #name(&self, #args8) -> #ret8 {
                 #[inline(always)]
                 fn lanes<const L: usize, T: #rt::__private::Arith>(#args_l) -> #ret_l { #body }
                 #avx512

@@ -86,7 +86,7 @@ impl Dispatch<'_> {
         };
         if !self.avx2 {
             return quote! {
-                fn #name(#params) -> #ret {
+                fn #name(&self, #params) -> #ret {
                     #generic
                     // SAFETY: the native type's instructions are those the target enables.
                     unsafe { body::<#rt::__private::NativeTangent>(#args) }
@@ -110,7 +110,7 @@ impl Dispatch<'_> {
             }
         });
         quote! {
-            fn #name(#params) -> #ret {
+            fn #name(&self, #params) -> #ret {
                 #generic
                 #not_native
                 #[target_feature(enable = "avx2,fma")]

@@ -77,6 +77,7 @@ pub fn robot_items(
         avx512: options.variant(Variant::Avx512),
     };
     let consts = constants(model, &source, rt);
+    let robot = robot_impl(rt, &n, &p);
     let inherent = inherent_functions(model, d, &dispatch, options);
     let traits = trait_impls(model, d, &dispatch, options)
         .into_iter()
@@ -93,10 +94,13 @@ pub fn robot_items(
         pub struct #ty;
 
         #[allow(unused_variables, clippy::all)]
-        impl #ty { #inherent }
+        impl #ty {
+            #consts
+            #inherent
+        }
 
         impl #rt::Robot<#n, #p> for #ty {
-            #consts
+            #robot
         }
 
         #(#traits)*
@@ -128,9 +132,9 @@ fn inherent_functions(
         let (bposes, fposes) = (poses(&d.body_poses), poses(&d.frame_poses));
         items.extend(quote! {
             /// World pose of every body frame, in `BODIES` order.
-            pub fn body_pose_array(q: &[f64; #n]) -> [#rt::Pose; #nb] { #bposes }
+            pub fn body_pose_array(&self, q: &[f64; #n]) -> [#rt::Pose; #nb] { #bposes }
             /// World pose of every named frame, in `FRAMES` order.
-            pub fn frame_poses(q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
+            pub fn frame_poses(&self, q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
         });
     }
     // The θ-baked forms: (function, arguments, result, outputs, doc).
@@ -186,13 +190,13 @@ fn trait_impls(
         impls.push((
             "Kinematics",
             quote! {
-                fn body_pose(q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
-                    Self::body_pose_array(q).get(body).copied()
+                fn body_pose(&self, q: &[f64; #n], body: usize) -> Option<#rt::Pose> {
+                    self.body_pose_array(q).get(body).copied()
                 }
-                fn frame_pose(q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
+                fn frame_pose(&self, q: &[f64; #n], frame: usize) -> Option<#rt::Pose> {
                     match frame.checked_sub(#nf) {
-                        None => Self::frame_poses(q).get(frame).copied(),
-                        Some(body) => Self::body_pose_array(q).get(body).copied(),
+                        None => self.frame_poses(q).get(frame).copied(),
+                        Some(body) => self.body_pose_array(q).get(body).copied(),
                     }
                 }
             },
@@ -240,9 +244,9 @@ fn frame_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let vel = dispatch(&|t| Out::vector(&t.velocity));
     let bias = dispatch(&|t| Out::vector(&t.bias));
     quote! {
-        fn frame_jacobian(frame: usize, q: &[f64; #n]) -> [[f64; #n]; 6] { #jac }
-        fn frame_velocity(frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #vel }
-        fn frame_acceleration_bias(frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #bias }
+        fn frame_jacobian(&self, frame: usize, q: &[f64; #n]) -> [[f64; #n]; 6] { #jac }
+        fn frame_velocity(&self, frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #vel }
+        fn frame_acceleration_bias(&self, frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #bias }
     }
 }
 
@@ -269,18 +273,48 @@ fn constants(model: &Model, source: &str, rt: &TokenStream) -> TokenStream {
         quote!(#rt::FrameInfo { name: #fname, body: #body, offset: #rt::Pose { rotation: #rot, translation: #tr } })
     });
     quote! {
-        const NAME: &'static str = #name;
-        const SOURCE: &'static str = #source;
-        const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
-        const PARAM_NAMES: [&'static str; #p] = [#(#param_names),*];
-        const NOMINAL_PARAMS: [f64; #p] = [#(#nominal),*];
-        const GRAVITY: [f64; 3] = #gravity;
-        const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
-        const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
-        const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
-        const LIMITS: [#rt::JointLimits; #n] = [#(#limits),*];
-        const FRICTION_PARAM_NAMES: &'static [&'static str] = &[#(#friction_names),*];
-        const NOMINAL_FRICTION: &'static [f64] = &[#(#friction),*];
+        /// The robot's name.
+        pub const NAME: &'static str = #name;
+        /// File name of the description.
+        pub const SOURCE: &'static str = #source;
+        /// The joint of each coordinate, in q order.
+        pub const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
+        /// The name of each entry of θ.
+        pub const PARAM_NAMES: [&'static str; #p] = [#(#param_names),*];
+        /// θ of the description.
+        pub const NOMINAL_PARAMS: [f64; #p] = [#(#nominal),*];
+        /// Gravity acceleration in the root frame.
+        pub const GRAVITY: [f64; 3] = #gravity;
+        /// Every moving body, parents first.
+        pub const BODIES: &'static [#rt::BodyInfo] = &[#(#bodies),*];
+        /// The named frames.
+        pub const FRAMES: &'static [#rt::FrameInfo] = &[#(#frames),*];
+        /// What the generator warned about.
+        pub const WARNINGS: &'static [&'static str] = &[#(#warnings),*];
+        /// Joint limits, in q order.
+        pub const LIMITS: [#rt::JointLimits; #n] = [#(#limits),*];
+        /// The names of the friction parameters φ.
+        pub const FRICTION_PARAM_NAMES: &'static [&'static str] = &[#(#friction_names),*];
+        /// φ of the description.
+        pub const NOMINAL_FRICTION: &'static [f64] = &[#(#friction),*];
+    }
+}
+
+/// The `Robot` impl: the inherent constants of [`constants`] through `&self`.
+fn robot_impl(rt: &TokenStream, n: &Literal, p: &Literal) -> TokenStream {
+    quote! {
+        fn name(&self) -> &'static str { Self::NAME }
+        fn source(&self) -> &'static str { Self::SOURCE }
+        fn joint_names(&self) -> &'static [&'static str] { &Self::JOINT_NAMES }
+        fn param_names(&self) -> &'static [&'static str] { &Self::PARAM_NAMES }
+        fn nominal_params(&self) -> [f64; #p] { Self::NOMINAL_PARAMS }
+        fn gravity_vector(&self) -> [f64; 3] { Self::GRAVITY }
+        fn bodies(&self) -> &'static [#rt::BodyInfo] { Self::BODIES }
+        fn frames(&self) -> &'static [#rt::FrameInfo] { Self::FRAMES }
+        fn warnings(&self) -> &'static [&'static str] { Self::WARNINGS }
+        fn limits(&self) -> [#rt::JointLimits; #n] { Self::LIMITS }
+        fn friction_param_names(&self) -> &'static [&'static str] { Self::FRICTION_PARAM_NAMES }
+        fn nominal_friction(&self) -> &'static [f64] { Self::NOMINAL_FRICTION }
     }
 }
 
@@ -335,7 +369,7 @@ fn identification_items(
             "Friction",
             quote! {
                 type FrictionRow = [f64; #nf];
-                fn friction_regressor(qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #nf]; #n] { [#(#friction_rows),*] }
+                fn friction_regressor(&self, qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #nf]; #n] { [#(#friction_rows),*] }
             },
         ));
     }
@@ -368,10 +402,10 @@ fn identification_items(
         "BaseRegressor",
         quote! {
             type BaseRow = [f64; #b];
-            const BASE_PARAM_NAMES: &'static [&'static str] = &[#(#base_names),*];
-            const BASE_PARAM_FORMULAS: &'static [&'static str] = &[#(#formulas),*];
-            fn base_regressor(q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #b]; #n] { #yb }
-            fn base_params(theta: &[f64; #p]) -> [f64; #b] { [#(#beta),*] }
+            fn base_param_names(&self) -> &'static [&'static str] { &[#(#base_names),*] }
+            fn base_param_formulas(&self) -> &'static [&'static str] { &[#(#formulas),*] }
+            fn base_regressor(&self, q: &[f64; #n], qd: &[f64; #n], qdd: &[f64; #n]) -> [[f64; #b]; #n] { #yb }
+            fn base_params(&self, theta: &[f64; #p]) -> [f64; #b] { [#(#beta),*] }
         },
     ));
     if options.has(Function::BaseRegressorSl) {
@@ -379,7 +413,7 @@ fn identification_items(
         impls.push((
             "BaseRegressorSl",
             quote! {
-                fn base_regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #b]; #n] { #yb_sl }
+                fn base_regressor_sl(&self, q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #b]; #n] { #yb_sl }
             },
         ));
     }
@@ -458,7 +492,7 @@ fn scalar_functions(
     add(Function::RegressorSl, "RegressorSl", &|| {
         let reg_sl = function_body(&d.graph, &Out::matrix(&d.regressor_sl), rt);
         quote! {
-            fn regressor_sl(q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
+            fn regressor_sl(&self, q: &[f64; #n], qd: &[f64; #n], v: &[f64; #n], a: &[f64; #n]) -> [[f64; #p]; #n] { #reg_sl }
         }
     });
     add(Function::ForwardDynamics, "ForwardDynamics", &|| {

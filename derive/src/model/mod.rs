@@ -15,13 +15,10 @@ use crate::error::Location;
 
 pub use math::{symmetric_eigenvalues, Mat3, Transform, Vec3};
 
-/// Parameters per moving body.
-pub const PARAMS_PER_BODY: usize = 10;
-
-/// Names of the ten per-body parameters, in order.
-pub const PARAM_SUFFIXES: [&str; PARAMS_PER_BODY] = [
-    "m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz",
-];
+pub use symdyn_core::{
+    JointKind, JointLimits, FRICTION_PARAMS_PER_JOINT, FRICTION_SUFFIXES, PARAMS_PER_BODY,
+    PARAM_SUFFIXES,
+};
 
 /// A value with the place in the source it came from.
 #[derive(Clone, Debug)]
@@ -98,35 +95,6 @@ impl JointDynamics {
     }
 }
 
-/// Friction parameters per joint, `[fv, fc, fo, ia]`.
-pub const FRICTION_PARAMS_PER_JOINT: usize = 4;
-
-/// Names of the friction parameters of a joint: `<joint>.fv`, ...
-pub const FRICTION_SUFFIXES: [&str; FRICTION_PARAMS_PER_JOINT] = ["fv", "fc", "fo", "ia"];
-
-/// Joint limits; infinite where the description gives none (URDF's `effort` and `velocity` of
-/// 0 mean "not given").
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointLimits {
-    pub lower: f64,
-    pub upper: f64,
-    pub velocity: f64,
-    pub acceleration: f64,
-    pub effort: f64,
-}
-
-impl Default for JointLimits {
-    fn default() -> Self {
-        JointLimits {
-            lower: f64::NEG_INFINITY,
-            upper: f64::INFINITY,
-            velocity: f64::INFINITY,
-            acceleration: f64::INFINITY,
-            effort: f64::INFINITY,
-        }
-    }
-}
-
 #[derive(Clone, Debug)]
 pub struct MimicSpec {
     pub joint: At<String>,
@@ -172,12 +140,6 @@ impl RobotSpec {
             sources: vec![path.to_owned()],
         }
     }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointKind {
-    Revolute,
-    Prismatic,
 }
 
 /// A moving body: the link (and everything fixed to it) behind one revolute or prismatic joint.

@@ -8,19 +8,20 @@ symdyn::robot!(Arm, "robots/panda.urdf");
 symdyn::robot!(Arm, "robots/humanoid.urdf");
 
 #[cfg(any(feature = "panda", feature = "humanoid"))]
-fn run<R: symdyn::RobotDynamics<N, P>, const N: usize, const P: usize>() {
+fn run<R: symdyn::RobotDynamics<N, P> + Default, const N: usize, const P: usize>() {
+    let r = R::default();
     let q = [0.1; N];
-    let theta = R::NOMINAL_PARAMS;
-    let tau = R::inverse_dynamics(&q, &q, &q, &theta);
-    black_box(R::mass_matrix(&q, &theta));
-    black_box(R::coriolis_matrix(&q, &q, &theta));
-    black_box(R::gravity(&q, &theta));
-    black_box(R::regressor(&q, &q, &q));
-    black_box(R::regressor_sl(&q, &q, &q, &q));
-    black_box(R::forward_dynamics(&q, &q, &tau, &theta));
-    black_box(R::body_poses(&q).count());
-    black_box(R::frame_pose(&q, 0));
-    println!("{}: {} joints, τ₀ = {:.4}", R::NAME, N, tau[0]);
+    let theta = r.nominal_params();
+    let tau = r.inverse_dynamics(&q, &q, &q, &theta);
+    black_box(r.mass_matrix(&q, &theta));
+    black_box(r.coriolis_matrix(&q, &q, &theta));
+    black_box(r.gravity(&q, &theta));
+    black_box(r.regressor(&q, &q, &q));
+    black_box(r.regressor_sl(&q, &q, &q, &q));
+    black_box(r.forward_dynamics(&q, &q, &tau, &theta));
+    black_box(r.body_poses(&q).len());
+    black_box(r.frame_pose(&q, 0));
+    println!("{}: {} joints, τ₀ = {:.4}", r.name(), N, tau[0]);
 }
 
 fn main() {

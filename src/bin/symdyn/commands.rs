@@ -1,19 +1,36 @@
 //! The `identify` and `excite` commands: generic over the robot, printing tables or JSON.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use symdyn::dynamics::Dynamics;
 use symdyn::identification::{self, data, excite, filter, FrictionModel, Layout, Measurements};
 use symdyn::sig4;
 
-pub struct IdentifyOptions<'a> {
-    pub data: &'a Path,
+// `symdyn identify ROBOT DATA`: its flags (the about is the subcommand's, in main.rs).
+#[derive(clap::Args)]
+pub struct IdentifyArgs {
+    pub robot: String,
+    pub data: PathBuf,
+    /// Friction columns per joint: none, viscous (fv), coulomb (fv, fc) or full (fv, fc,
+    /// offset fo, armature ia).
+    #[arg(long, default_value = "full")]
     pub friction: FrictionModel,
+    /// Estimate standard parameters with every body physically consistent.
+    #[arg(long)]
     pub physical: bool,
+    /// Cut-off (Hz) of the zero-phase Butterworth filter used when q̇ and q̈ are estimated.
+    #[arg(long, default_value_t = 10.0)]
     pub cutoff: f64,
-    pub validate: Option<&'a Path>,
-    pub out: Option<&'a Path>,
+    /// Other data to report the torque prediction error on.
+    #[arg(long)]
+    pub validate: Option<PathBuf>,
+    /// Folder for prediction.csv and torque_fit.png/svg: measured against predicted torque
+    /// (on the validation data when given).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
     pub json: bool,
 }
 
@@ -29,9 +46,9 @@ fn measurements<const N: usize>(
 
 pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
     robot: &D,
-    opts: &IdentifyOptions,
+    opts: &IdentifyArgs,
 ) -> anyhow::Result<()> {
-    let m = measurements::<N>(opts.data, robot.joint_names(), opts.cutoff)?;
+    let m = measurements::<N>(&opts.data, robot.joint_names(), opts.cutoff)?;
     let layout = Layout::new(robot, opts.friction);
     let start = std::time::Instant::now();
     let mut id = if opts.physical {
@@ -40,7 +57,7 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
         identification::identify(robot, &layout, &m)?
     };
     let elapsed = start.elapsed();
-    let validation = match opts.validate {
+    let validation = match opts.validate.as_deref() {
         Some(v) => Some(measurements::<N>(v, robot.joint_names(), opts.cutoff)?),
         None => None,
     };
@@ -52,7 +69,7 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
             v,
         ));
     }
-    if let Some(out) = opts.out {
+    if let Some(out) = opts.out.as_deref() {
         let shown = validation.as_ref().unwrap_or(&m);
         write_fit(robot, &layout, &id.base_params, shown, out)?;
     }
@@ -102,22 +119,50 @@ pub fn identify<D: Dynamics<N, P>, const N: usize, const P: usize>(
     Ok(())
 }
 
-pub struct ExciteOptions<'a> {
-    pub out: &'a Path,
+// `symdyn excite ROBOT`: its flags.
+#[derive(clap::Args)]
+pub struct ExciteArgs {
+    pub robot: String,
+    /// Folder for trajectory.csv and measurements.csv.
+    #[arg(long, default_value = "out/excite")]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 5)]
     pub harmonics: usize,
+    /// Base frequency (Hz): the trajectory repeats every 1 / f seconds.
+    #[arg(long, default_value_t = 0.1)]
     pub base_frequency: f64,
+    /// Sampling rate (Hz) of the written files.
+    #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
+    /// Periods to write.
+    #[arg(long, default_value_t = 1.0)]
     pub periods: f64,
+    /// Steps of the search.
+    #[arg(long, default_value_t = 500)]
     pub iterations: usize,
+    /// States per period at which the condition number is evaluated.
+    #[arg(long, default_value_t = 100)]
     pub points: usize,
+    /// Friction columns included in the condition number (as for identify).
+    #[arg(long, default_value = "full")]
     pub friction: FrictionModel,
-    pub noise: (f64, f64),
+    /// Standard deviation of the noise on the measured q (rad or m).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_q: f64,
+    /// Standard deviation of the noise on the measured τ (N·m or N).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_tau: f64,
+    #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Also write the exact qd_ and qdd_ columns into measurements.csv.
+    #[arg(long)]
     pub derivatives: bool,
+    /// Print one JSON object.
+    #[arg(long)]
     pub json: bool,
 }
 
-fn check_options(o: &ExciteOptions) -> anyhow::Result<()> {
+fn check_options(o: &ExciteArgs) -> anyhow::Result<()> {
     let positive = [
         ("--base-frequency", o.base_frequency),
         ("--rate", o.rate),
@@ -126,7 +171,7 @@ fn check_options(o: &ExciteOptions) -> anyhow::Result<()> {
     for (flag, x) in positive {
         anyhow::ensure!(x.is_finite() && x > 0.0, "{flag} must be > 0, got {x}");
     }
-    for (flag, x) in [("--noise-q", o.noise.0), ("--noise-tau", o.noise.1)] {
+    for (flag, x) in [("--noise-q", o.noise_q), ("--noise-tau", o.noise_tau)] {
         anyhow::ensure!(x.is_finite() && x >= 0.0, "{flag} must be ≥ 0, got {x}");
     }
     anyhow::ensure!(o.harmonics >= 1, "--harmonics must be at least 1");
@@ -140,7 +185,7 @@ fn check_options(o: &ExciteOptions) -> anyhow::Result<()> {
 
 pub fn excite<D: Dynamics<N, P>, const N: usize, const P: usize>(
     robot: &D,
-    o: &ExciteOptions,
+    o: &ExciteArgs,
 ) -> anyhow::Result<()> {
     check_options(o)?;
     let layout = Layout::new(robot, o.friction);
@@ -157,13 +202,13 @@ pub fn excite<D: Dynamics<N, P>, const N: usize, const P: usize>(
         robot,
         &f,
         &robot.nominal_params(),
-        &robot.nominal_friction(),
+        robot.nominal_friction(),
         o.rate,
         o.periods,
-        o.noise,
+        (o.noise_q, o.noise_tau),
         o.seed.wrapping_add(1),
     );
-    std::fs::create_dir_all(o.out).with_context(|| format!("creating {}", o.out.display()))?;
+    std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
     let q: Vec<[f64; N]> = states.iter().map(|s| s.0).collect();
     let qd: Vec<[f64; N]> = states.iter().map(|s| s.1).collect();
     let qdd: Vec<[f64; N]> = states.iter().map(|s| s.2).collect();

@@ -67,120 +67,15 @@ enum Command {
     },
     /// Identify base and friction parameters from measured data (CSV with `t`, `q_<joint>`,
     /// `tau_<joint>`, optionally `qd_<joint>`, `qdd_<joint>`).
-    Identify {
-        robot: String,
-        data: PathBuf,
-        /// Friction columns per joint: none, viscous (fv), coulomb (fv, fc) or full (fv, fc,
-        /// offset fo, armature ia).
-        #[arg(long, default_value = "full")]
-        friction: symdyn::identification::FrictionModel,
-        /// Estimate standard parameters with every body physically consistent.
-        #[arg(long)]
-        physical: bool,
-        /// Cut-off (Hz) of the zero-phase Butterworth filter used when q̇ and q̈ are estimated.
-        #[arg(long, default_value_t = 10.0)]
-        cutoff: f64,
-        /// Other data to report the torque prediction error on.
-        #[arg(long)]
-        validate: Option<PathBuf>,
-        /// Folder for prediction.csv and torque_fit.png/svg: measured against predicted torque
-        /// (on the validation data when given).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print one JSON object.
-        #[arg(long)]
-        json: bool,
-    },
+    Identify(commands::IdentifyArgs),
     /// Design an exciting trajectory (a Fourier series per joint that minimises the condition
     /// number of the stacked regressor within the joint limits) and simulate its measurements.
-    Excite {
-        robot: String,
-        /// Folder for trajectory.csv and measurements.csv.
-        #[arg(long, default_value = "out/excite")]
-        out: PathBuf,
-        #[arg(long, default_value_t = 5)]
-        harmonics: usize,
-        /// Base frequency (Hz): the trajectory repeats every 1 / f seconds.
-        #[arg(long, default_value_t = 0.1)]
-        base_frequency: f64,
-        /// Sampling rate (Hz) of the written files.
-        #[arg(long, default_value_t = 100.0)]
-        rate: f64,
-        /// Periods to write.
-        #[arg(long, default_value_t = 1.0)]
-        periods: f64,
-        /// Steps of the search.
-        #[arg(long, default_value_t = 500)]
-        iterations: usize,
-        /// States per period at which the condition number is evaluated.
-        #[arg(long, default_value_t = 100)]
-        points: usize,
-        /// Friction columns included in the condition number (as for identify).
-        #[arg(long, default_value = "full")]
-        friction: symdyn::identification::FrictionModel,
-        /// Standard deviation of the noise on the measured q (rad or m).
-        #[arg(long, default_value_t = 0.0)]
-        noise_q: f64,
-        /// Standard deviation of the noise on the measured τ (N·m or N).
-        #[arg(long, default_value_t = 0.0)]
-        noise_tau: f64,
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Also write the exact qd_ and qdd_ columns into measurements.csv.
-        #[arg(long)]
-        derivatives: bool,
-        /// Print one JSON object.
-        #[arg(long)]
-        json: bool,
-    },
+    Excite(commands::ExciteArgs),
     /// Run a scenario over a grid of varied keys in parallel (`--vary payload.mass=0:10:0.5`),
     /// writing DIR/sweep.csv and heat maps; `sweep merge DIR... --out DIR` joins shards.
-    Sweep(SweepArgs),
+    Sweep(sweep::SweepArgs),
     /// List the shipped robots, and which of them this build compiles.
     Robots,
-}
-
-/// `symdyn sweep SCENARIO --vary .. --out DIR`, or `symdyn sweep merge DIR... --out DIR`.
-#[derive(clap::Args)]
-#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
-struct SweepArgs {
-    #[command(subcommand)]
-    merge: Option<SweepCommand>,
-    #[command(flatten)]
-    run: SweepRun,
-}
-
-#[derive(Subcommand)]
-enum SweepCommand {
-    /// Join the shards of a sweep run with `--shard i/n` into one sweep.csv and its heat maps.
-    Merge {
-        /// The shards' folders.
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
-        #[arg(long)]
-        out: PathBuf,
-    },
-}
-
-#[derive(clap::Args)]
-struct SweepRun {
-    /// The scenario file.
-    #[arg(required = true)]
-    scenario: Option<PathBuf>,
-    /// key=start:stop:step (stop included) or key=a,b,c; repeat for a grid.
-    #[arg(long)]
-    vary: Vec<String>,
-    #[arg(long, required = true)]
-    out: Option<PathBuf>,
-    /// i/n: run only the points with index ≡ i (mod n), 0-based.
-    #[arg(long, value_parser = sweep::parse_shard)]
-    shard: Option<(usize, usize)>,
-    /// Run only this controller.
-    #[arg(long, value_enum)]
-    controller: Option<ControllerKind>,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
 }
 
 /// Runs `$body` with `$d` the robot named by `$robot` (a generated robot or a description file,
@@ -345,78 +240,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 println!("{l}");
             }
         }
-        Command::Identify {
-            robot,
-            data,
-            friction,
-            physical,
-            cutoff,
-            validate,
-            out,
-            json,
-        } => {
-            let opts = commands::IdentifyOptions {
-                data: &data,
-                friction,
-                physical,
-                cutoff,
-                validate: validate.as_deref(),
-                out: out.as_deref(),
-                json,
-            };
-            with_any_robot!(&robot, cli.strict, d, N, P => commands::identify(&d, &opts))?
+        Command::Identify(args) => {
+            with_any_robot!(&args.robot, cli.strict, d, N, P => commands::identify(&d, &args))?
         }
-        Command::Excite {
-            robot,
-            out,
-            harmonics,
-            base_frequency,
-            rate,
-            periods,
-            iterations,
-            points,
-            friction,
-            noise_q,
-            noise_tau,
-            seed,
-            derivatives,
-            json,
-        } => {
-            let opts = commands::ExciteOptions {
-                out: &out,
-                harmonics,
-                base_frequency,
-                rate,
-                periods,
-                iterations,
-                points,
-                friction,
-                noise: (noise_q, noise_tau),
-                seed,
-                derivatives,
-                json,
-            };
-            with_any_robot!(&robot, cli.strict, d, N, P => commands::excite(&d, &opts))?
+        Command::Excite(args) => {
+            with_any_robot!(&args.robot, cli.strict, d, N, P => commands::excite(&d, &args))?
         }
-        Command::Sweep(SweepArgs {
-            merge: Some(SweepCommand::Merge { dirs, out }),
-            ..
-        }) => sweep::merge(&dirs, &out)?,
-        Command::Sweep(SweepArgs { merge: None, run }) => {
-            // clap requires both when there is no subcommand.
-            let (Some(scenario), Some(out)) = (run.scenario, run.out) else {
-                anyhow::bail!("sweep needs a scenario and --out DIR");
-            };
-            sweep::sweep(&sweep::SweepOptions {
-                scenario: &scenario,
-                vary: &run.vary,
-                out: &out,
-                shard: run.shard,
-                controller: run.controller,
-                quiet: run.quiet,
-                strict: cli.strict,
-            })?
-        }
+        Command::Sweep(args) => sweep::run(args, cli.strict)?,
         Command::Robots => {
             // Every shipped robot; those this build does not compile run interpreted.
             for (name, _) in symdyn::robots::SHIPPED {

@@ -12,7 +12,72 @@ use symdyn::simulation::run::run_scenario;
 use symdyn::simulation::scenario::ControllerKind;
 use symdyn::simulation::sweep::{header, point_scenario, row, Grid, Vary};
 
-pub struct SweepOptions<'a> {
+/// `symdyn sweep SCENARIO --vary .. --out DIR`, or `symdyn sweep merge DIR... --out DIR`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    #[command(flatten)]
+    run: SweepRun,
+}
+
+#[derive(clap::Subcommand)]
+pub enum SweepCommand {
+    /// Join the shards of a sweep run with `--shard i/n` into one sweep.csv and its heat maps.
+    Merge {
+        /// The shards' folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+pub struct SweepRun {
+    /// The scenario file.
+    #[arg(required = true)]
+    scenario: Option<PathBuf>,
+    /// key=start:stop:step (stop included) or key=a,b,c; repeat for a grid.
+    #[arg(long)]
+    vary: Vec<String>,
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// i/n: run only the points with index ≡ i (mod n), 0-based.
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Run only this controller.
+    #[arg(long, value_enum)]
+    controller: Option<ControllerKind>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// `symdyn sweep`: a run of the grid, or `merge`.
+pub fn run(args: SweepArgs, strict: bool) -> anyhow::Result<()> {
+    let run = match args.merge {
+        Some(SweepCommand::Merge { dirs, out }) => return merge(&dirs, &out),
+        None => args.run,
+    };
+    // clap requires both when there is no subcommand.
+    let (Some(scenario), Some(out)) = (run.scenario, run.out) else {
+        bail!("sweep needs a scenario and --out DIR");
+    };
+    sweep(&SweepOptions {
+        scenario: &scenario,
+        vary: &run.vary,
+        out: &out,
+        shard: run.shard,
+        controller: run.controller,
+        quiet: run.quiet,
+        strict,
+    })
+}
+
+/// A sweep's run, resolved: the scenario and folder given, `--strict` from the top level.
+struct SweepOptions<'a> {
     pub scenario: &'a Path,
     pub vary: &'a [String],
     pub out: &'a Path,
@@ -50,7 +115,7 @@ fn run_point(o: &SweepOptions, text: &str, grid: &Grid, i: usize) -> anyhow::Res
     Ok(outcomes.into_iter().map(|x| x.metrics).collect())
 }
 
-pub fn sweep(o: &SweepOptions) -> anyhow::Result<()> {
+fn sweep(o: &SweepOptions) -> anyhow::Result<()> {
     let text = std::fs::read_to_string(o.scenario)
         .with_context(|| format!("reading {}", o.scenario.display()))?;
     let keys = o

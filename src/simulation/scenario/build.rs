@@ -144,7 +144,7 @@ impl Scenario {
         let Some(f) = &self.friction else {
             return Ok(None);
         };
-        let mut phi = robot.nominal_friction();
+        let mut phi = robot.nominal_friction().to_vec();
         let fields = [
             ("viscous", &f.viscous, false),
             ("coulomb", &f.coulomb, false),

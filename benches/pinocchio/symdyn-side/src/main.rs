@@ -52,7 +52,9 @@ fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
     (0..S)
         .map(|_| {
             std::array::from_fn(|_| {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((s >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
             })
         })
@@ -61,35 +63,88 @@ fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
 
 fn bench<R, const N: usize, const P: usize>()
 where
-    R: RobotDynamics<N, P>
+    R: Default
+        + RobotDynamics<N, P>
         + InverseDynamicsDerivatives<N, P>
         + ForwardDynamicsDerivatives<N, P>
         + CombinedTerms<N, P>,
 {
+    let r = R::default();
     let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
-    let t = R::NOMINAL_PARAMS;
-    let report = |f: &str, ns: f64| println!("{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}", R::NAME);
-    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", R::NAME));
-    if want("inverse_dynamics") { report("inverse_dynamics", time_ns(|k| R::inverse_dynamics(&q[k], &v[k], &a[k], &t))); }
-    if want("mass_matrix") { report("mass_matrix", time_ns(|k| R::mass_matrix(&q[k], &t))); }
-    if want("forward_dynamics") { report("forward_dynamics", time_ns(|k| R::forward_dynamics(&q[k], &v[k], &a[k], &t))); }
-    if want("coriolis_matrix") { report("coriolis_matrix", time_ns(|k| R::coriolis_matrix(&q[k], &v[k], &t))); }
-    if want("gravity") { report("gravity", time_ns(|k| R::gravity(&q[k], &t))); }
-    if want("regressor") { report("regressor", time_ns(|k| R::regressor(&q[k], &v[k], &a[k]))); }
-    if want("all_terms") { report("all_terms", time_ns(|k| R::all_terms(&q[k], &v[k], &a[k], &t))); }
-    if want("inverse_dynamics_derivatives") { report("inverse_dynamics_derivatives", time_ns(|k| R::inverse_dynamics_derivatives(&q[k], &v[k], &a[k], &t))); }
-    if want("forward_dynamics_derivatives") { report("forward_dynamics_derivatives", time_ns(|k| R::forward_dynamics_derivatives(&q[k], &v[k], &a[k], &t))); }
+    let t = r.nominal_params();
+    let report = |f: &str, ns: f64| {
+        println!(
+            "{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}",
+            r.name()
+        )
+    };
+    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", r.name()));
+    if want("inverse_dynamics") {
+        report(
+            "inverse_dynamics",
+            time_ns(|k| r.inverse_dynamics(&q[k], &v[k], &a[k], &t)),
+        );
+    }
+    if want("mass_matrix") {
+        report("mass_matrix", time_ns(|k| r.mass_matrix(&q[k], &t)));
+    }
+    if want("forward_dynamics") {
+        report(
+            "forward_dynamics",
+            time_ns(|k| r.forward_dynamics(&q[k], &v[k], &a[k], &t)),
+        );
+    }
+    if want("coriolis_matrix") {
+        report(
+            "coriolis_matrix",
+            time_ns(|k| r.coriolis_matrix(&q[k], &v[k], &t)),
+        );
+    }
+    if want("gravity") {
+        report("gravity", time_ns(|k| r.gravity(&q[k], &t)));
+    }
+    if want("regressor") {
+        report("regressor", time_ns(|k| r.regressor(&q[k], &v[k], &a[k])));
+    }
+    if want("all_terms") {
+        report(
+            "all_terms",
+            time_ns(|k| r.all_terms(&q[k], &v[k], &a[k], &t)),
+        );
+    }
+    if want("inverse_dynamics_derivatives") {
+        report(
+            "inverse_dynamics_derivatives",
+            time_ns(|k| r.inverse_dynamics_derivatives(&q[k], &v[k], &a[k], &t)),
+        );
+    }
+    if want("forward_dynamics_derivatives") {
+        report(
+            "forward_dynamics_derivatives",
+            time_ns(|k| r.forward_dynamics_derivatives(&q[k], &v[k], &a[k], &t)),
+        );
+    }
 }
 
 /// The batched forms, where the build has them (variant `x8`).
 #[cfg(x8)]
-fn bench_x8<R: Batched<N, P>, const N: usize, const P: usize>() {
+fn bench_x8<R: Batched<N, P> + Default, const N: usize, const P: usize>() {
+    let r = R::default();
     let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
-    let t = R::NOMINAL_PARAMS;
-    let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] { std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i])) };
-    let batches: Vec<_> = (0..S / 8).map(|b| (soa(&q, b), soa(&v, b), soa(&a, b))).collect();
-    let report = |f: &str, ns: f64| println!("{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}", R::NAME);
-    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", R::NAME));
+    let t = r.nominal_params();
+    let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] {
+        std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i]))
+    };
+    let batches: Vec<_> = (0..S / 8)
+        .map(|b| (soa(&q, b), soa(&v, b), soa(&a, b)))
+        .collect();
+    let report = |f: &str, ns: f64| {
+        println!(
+            "{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}",
+            r.name()
+        )
+    };
+    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", r.name()));
     // Per state: the time of one batch over 8.
     let per_batch = |f: &dyn Fn(&([[f64; 8]; N], [[f64; 8]; N], [[f64; 8]; N]))| {
         time_ns(|k| {
@@ -98,22 +153,66 @@ fn bench_x8<R: Batched<N, P>, const N: usize, const P: usize>() {
             }
         })
     };
-    if want("inverse_dynamics_x8") { report("inverse_dynamics_x8", per_batch(&|(q, v, a)| { black_box(&R::inverse_dynamics_x8(q, v, a, &t)); })); }
-    if want("mass_matrix_x8") { report("mass_matrix_x8", per_batch(&|(q, _, _)| { black_box(&R::mass_matrix_x8(q, &t)); })); }
-    if want("gravity_x8") { report("gravity_x8", per_batch(&|(q, _, _)| { black_box(&R::gravity_x8(q, &t)); })); }
-    if want("regressor_x8") { report("regressor_x8", per_batch(&|(q, v, a)| { black_box(&R::regressor_x8(q, v, a)); })); }
-    if want("forward_dynamics_x8") { report("forward_dynamics_x8", per_batch(&|(q, v, a)| { black_box(&R::forward_dynamics_x8(q, v, a, &t)); })); }
+    if want("inverse_dynamics_x8") {
+        report(
+            "inverse_dynamics_x8",
+            per_batch(&|(q, v, a)| {
+                black_box(&r.inverse_dynamics_x8(q, v, a, &t));
+            }),
+        );
+    }
+    if want("mass_matrix_x8") {
+        report(
+            "mass_matrix_x8",
+            per_batch(&|(q, _, _)| {
+                black_box(&r.mass_matrix_x8(q, &t));
+            }),
+        );
+    }
+    if want("gravity_x8") {
+        report(
+            "gravity_x8",
+            per_batch(&|(q, _, _)| {
+                black_box(&r.gravity_x8(q, &t));
+            }),
+        );
+    }
+    if want("regressor_x8") {
+        report(
+            "regressor_x8",
+            per_batch(&|(q, v, a)| {
+                black_box(&r.regressor_x8(q, v, a));
+            }),
+        );
+    }
+    if want("forward_dynamics_x8") {
+        report(
+            "forward_dynamics_x8",
+            per_batch(&|(q, v, a)| {
+                black_box(&r.forward_dynamics_x8(q, v, a, &t));
+            }),
+        );
+    }
 }
 
 /// The θ-baked variants (inherent functions of each type, so one macro arm per robot).
 macro_rules! nominal {
     ($ty:ty, $n:literal) => {{
         let (q, v, a) = (states::<$n>(1), states::<$n>(2), states::<$n>(3));
-        let name = <$ty as Robot<$n, { 10 * $n }>>::NAME;
-        let report = |f: &str, ns: f64| println!("{{\"robot\": \"{name}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}");
-        report("inverse_dynamics_nominal", time_ns(|k| <$ty>::inverse_dynamics_nominal(&q[k], &v[k], &a[k])));
-        report("mass_matrix_nominal", time_ns(|k| <$ty>::mass_matrix_nominal(&q[k])));
-        report("gravity_nominal", time_ns(|k| <$ty>::gravity_nominal(&q[k])));
+        let name = <$ty>::NAME;
+        let r = <$ty>::default();
+        let report = |f: &str, ns: f64| {
+            println!("{{\"robot\": \"{name}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}")
+        };
+        report(
+            "inverse_dynamics_nominal",
+            time_ns(|k| r.inverse_dynamics_nominal(&q[k], &v[k], &a[k])),
+        );
+        report(
+            "mass_matrix_nominal",
+            time_ns(|k| r.mass_matrix_nominal(&q[k])),
+        );
+        report("gravity_nominal", time_ns(|k| r.gravity_nominal(&q[k])));
     }};
 }
 

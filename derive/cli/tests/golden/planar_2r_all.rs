@@ -6,8 +6,145 @@ pub mod planar_2r {
     pub struct Planar2r;
     #[allow(unused_variables, clippy::all)]
     impl Planar2r {
+        /// The robot's name.
+        pub const NAME: &'static str = "planar_2r";
+        /// File name of the description.
+        pub const SOURCE: &'static str = "planar_2r.toml";
+        /// The joint of each coordinate, in q order.
+        pub const JOINT_NAMES: [&'static str; 2] = ["joint1", "joint2"];
+        /// The name of each entry of θ.
+        pub const PARAM_NAMES: [&'static str; 20] = [
+            "link1.m",
+            "link1.mcx",
+            "link1.mcy",
+            "link1.mcz",
+            "link1.ixx",
+            "link1.ixy",
+            "link1.iyy",
+            "link1.ixz",
+            "link1.iyz",
+            "link1.izz",
+            "link2.m",
+            "link2.mcx",
+            "link2.mcy",
+            "link2.mcz",
+            "link2.ixx",
+            "link2.ixy",
+            "link2.iyy",
+            "link2.ixz",
+            "link2.iyz",
+            "link2.izz",
+        ];
+        /// θ of the description.
+        pub const NOMINAL_PARAMS: [f64; 20] = [
+            1.0,
+            0.5,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.3333333333333333,
+            0.0,
+            0.0,
+            0.3333333333333333,
+            1.0,
+            0.5,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.3333333333333333,
+            0.0,
+            0.0,
+            0.3333333333333333,
+        ];
+        /// Gravity acceleration in the root frame.
+        pub const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
+        /// Every moving body, parents first.
+        pub const BODIES: &'static [::symdyn::BodyInfo] = &[
+            ::symdyn::BodyInfo {
+                link: "link1",
+                joint: "joint1",
+                parent: ::core::option::Option::None,
+                kind: ::symdyn::JointKind::Revolute,
+                axis: [0.0, 0.0, 1.0],
+                origin: ::symdyn::Pose {
+                    rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                    translation: [0.0, 0.0, 0.0],
+                },
+                coordinate: 0,
+                multiplier: 1.0,
+                offset: 0.0,
+            },
+            ::symdyn::BodyInfo {
+                link: "link2",
+                joint: "joint2",
+                parent: ::core::option::Option::Some(0),
+                kind: ::symdyn::JointKind::Revolute,
+                axis: [0.0, 0.0, 1.0],
+                origin: ::symdyn::Pose {
+                    rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                    translation: [1.0, 0.0, 0.0],
+                },
+                coordinate: 1,
+                multiplier: 1.0,
+                offset: 0.0,
+            },
+        ];
+        /// The named frames.
+        pub const FRAMES: &'static [::symdyn::FrameInfo] = &[
+            ::symdyn::FrameInfo {
+                name: "ee",
+                body: ::core::option::Option::Some(1),
+                offset: ::symdyn::Pose {
+                    rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                    translation: [1.0, 0.0, 0.0],
+                },
+            },
+        ];
+        /// What the generator warned about.
+        pub const WARNINGS: &'static [&'static str] = &[];
+        /// Joint limits, in q order.
+        pub const LIMITS: [::symdyn::JointLimits; 2] = [
+            ::symdyn::JointLimits {
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+                velocity: f64::INFINITY,
+                acceleration: f64::INFINITY,
+                effort: f64::INFINITY,
+            },
+            ::symdyn::JointLimits {
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+                velocity: f64::INFINITY,
+                acceleration: f64::INFINITY,
+                effort: f64::INFINITY,
+            },
+        ];
+        /// The names of the friction parameters φ.
+        pub const FRICTION_PARAM_NAMES: &'static [&'static str] = &[
+            "joint1.fv",
+            "joint1.fc",
+            "joint1.fo",
+            "joint1.ia",
+            "joint2.fv",
+            "joint2.fc",
+            "joint2.fo",
+            "joint2.ia",
+        ];
+        /// φ of the description.
+        pub const NOMINAL_FRICTION: &'static [f64] = &[
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ];
         /// World pose of every body frame, in `BODIES` order.
-        pub fn body_pose_array(q: &[f64; 2]) -> [::symdyn::Pose; 2] {
+        pub fn body_pose_array(&self, q: &[f64; 2]) -> [::symdyn::Pose; 2] {
             let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -25,7 +162,7 @@ pub mod planar_2r {
             ]
         }
         /// World pose of every named frame, in `FRAMES` order.
-        pub fn frame_poses(q: &[f64; 2]) -> [::symdyn::Pose; 1] {
+        pub fn frame_poses(&self, q: &[f64; 2]) -> [::symdyn::Pose; 1] {
             let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -40,6 +177,7 @@ pub mod planar_2r {
         }
         /// τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).
         pub fn inverse_dynamics_nominal(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             qdd: &[f64; 2],
@@ -99,7 +237,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd) }
         }
         /// M with θ = `NOMINAL_PARAMS` baked in.
-        pub fn mass_matrix_nominal(q: &[f64; 2]) -> [[f64; 2]; 2] {
+        pub fn mass_matrix_nominal(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -140,7 +278,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q) }
         }
         /// g with θ = `NOMINAL_PARAMS` baked in.
-        pub fn gravity_nominal(q: &[f64; 2]) -> [f64; 2] {
+        pub fn gravity_nominal(&self, q: &[f64; 2]) -> [f64; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -188,135 +326,47 @@ pub mod planar_2r {
         }
     }
     impl ::symdyn::Robot<2, 20> for Planar2r {
-        const NAME: &'static str = "planar_2r";
-        const SOURCE: &'static str = "planar_2r.toml";
-        const JOINT_NAMES: [&'static str; 2] = ["joint1", "joint2"];
-        const PARAM_NAMES: [&'static str; 20] = [
-            "link1.m",
-            "link1.mcx",
-            "link1.mcy",
-            "link1.mcz",
-            "link1.ixx",
-            "link1.ixy",
-            "link1.iyy",
-            "link1.ixz",
-            "link1.iyz",
-            "link1.izz",
-            "link2.m",
-            "link2.mcx",
-            "link2.mcy",
-            "link2.mcz",
-            "link2.ixx",
-            "link2.ixy",
-            "link2.iyy",
-            "link2.ixz",
-            "link2.iyz",
-            "link2.izz",
-        ];
-        const NOMINAL_PARAMS: [f64; 20] = [
-            1.0,
-            0.5,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.3333333333333333,
-            0.0,
-            0.0,
-            0.3333333333333333,
-            1.0,
-            0.5,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.3333333333333333,
-            0.0,
-            0.0,
-            0.3333333333333333,
-        ];
-        const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
-        const BODIES: &'static [::symdyn::BodyInfo] = &[
-            ::symdyn::BodyInfo {
-                link: "link1",
-                joint: "joint1",
-                parent: ::core::option::Option::None,
-                kind: ::symdyn::JointKind::Revolute,
-                axis: [0.0, 0.0, 1.0],
-                origin: ::symdyn::Pose {
-                    rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-                    translation: [0.0, 0.0, 0.0],
-                },
-                coordinate: 0,
-                multiplier: 1.0,
-                offset: 0.0,
-            },
-            ::symdyn::BodyInfo {
-                link: "link2",
-                joint: "joint2",
-                parent: ::core::option::Option::Some(0),
-                kind: ::symdyn::JointKind::Revolute,
-                axis: [0.0, 0.0, 1.0],
-                origin: ::symdyn::Pose {
-                    rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-                    translation: [1.0, 0.0, 0.0],
-                },
-                coordinate: 1,
-                multiplier: 1.0,
-                offset: 0.0,
-            },
-        ];
-        const FRAMES: &'static [::symdyn::FrameInfo] = &[
-            ::symdyn::FrameInfo {
-                name: "ee",
-                body: ::core::option::Option::Some(1),
-                offset: ::symdyn::Pose {
-                    rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-                    translation: [1.0, 0.0, 0.0],
-                },
-            },
-        ];
-        const WARNINGS: &'static [&'static str] = &[];
-        const LIMITS: [::symdyn::JointLimits; 2] = [
-            ::symdyn::JointLimits {
-                lower: f64::NEG_INFINITY,
-                upper: f64::INFINITY,
-                velocity: f64::INFINITY,
-                acceleration: f64::INFINITY,
-                effort: f64::INFINITY,
-            },
-            ::symdyn::JointLimits {
-                lower: f64::NEG_INFINITY,
-                upper: f64::INFINITY,
-                velocity: f64::INFINITY,
-                acceleration: f64::INFINITY,
-                effort: f64::INFINITY,
-            },
-        ];
-        const FRICTION_PARAM_NAMES: &'static [&'static str] = &[
-            "joint1.fv",
-            "joint1.fc",
-            "joint1.fo",
-            "joint1.ia",
-            "joint2.fv",
-            "joint2.fc",
-            "joint2.fo",
-            "joint2.ia",
-        ];
-        const NOMINAL_FRICTION: &'static [f64] = &[
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-        ];
+        fn name(&self) -> &'static str {
+            Self::NAME
+        }
+        fn source(&self) -> &'static str {
+            Self::SOURCE
+        }
+        fn joint_names(&self) -> &'static [&'static str] {
+            &Self::JOINT_NAMES
+        }
+        fn param_names(&self) -> &'static [&'static str] {
+            &Self::PARAM_NAMES
+        }
+        fn nominal_params(&self) -> [f64; 20] {
+            Self::NOMINAL_PARAMS
+        }
+        fn gravity_vector(&self) -> [f64; 3] {
+            Self::GRAVITY
+        }
+        fn bodies(&self) -> &'static [::symdyn::BodyInfo] {
+            Self::BODIES
+        }
+        fn frames(&self) -> &'static [::symdyn::FrameInfo] {
+            Self::FRAMES
+        }
+        fn warnings(&self) -> &'static [&'static str] {
+            Self::WARNINGS
+        }
+        fn limits(&self) -> [::symdyn::JointLimits; 2] {
+            Self::LIMITS
+        }
+        fn friction_param_names(&self) -> &'static [&'static str] {
+            Self::FRICTION_PARAM_NAMES
+        }
+        fn nominal_friction(&self) -> &'static [f64] {
+            Self::NOMINAL_FRICTION
+        }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamics<2, 20> for Planar2r {
         fn inverse_dynamics(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             qdd: &[f64; 2],
@@ -415,7 +465,7 @@ pub mod planar_2r {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrix<2, 20> for Planar2r {
-        fn mass_matrix(q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
+        fn mass_matrix(&self, q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -454,6 +504,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::CoriolisMatrix<2, 20> for Planar2r {
         fn coriolis_matrix(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             theta: &[f64; 20],
@@ -528,7 +579,7 @@ pub mod planar_2r {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Gravity<2, 20> for Planar2r {
-        fn gravity(q: &[f64; 2], theta: &[f64; 20]) -> [f64; 2] {
+        fn gravity(&self, q: &[f64; 2], theta: &[f64; 20]) -> [f64; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -575,7 +626,12 @@ pub mod planar_2r {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Regressor<2, 20> for Planar2r {
-        fn regressor(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 20]; 2] {
+        fn regressor(
+            &self,
+            q: &[f64; 2],
+            qd: &[f64; 2],
+            qdd: &[f64; 2],
+        ) -> [[f64; 20]; 2] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -638,6 +694,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::RegressorSl<2, 20> for Planar2r {
         fn regressor_sl(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             v: &[f64; 2],
@@ -675,6 +732,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamics<2, 20> for Planar2r {
         fn forward_dynamics(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             tau: &[f64; 2],
@@ -756,6 +814,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamicsDerivatives<2, 20> for Planar2r {
         fn inverse_dynamics_derivatives(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             qdd: &[f64; 2],
@@ -878,6 +937,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamicsDerivatives<2, 20> for Planar2r {
         fn forward_dynamics_derivatives(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             tau: &[f64; 2],
@@ -1078,6 +1138,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::CombinedTerms<2, 20> for Planar2r {
         fn all_terms(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             qdd: &[f64; 2],
@@ -1217,19 +1278,19 @@ pub mod planar_2r {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Kinematics<2, 20> for Planar2r {
-        fn body_pose(q: &[f64; 2], body: usize) -> Option<::symdyn::Pose> {
-            Self::body_pose_array(q).get(body).copied()
+        fn body_pose(&self, q: &[f64; 2], body: usize) -> Option<::symdyn::Pose> {
+            self.body_pose_array(q).get(body).copied()
         }
-        fn frame_pose(q: &[f64; 2], frame: usize) -> Option<::symdyn::Pose> {
+        fn frame_pose(&self, q: &[f64; 2], frame: usize) -> Option<::symdyn::Pose> {
             match frame.checked_sub(1) {
-                None => Self::frame_poses(q).get(frame).copied(),
-                Some(body) => Self::body_pose_array(q).get(body).copied(),
+                None => self.frame_poses(q).get(frame).copied(),
+                Some(body) => self.body_pose_array(q).get(body).copied(),
             }
         }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::FrameJacobian<2, 20> for Planar2r {
-        fn frame_jacobian(frame: usize, q: &[f64; 2]) -> [[f64; 2]; 6] {
+        fn frame_jacobian(&self, frame: usize, q: &[f64; 2]) -> [[f64; 2]; 6] {
             match frame {
                 0 => {
                     let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
@@ -1276,7 +1337,7 @@ pub mod planar_2r {
                 }
             }
         }
-        fn frame_velocity(frame: usize, q: &[f64; 2], qd: &[f64; 2]) -> [f64; 6] {
+        fn frame_velocity(&self, frame: usize, q: &[f64; 2], qd: &[f64; 2]) -> [f64; 6] {
             match frame {
                 0 => {
                     let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
@@ -1308,6 +1369,7 @@ pub mod planar_2r {
             }
         }
         fn frame_acceleration_bias(
+            &self,
             frame: usize,
             q: &[f64; 2],
             qd: &[f64; 2],
@@ -1357,7 +1419,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Friction<2, 20> for Planar2r {
         type FrictionRow = [f64; 8];
-        fn friction_regressor(qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 8]; 2] {
+        fn friction_regressor(&self, qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 8]; 2] {
             [
                 [qd[0], ::symdyn::coulomb_sign(qd[0]), 1.0, qdd[0], 0.0, 0.0, 0.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0, qd[1], ::symdyn::coulomb_sign(qd[1]), 1.0, qdd[1]],
@@ -1367,23 +1429,32 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::BaseRegressor<2, 20> for Planar2r {
         type BaseRow = [f64; 6];
-        const BASE_PARAM_NAMES: &'static [&'static str] = &[
-            "link1.mcxR",
-            "link1.mcy",
-            "link1.izzR",
-            "link2.mcx",
-            "link2.mcy",
-            "link2.izz",
-        ];
-        const BASE_PARAM_FORMULAS: &'static [&'static str] = &[
-            "link1.mcx + link2.m",
-            "link1.mcy",
-            "link1.izz + link2.m",
-            "link2.mcx",
-            "link2.mcy",
-            "link2.izz",
-        ];
-        fn base_regressor(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 6]; 2] {
+        fn base_param_names(&self) -> &'static [&'static str] {
+            &[
+                "link1.mcxR",
+                "link1.mcy",
+                "link1.izzR",
+                "link2.mcx",
+                "link2.mcy",
+                "link2.izz",
+            ]
+        }
+        fn base_param_formulas(&self) -> &'static [&'static str] {
+            &[
+                "link1.mcx + link2.m",
+                "link1.mcy",
+                "link1.izz + link2.m",
+                "link2.mcx",
+                "link2.mcy",
+                "link2.izz",
+            ]
+        }
+        fn base_regressor(
+            &self,
+            q: &[f64; 2],
+            qd: &[f64; 2],
+            qdd: &[f64; 2],
+        ) -> [[f64; 6]; 2] {
             let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
             let (s0, c0) = (sin_q[0], cos_q[0]);
             let (s1, c1) = (sin_q[1], cos_q[1]);
@@ -1408,7 +1479,7 @@ pub mod planar_2r {
                 [0.0, 0.0, 0.0, -t5, -t4, t7],
             ]
         }
-        fn base_params(theta: &[f64; 20]) -> [f64; 6] {
+        fn base_params(&self, theta: &[f64; 20]) -> [f64; 6] {
             [
                 theta[1] + theta[10],
                 theta[2],
@@ -1422,6 +1493,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::BaseRegressorSl<2, 20> for Planar2r {
         fn base_regressor_sl(
+            &self,
             q: &[f64; 2],
             qd: &[f64; 2],
             v: &[f64; 2],
@@ -1458,6 +1530,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamicsX8<2, 20> for Planar2r {
         fn inverse_dynamics_x8(
+            &self,
             q: &[[f64; 8]; 2],
             qd: &[[f64; 8]; 2],
             qdd: &[[f64; 8]; 2],
@@ -1635,7 +1708,11 @@ pub mod planar_2r {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrixX8<2, 20> for Planar2r {
-        fn mass_matrix_x8(q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[[f64; 8]; 2]; 2] {
+        fn mass_matrix_x8(
+            &self,
+            q: &[[f64; 8]; 2],
+            theta: &[f64; 20],
+        ) -> [[[f64; 8]; 2]; 2] {
             #[inline(always)]
             fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
@@ -1735,7 +1812,7 @@ pub mod planar_2r {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::GravityX8<2, 20> for Planar2r {
-        fn gravity_x8(q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[f64; 8]; 2] {
+        fn gravity_x8(&self, q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[f64; 8]; 2] {
             #[inline(always)]
             fn lanes<const L: usize, T: ::symdyn::__private::Arith>(
                 q: &[[f64; L]; 2],
@@ -1833,6 +1910,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamicsX8<2, 20> for Planar2r {
         fn forward_dynamics_x8(
+            &self,
             q: &[[f64; 8]; 2],
             qd: &[[f64; 8]; 2],
             tau: &[[f64; 8]; 2],
@@ -2007,6 +2085,7 @@ pub mod planar_2r {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::RegressorX8<2, 20> for Planar2r {
         fn regressor_x8(
+            &self,
             q: &[[f64; 8]; 2],
             qd: &[[f64; 8]; 2],
             qdd: &[[f64; 8]; 2],

@@ -6,134 +6,12 @@ pub mod ur5 {
     pub struct Ur5;
     #[allow(unused_variables, clippy::all)]
     impl Ur5 {
-        /// World pose of every body frame, in `BODIES` order.
-        pub fn body_pose_array(q: &[f64; 6]) -> [::symdyn::Pose; 6] {
-            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
-            let (s0, c0) = (sin_q[0], cos_q[0]);
-            let (s1, c1) = (sin_q[1], cos_q[1]);
-            let (s2, c2) = (sin_q[2], cos_q[2]);
-            let (s3, c3) = (sin_q[3], cos_q[3]);
-            let (s4, c4) = (sin_q[4], cos_q[4]);
-            let (s5, c5) = (sin_q[5], cos_q[5]);
-            let t0 = c0 * c1;
-            let t1 = c0 * s1;
-            let t2 = s0 * c1;
-            let t3 = s0 * s1;
-            let t4 = c2 * t0 - s2 * t1;
-            let t5 = s2 * t0 + c2 * t1;
-            let t6 = c2 * t2 - s2 * t3;
-            let t7 = s2 * t2 + c2 * t3;
-            let t8 = s1 * c2 + c1 * s2;
-            let t9 = s1 * s2 - c1 * c2;
-            let t10 = 0.425 * t0;
-            let t11 = 0.425 * t2;
-            let t12 = 0.089159 - s1 * 0.425;
-            let t13 = c3 * t4 - s3 * t5;
-            let t14 = s3 * t4 + c3 * t5;
-            let t15 = c3 * t6 - s3 * t7;
-            let t16 = s3 * t6 + c3 * t7;
-            let t17 = c3 * t8 - s3 * t9;
-            let t18 = s3 * t8 + c3 * t9;
-            let t19 = t10 + 0.39225 * t4;
-            let t20 = t11 + 0.39225 * t6;
-            let t21 = t12 - 0.39225 * t8;
-            let t22 = c4 * t13 + s0 * s4;
-            let t23 = s4 * t13 - s0 * c4;
-            let t24 = c4 * t15 - c0 * s4;
-            let t25 = s4 * t15 + c0 * c4;
-            let t26 = c4 * t17;
-            let t27 = s4 * t17;
-            let t28 = t19 - s0 * 0.10915;
-            let t29 = t20 + c0 * 0.10915;
-            [
-                ::symdyn::Pose {
-                    rotation: [[c0, -s0, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]],
-                    translation: [0.0, 0.0, 0.0],
-                },
-                ::symdyn::Pose {
-                    rotation: [[t0, -t1, s0], [t2, -t3, -c0], [s1, c1, 0.0]],
-                    translation: [0.0, 0.0, 0.089159],
-                },
-                ::symdyn::Pose {
-                    rotation: [[t4, -t5, s0], [t6, -t7, -c0], [t8, -t9, 0.0]],
-                    translation: [-t10, -t11, t12],
-                },
-                ::symdyn::Pose {
-                    rotation: [[t13, -t14, s0], [t15, -t16, -c0], [t17, -t18, 0.0]],
-                    translation: [-t19, -t20, t21],
-                },
-                ::symdyn::Pose {
-                    rotation: [[t22, -t23, t14], [t24, -t25, t16], [t26, -t27, t18]],
-                    translation: [-t28, -t29, t21],
-                },
-                ::symdyn::Pose {
-                    rotation: [
-                        [c5 * t22 - s5 * t14, -(s5 * t22 + c5 * t14), -t23],
-                        [c5 * t24 - s5 * t16, -(s5 * t24 + c5 * t16), -t25],
-                        [c5 * t26 - s5 * t18, -(s5 * t26 + c5 * t18), -t27],
-                    ],
-                    translation: [
-                        -(t28 - 0.09465 * t14),
-                        -(t29 - 0.09465 * t16),
-                        t21 + 0.09465 * t18,
-                    ],
-                },
-            ]
-        }
-        /// World pose of every named frame, in `FRAMES` order.
-        pub fn frame_poses(q: &[f64; 6]) -> [::symdyn::Pose; 1] {
-            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
-            let (s0, c0) = (sin_q[0], cos_q[0]);
-            let (s1, c1) = (sin_q[1], cos_q[1]);
-            let (s2, c2) = (sin_q[2], cos_q[2]);
-            let (s3, c3) = (sin_q[3], cos_q[3]);
-            let (s4, c4) = (sin_q[4], cos_q[4]);
-            let (s5, c5) = (sin_q[5], cos_q[5]);
-            let t0 = c0 * c1;
-            let t1 = c0 * s1;
-            let t2 = s0 * c1;
-            let t3 = s0 * s1;
-            let t4 = c2 * t0 - s2 * t1;
-            let t5 = s2 * t0 + c2 * t1;
-            let t6 = c2 * t2 - s2 * t3;
-            let t7 = s2 * t2 + c2 * t3;
-            let t8 = s1 * c2 + c1 * s2;
-            let t9 = s1 * s2 - c1 * c2;
-            let t10 = c3 * t4 - s3 * t5;
-            let t11 = s3 * t4 + c3 * t5;
-            let t12 = c3 * t6 - s3 * t7;
-            let t13 = s3 * t6 + c3 * t7;
-            let t14 = c3 * t8 - s3 * t9;
-            let t15 = s3 * t8 + c3 * t9;
-            let t16 = c4 * t10 + s0 * s4;
-            let t17 = s4 * t10 - s0 * c4;
-            let t18 = c4 * t12 - c0 * s4;
-            let t19 = s4 * t12 + c0 * c4;
-            let t20 = c4 * t14;
-            let t21 = s4 * t14;
-            [
-                ::symdyn::Pose {
-                    rotation: [
-                        [c5 * t16 - s5 * t11, -(s5 * t16 + c5 * t11), -t17],
-                        [c5 * t18 - s5 * t13, -(s5 * t18 + c5 * t13), -t19],
-                        [c5 * t20 - s5 * t15, -(s5 * t20 + c5 * t15), -t21],
-                    ],
-                    translation: [
-                        -(0.425 * t0 + 0.39225 * t4 - s0 * 0.10915 - 0.09465 * t11
-                            + t17 * 0.0823),
-                        -(0.425 * t2 + 0.39225 * t6 + c0 * 0.10915 - 0.09465 * t13
-                            + t19 * 0.0823),
-                        0.089159 - s1 * 0.425 - 0.39225 * t8 + 0.09465 * t15
-                            - t21 * 0.0823,
-                    ],
-                },
-            ]
-        }
-    }
-    impl ::symdyn::Robot<6, 60> for Ur5 {
-        const NAME: &'static str = "ur5";
-        const SOURCE: &'static str = "ur5.toml";
-        const JOINT_NAMES: [&'static str; 6] = [
+        /// The robot's name.
+        pub const NAME: &'static str = "ur5";
+        /// File name of the description.
+        pub const SOURCE: &'static str = "ur5.toml";
+        /// The joint of each coordinate, in q order.
+        pub const JOINT_NAMES: [&'static str; 6] = [
             "joint1",
             "joint2",
             "joint3",
@@ -141,7 +19,8 @@ pub mod ur5 {
             "joint5",
             "joint6",
         ];
-        const PARAM_NAMES: [&'static str; 60] = [
+        /// The name of each entry of θ.
+        pub const PARAM_NAMES: [&'static str; 60] = [
             "link1.m",
             "link1.mcx",
             "link1.mcy",
@@ -203,7 +82,8 @@ pub mod ur5 {
             "link6.iyz",
             "link6.izz",
         ];
-        const NOMINAL_PARAMS: [f64; 60] = [
+        /// θ of the description.
+        pub const NOMINAL_PARAMS: [f64; 60] = [
             3.7,
             0.0,
             -0.007141000000000001,
@@ -265,8 +145,10 @@ pub mod ur5 {
             0.0,
             0.000132117187,
         ];
-        const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
-        const BODIES: &'static [::symdyn::BodyInfo] = &[
+        /// Gravity acceleration in the root frame.
+        pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+        /// Every moving body, parents first.
+        pub const BODIES: &'static [::symdyn::BodyInfo] = &[
             ::symdyn::BodyInfo {
                 link: "link1",
                 joint: "joint1",
@@ -352,7 +234,8 @@ pub mod ur5 {
                 offset: 0.0,
             },
         ];
-        const FRAMES: &'static [::symdyn::FrameInfo] = &[
+        /// The named frames.
+        pub const FRAMES: &'static [::symdyn::FrameInfo] = &[
             ::symdyn::FrameInfo {
                 name: "ee",
                 body: ::core::option::Option::Some(5),
@@ -362,8 +245,10 @@ pub mod ur5 {
                 },
             },
         ];
-        const WARNINGS: &'static [&'static str] = &[];
-        const LIMITS: [::symdyn::JointLimits; 6] = [
+        /// What the generator warned about.
+        pub const WARNINGS: &'static [&'static str] = &[];
+        /// Joint limits, in q order.
+        pub const LIMITS: [::symdyn::JointLimits; 6] = [
             ::symdyn::JointLimits {
                 lower: -6.2832,
                 upper: 6.2832,
@@ -407,7 +292,8 @@ pub mod ur5 {
                 effort: 150.0,
             },
         ];
-        const FRICTION_PARAM_NAMES: &'static [&'static str] = &[
+        /// The names of the friction parameters φ.
+        pub const FRICTION_PARAM_NAMES: &'static [&'static str] = &[
             "joint1.fv",
             "joint1.fc",
             "joint1.fo",
@@ -433,7 +319,8 @@ pub mod ur5 {
             "joint6.fo",
             "joint6.ia",
         ];
-        const NOMINAL_FRICTION: &'static [f64] = &[
+        /// φ of the description.
+        pub const NOMINAL_FRICTION: &'static [f64] = &[
             0.0,
             0.0,
             0.0,
@@ -459,10 +346,172 @@ pub mod ur5 {
             0.0,
             0.0,
         ];
+        /// World pose of every body frame, in `BODIES` order.
+        pub fn body_pose_array(&self, q: &[f64; 6]) -> [::symdyn::Pose; 6] {
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
+            let (s0, c0) = (sin_q[0], cos_q[0]);
+            let (s1, c1) = (sin_q[1], cos_q[1]);
+            let (s2, c2) = (sin_q[2], cos_q[2]);
+            let (s3, c3) = (sin_q[3], cos_q[3]);
+            let (s4, c4) = (sin_q[4], cos_q[4]);
+            let (s5, c5) = (sin_q[5], cos_q[5]);
+            let t0 = c0 * c1;
+            let t1 = c0 * s1;
+            let t2 = s0 * c1;
+            let t3 = s0 * s1;
+            let t4 = c2 * t0 - s2 * t1;
+            let t5 = s2 * t0 + c2 * t1;
+            let t6 = c2 * t2 - s2 * t3;
+            let t7 = s2 * t2 + c2 * t3;
+            let t8 = s1 * c2 + c1 * s2;
+            let t9 = s1 * s2 - c1 * c2;
+            let t10 = 0.425 * t0;
+            let t11 = 0.425 * t2;
+            let t12 = 0.089159 - s1 * 0.425;
+            let t13 = c3 * t4 - s3 * t5;
+            let t14 = s3 * t4 + c3 * t5;
+            let t15 = c3 * t6 - s3 * t7;
+            let t16 = s3 * t6 + c3 * t7;
+            let t17 = c3 * t8 - s3 * t9;
+            let t18 = s3 * t8 + c3 * t9;
+            let t19 = t10 + 0.39225 * t4;
+            let t20 = t11 + 0.39225 * t6;
+            let t21 = t12 - 0.39225 * t8;
+            let t22 = c4 * t13 + s0 * s4;
+            let t23 = s4 * t13 - s0 * c4;
+            let t24 = c4 * t15 - c0 * s4;
+            let t25 = s4 * t15 + c0 * c4;
+            let t26 = c4 * t17;
+            let t27 = s4 * t17;
+            let t28 = t19 - s0 * 0.10915;
+            let t29 = t20 + c0 * 0.10915;
+            [
+                ::symdyn::Pose {
+                    rotation: [[c0, -s0, 0.0], [s0, c0, 0.0], [0.0, 0.0, 1.0]],
+                    translation: [0.0, 0.0, 0.0],
+                },
+                ::symdyn::Pose {
+                    rotation: [[t0, -t1, s0], [t2, -t3, -c0], [s1, c1, 0.0]],
+                    translation: [0.0, 0.0, 0.089159],
+                },
+                ::symdyn::Pose {
+                    rotation: [[t4, -t5, s0], [t6, -t7, -c0], [t8, -t9, 0.0]],
+                    translation: [-t10, -t11, t12],
+                },
+                ::symdyn::Pose {
+                    rotation: [[t13, -t14, s0], [t15, -t16, -c0], [t17, -t18, 0.0]],
+                    translation: [-t19, -t20, t21],
+                },
+                ::symdyn::Pose {
+                    rotation: [[t22, -t23, t14], [t24, -t25, t16], [t26, -t27, t18]],
+                    translation: [-t28, -t29, t21],
+                },
+                ::symdyn::Pose {
+                    rotation: [
+                        [c5 * t22 - s5 * t14, -(s5 * t22 + c5 * t14), -t23],
+                        [c5 * t24 - s5 * t16, -(s5 * t24 + c5 * t16), -t25],
+                        [c5 * t26 - s5 * t18, -(s5 * t26 + c5 * t18), -t27],
+                    ],
+                    translation: [
+                        -(t28 - 0.09465 * t14),
+                        -(t29 - 0.09465 * t16),
+                        t21 + 0.09465 * t18,
+                    ],
+                },
+            ]
+        }
+        /// World pose of every named frame, in `FRAMES` order.
+        pub fn frame_poses(&self, q: &[f64; 6]) -> [::symdyn::Pose; 1] {
+            let (sin_q, cos_q) = ::symdyn::__private::sin_cos_joints(q);
+            let (s0, c0) = (sin_q[0], cos_q[0]);
+            let (s1, c1) = (sin_q[1], cos_q[1]);
+            let (s2, c2) = (sin_q[2], cos_q[2]);
+            let (s3, c3) = (sin_q[3], cos_q[3]);
+            let (s4, c4) = (sin_q[4], cos_q[4]);
+            let (s5, c5) = (sin_q[5], cos_q[5]);
+            let t0 = c0 * c1;
+            let t1 = c0 * s1;
+            let t2 = s0 * c1;
+            let t3 = s0 * s1;
+            let t4 = c2 * t0 - s2 * t1;
+            let t5 = s2 * t0 + c2 * t1;
+            let t6 = c2 * t2 - s2 * t3;
+            let t7 = s2 * t2 + c2 * t3;
+            let t8 = s1 * c2 + c1 * s2;
+            let t9 = s1 * s2 - c1 * c2;
+            let t10 = c3 * t4 - s3 * t5;
+            let t11 = s3 * t4 + c3 * t5;
+            let t12 = c3 * t6 - s3 * t7;
+            let t13 = s3 * t6 + c3 * t7;
+            let t14 = c3 * t8 - s3 * t9;
+            let t15 = s3 * t8 + c3 * t9;
+            let t16 = c4 * t10 + s0 * s4;
+            let t17 = s4 * t10 - s0 * c4;
+            let t18 = c4 * t12 - c0 * s4;
+            let t19 = s4 * t12 + c0 * c4;
+            let t20 = c4 * t14;
+            let t21 = s4 * t14;
+            [
+                ::symdyn::Pose {
+                    rotation: [
+                        [c5 * t16 - s5 * t11, -(s5 * t16 + c5 * t11), -t17],
+                        [c5 * t18 - s5 * t13, -(s5 * t18 + c5 * t13), -t19],
+                        [c5 * t20 - s5 * t15, -(s5 * t20 + c5 * t15), -t21],
+                    ],
+                    translation: [
+                        -(0.425 * t0 + 0.39225 * t4 - s0 * 0.10915 - 0.09465 * t11
+                            + t17 * 0.0823),
+                        -(0.425 * t2 + 0.39225 * t6 + c0 * 0.10915 - 0.09465 * t13
+                            + t19 * 0.0823),
+                        0.089159 - s1 * 0.425 - 0.39225 * t8 + 0.09465 * t15
+                            - t21 * 0.0823,
+                    ],
+                },
+            ]
+        }
+    }
+    impl ::symdyn::Robot<6, 60> for Ur5 {
+        fn name(&self) -> &'static str {
+            Self::NAME
+        }
+        fn source(&self) -> &'static str {
+            Self::SOURCE
+        }
+        fn joint_names(&self) -> &'static [&'static str] {
+            &Self::JOINT_NAMES
+        }
+        fn param_names(&self) -> &'static [&'static str] {
+            &Self::PARAM_NAMES
+        }
+        fn nominal_params(&self) -> [f64; 60] {
+            Self::NOMINAL_PARAMS
+        }
+        fn gravity_vector(&self) -> [f64; 3] {
+            Self::GRAVITY
+        }
+        fn bodies(&self) -> &'static [::symdyn::BodyInfo] {
+            Self::BODIES
+        }
+        fn frames(&self) -> &'static [::symdyn::FrameInfo] {
+            Self::FRAMES
+        }
+        fn warnings(&self) -> &'static [&'static str] {
+            Self::WARNINGS
+        }
+        fn limits(&self) -> [::symdyn::JointLimits; 6] {
+            Self::LIMITS
+        }
+        fn friction_param_names(&self) -> &'static [&'static str] {
+            Self::FRICTION_PARAM_NAMES
+        }
+        fn nominal_friction(&self) -> &'static [f64] {
+            Self::NOMINAL_FRICTION
+        }
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamics<6, 60> for Ur5 {
         fn inverse_dynamics(
+            &self,
             q: &[f64; 6],
             qd: &[f64; 6],
             qdd: &[f64; 6],
@@ -984,7 +1033,7 @@ pub mod ur5 {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrix<6, 60> for Ur5 {
-        fn mass_matrix(q: &[f64; 6], theta: &[f64; 60]) -> [[f64; 6]; 6] {
+        fn mass_matrix(&self, q: &[f64; 6], theta: &[f64; 60]) -> [[f64; 6]; 6] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -1204,6 +1253,7 @@ pub mod ur5 {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::CoriolisMatrix<6, 60> for Ur5 {
         fn coriolis_matrix(
+            &self,
             q: &[f64; 6],
             qd: &[f64; 6],
             theta: &[f64; 60],
@@ -1859,7 +1909,7 @@ pub mod ur5 {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Gravity<6, 60> for Ur5 {
-        fn gravity(q: &[f64; 6], theta: &[f64; 60]) -> [f64; 6] {
+        fn gravity(&self, q: &[f64; 6], theta: &[f64; 60]) -> [f64; 6] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -1971,7 +2021,12 @@ pub mod ur5 {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Regressor<6, 60> for Ur5 {
-        fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 60]; 6] {
+        fn regressor(
+            &self,
+            q: &[f64; 6],
+            qd: &[f64; 6],
+            qdd: &[f64; 6],
+        ) -> [[f64; 60]; 6] {
             /// # Safety
             /// The CPU runs `T`'s instructions.
             #[inline(always)]
@@ -2479,6 +2534,7 @@ pub mod ur5 {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::RegressorSl<6, 60> for Ur5 {
         fn regressor_sl(
+            &self,
             q: &[f64; 6],
             qd: &[f64; 6],
             v: &[f64; 6],
@@ -3346,6 +3402,7 @@ pub mod ur5 {
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamics<6, 60> for Ur5 {
         fn forward_dynamics(
+            &self,
             q: &[f64; 6],
             qd: &[f64; 6],
             tau: &[f64; 6],
@@ -4082,13 +4139,13 @@ pub mod ur5 {
     }
     #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Kinematics<6, 60> for Ur5 {
-        fn body_pose(q: &[f64; 6], body: usize) -> Option<::symdyn::Pose> {
-            Self::body_pose_array(q).get(body).copied()
+        fn body_pose(&self, q: &[f64; 6], body: usize) -> Option<::symdyn::Pose> {
+            self.body_pose_array(q).get(body).copied()
         }
-        fn frame_pose(q: &[f64; 6], frame: usize) -> Option<::symdyn::Pose> {
+        fn frame_pose(&self, q: &[f64; 6], frame: usize) -> Option<::symdyn::Pose> {
             match frame.checked_sub(1) {
-                None => Self::frame_poses(q).get(frame).copied(),
-                Some(body) => Self::body_pose_array(q).get(body).copied(),
+                None => self.frame_poses(q).get(frame).copied(),
+                Some(body) => self.body_pose_array(q).get(body).copied(),
             }
         }
     }
