@@ -33,6 +33,8 @@
 //! assert_eq!(symdyn::robots::Planar2r.inverse_dynamics(&q, &qd, &qdd, &theta), tau);
 //! ```
 
+#![warn(missing_docs)]
+
 /// The nalgebra symdyn is built with, for the `RobotExt` views.
 pub use nalgebra;
 /// What generated code names besides the traits and types above (SIMD lanes, tangents, the

@@ -344,7 +344,7 @@ pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>(
     let r = R::default();
     let model = symdyn_derive::load(&description_file(r.source()))
         .expect("the description that generated the code loads");
-    let d = symdyn_derive::derive(&model);
+    let d = symdyn_derive::__private::derive(&model);
     assert_eq!(model.nominal_params(), r.nominal_params().to_vec());
     let mut rng = rng(7);
     for _ in 0..SAMPLES {
@@ -354,14 +354,14 @@ pub fn matches_interpreted_graph<R: Full<N, P>, const N: usize, const P: usize>(
         let v = vector::<N>(&mut rng, 2.0);
         let a = vector::<N>(&mut rng, 2.0);
         let theta = physical_params::<P>(&mut rng);
-        let state = symdyn_derive::eval::State {
+        let state = symdyn_derive::__private::eval::State {
             q: &q,
             qd: &qd,
             qdd: &qdd,
             va: Some((&v, &a)),
             theta: &theta,
         };
-        let e = symdyn_derive::eval::evaluate(&model, &d, &state);
+        let e = symdyn_derive::__private::eval::evaluate(&model, &d, &state);
         let tol = 1e-13;
         assert_close(
             "M vs graph",

@@ -11,7 +11,7 @@ use std::path::Path;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use symdyn::dynamics::reference;
-use symdyn_derive::{derive, eval};
+use symdyn_derive::__private::{derive, eval};
 
 fn cases() -> u64 {
     std::env::var("SYMDYN_TREE_CASES")

@@ -85,20 +85,20 @@ fn dh_tables_reproduce_the_planar_arm() {
         let model = parse("robots/dh.toml", &text).unwrap();
         assert_eq!(model.dof(), 2);
         assert_eq!(model.param_names()[0], "link1.m");
-        let d = symdyn_derive::derive(&model);
+        let d = symdyn_derive::__private::derive(&model);
         let theta = model.nominal_params();
         for _ in 0..10 {
             let q = vector::<2>(&mut rng, 3.0);
             let qd = vector::<2>(&mut rng, 2.0);
             let qdd = vector::<2>(&mut rng, 2.0);
-            let state = symdyn_derive::eval::State {
+            let state = symdyn_derive::__private::eval::State {
                 q: &q,
                 qd: &qd,
                 qdd: &qdd,
                 va: None,
                 theta: &theta,
             };
-            let e = symdyn_derive::eval::evaluate(&model, &d, &state);
+            let e = symdyn_derive::__private::eval::evaluate(&model, &d, &state);
             let p = Planar2r::NOMINAL_PARAMS;
             assert_close(
                 "M",

@@ -97,9 +97,11 @@ impl Arith for Split {
 
 /// `self · b + c` for the operand types of a generated body: f64, [`Lanes`] and tangents.
 pub trait MulAdd<B, C> {
+    /// The sum's type.
     type Output;
     /// With one rounding. Call it only where the CPU has FMA.
     fn fused(self, b: B, c: C) -> Self::Output;
+    /// A product and a sum, each rounded: what a CPU without FMA computes.
     fn split(self, b: B, c: C) -> Self::Output;
 }
 

@@ -5,6 +5,7 @@
 //! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]` ([`PARAM_SUFFIXES`]), the inertia
 //! tensor about the body frame's origin in body axes. Matrices are arrays of rows.
 
+#![warn(missing_docs)]
 #![no_std]
 
 extern crate alloc;
@@ -96,11 +97,14 @@ pub const PARAM_SUFFIXES: [&str; PARAMS_PER_BODY] = [
 /// A rigid pose: `x_world = rotation · x_local + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
+    /// The frame's axes in the parent's: column j is axis j.
     pub rotation: [[f64; 3]; 3],
+    /// The frame's origin in the parent's.
     pub translation: [f64; 3],
 }
 
 impl Pose {
+    /// No rotation and no translation.
     pub const IDENTITY: Pose = Pose {
         rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         translation: [0.0; 3],
@@ -108,8 +112,11 @@ impl Pose {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The motion a joint allows about (or along) its axis.
 pub enum JointKind {
+    /// Rotation about the axis; q in rad, its effort in N·m.
     Revolute,
+    /// Translation along the axis; q in m, its effort in N.
     Prismatic,
 }
 
@@ -120,10 +127,13 @@ pub enum JointKind {
 /// its own coordinate, multiplier 1 and offset 0; a URDF `<mimic>` joint follows another's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyInfo {
+    /// The body's link (the first of the links merged into it by fixed joints).
     pub link: &'static str,
+    /// The joint that moves the body.
     pub joint: &'static str,
     /// Index of the parent body, `None` when the parent is the fixed root.
     pub parent: Option<usize>,
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// Unit joint axis in the body frame.
     pub axis: [f64; 3],
@@ -131,7 +141,9 @@ pub struct BodyInfo {
     pub origin: Pose,
     /// Index into q of the coordinate that drives this body's joint.
     pub coordinate: usize,
+    /// Gain on the coordinate (1 unless a mimic).
     pub multiplier: f64,
+    /// Offset added to the joint value (0 unless a mimic).
     pub offset: f64,
 }
 
@@ -151,7 +163,9 @@ impl BodyInfo {
 /// A named frame rigidly attached to a body (`None`: to the fixed root).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameInfo {
+    /// The frame's name (a URDF link merged by a fixed joint, or a TOML frame).
     pub name: &'static str,
+    /// The body it is fixed to.
     pub body: Option<usize>,
     /// The frame in its body's frame.
     pub offset: Pose,
@@ -207,9 +221,13 @@ impl Default for JointLimits {
 /// M, C, g and τ at one state, computed by one pass that shares trigonometry and kinematics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AllTerms<const N: usize> {
+    /// M(q), as rows.
     pub mass: [[f64; N]; N],
+    /// C(q, q̇) in Christoffel form, as rows.
     pub coriolis: [[f64; N]; N],
+    /// g(q).
     pub gravity: [f64; N],
+    /// τ = M q̈ + C q̇ + g.
     pub tau: [f64; N],
 }
 

@@ -37,6 +37,7 @@ pub trait Tangent:
     /// # Safety
     /// As for [`units`](Self::units).
     unsafe fn splat(x: f64) -> Self;
+    /// The four lanes.
     fn to_array(self) -> [f64; 4];
 }
 
@@ -89,6 +90,8 @@ pub type NativeTangent = Avx4;
     target_feature = "avx2",
     target_feature = "fma"
 )))]
+/// The tangent of code compiled once, for the compile target: the portable type, as the target does
+/// not enable AVX2 and FMA.
 pub type NativeTangent = PortableTangent;
 
 /// The arithmetic of code compiled once, for the compile target: [`Fused`](crate::Fused) where
@@ -104,6 +107,7 @@ pub type NativeArith = crate::fused::Fused;
     target_feature = "avx2",
     target_feature = "fma"
 )))]
+/// The arithmetic of code compiled once: [`Split`], as the target does not enable FMA.
 pub type NativeArith = crate::fused::Split;
 
 #[cfg(target_arch = "x86_64")]

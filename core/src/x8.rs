@@ -26,6 +26,7 @@ impl<const L: usize> Lanes<L> {
     }
 
     #[inline(always)]
+    /// The lanes as an array.
     pub fn to_array(self) -> [f64; L] {
         self.0
     }
@@ -51,11 +52,13 @@ impl<const L: usize> Lanes<L> {
     }
 
     #[inline(always)]
+    /// sin of every lane (see [`sin_cos`](Self::sin_cos)).
     pub fn sin(self) -> Self {
         self.sin_cos().0
     }
 
     #[inline(always)]
+    /// cos of every lane (see [`sin_cos`](Self::sin_cos)).
     pub fn cos(self) -> Self {
         self.sin_cos().1
     }

@@ -54,6 +54,7 @@ impl Zmm8 {
     }
 
     #[inline(always)]
+    /// The eight lanes as an array.
     pub fn to_array(self) -> [f64; 8] {
         let mut out = [0.0; 8];
         unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };

@@ -3,7 +3,8 @@
 //! fusion into multiply-adds. Set against a function's measured time it tells latency-bound from
 //! throughput-bound: `cargo run --release -p symdyn-derive --example critical_path -- FILE`.
 
-use symdyn_derive::{derive, load, Id, Node};
+use symdyn_derive::__private::{derive, Id, Node};
+use symdyn_derive::load;
 
 const OP: u32 = 4;
 const TRIG: u32 = 40;

@@ -14,7 +14,9 @@ use crate::options::Options;
 /// One generated file: its name in the output folder and its text.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GeneratedFile {
+    /// The file name in the output folder (`<robot>.rs`, `robots.rs`).
     pub name: String,
+    /// The file's Rust.
     pub text: String,
 }
 
@@ -48,6 +50,7 @@ impl Default for Builder {
 }
 
 impl Builder {
+    /// No robots, the default functions and variants, `::symdyn` as the runtime path.
     pub fn new() -> Self {
         Builder {
             robots: Vec::new(),

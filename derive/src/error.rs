@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 /// A position in a description file (1-based).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Location {
+    /// Line, from 1.
     pub line: usize,
+    /// Column, from 1, in characters.
     pub column: usize,
 }
 
@@ -157,4 +159,5 @@ impl std::error::Error for Error {
     }
 }
 
+/// A result with the generator's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -11,6 +11,7 @@ use indexmap::IndexSet;
 pub struct Id(u32);
 
 impl Id {
+    /// The position of the node in its graph's node list.
     pub fn index(self) -> usize {
         self.0 as usize
     }
@@ -42,16 +43,21 @@ pub enum Var {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+/// One node of the [`Graph`]: an input, a constant or an operation on earlier nodes.
 pub enum Node {
     /// The bits of a finite f64 (never −0.0, so that equal constants hash equal).
     Const(u64),
+    /// An input of the generated function.
     Var(Var),
     /// sin of a `Var` node (joint coordinates only: sin and cos are atoms).
     Sin(Id),
+    /// cos of a `Var` node.
     Cos(Id),
+    /// −x.
     Neg(Id),
     /// Commutative operands are stored in ascending id order.
     Add(Id, Id),
+    /// a · b (operands in ascending id order).
     Mul(Id, Id),
 }
 
@@ -62,18 +68,22 @@ pub struct Graph {
 }
 
 impl Graph {
+    /// An empty graph.
     pub fn new() -> Self {
         Graph::default()
     }
 
+    /// Number of nodes.
     pub fn len(&self) -> usize {
         self.nodes.len()
     }
 
+    /// Whether the graph has no node.
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
 
+    /// The node `id` names.
     pub fn node(&self, id: Id) -> Node {
         self.nodes[id.index()]
     }
@@ -83,6 +93,7 @@ impl Graph {
         Id(u32::try_from(index).expect("expression graph exceeds 2^32 nodes"))
     }
 
+    /// The node of constant `value` (−0 is stored as 0).
     pub fn constant(&mut self, value: f64) -> Id {
         assert!(
             value.is_finite(),
@@ -93,18 +104,22 @@ impl Graph {
         self.intern(Node::Const(value.to_bits()))
     }
 
+    /// The constant 0.
     pub fn zero(&mut self) -> Id {
         self.constant(0.0)
     }
 
+    /// The constant 1.
     pub fn one(&mut self) -> Id {
         self.constant(1.0)
     }
 
+    /// The input `var`.
     pub fn var(&mut self, var: Var) -> Id {
         self.intern(Node::Var(var))
     }
 
+    /// The value of `id` if it is a constant.
     pub fn const_value(&self, id: Id) -> Option<f64> {
         match self.node(id) {
             Node::Const(bits) => Some(f64::from_bits(bits)),
@@ -112,10 +127,12 @@ impl Graph {
         }
     }
 
+    /// Whether `id` is the constant 0.
     pub fn is_zero(&self, id: Id) -> bool {
         self.const_value(id) == Some(0.0)
     }
 
+    /// sin(arg), folded when `arg` is a constant.
     pub fn sin(&mut self, arg: Id) -> Id {
         match self.const_value(arg) {
             Some(c) => self.constant(c.sin()),
@@ -123,6 +140,7 @@ impl Graph {
         }
     }
 
+    /// cos(arg), folded when `arg` is a constant.
     pub fn cos(&mut self, arg: Id) -> Id {
         match self.const_value(arg) {
             Some(c) => self.constant(c.cos()),
@@ -130,6 +148,7 @@ impl Graph {
         }
     }
 
+    /// −a, folded for constants and double negation.
     pub fn neg(&mut self, a: Id) -> Id {
         match self.node(a) {
             Node::Const(bits) => self.constant(-f64::from_bits(bits)),
@@ -138,6 +157,7 @@ impl Graph {
         }
     }
 
+    /// a + b, with constants folded, zeros dropped and operands ordered.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.node(a), self.node(b)) {
             (Node::Const(x), Node::Const(y)) => {
@@ -182,11 +202,13 @@ impl Graph {
         self.intern(Node::Add(a, b))
     }
 
+    /// a − b, as a + (−b).
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         let nb = self.neg(b);
         self.add(a, nb)
     }
 
+    /// a · b, with constants folded, zeros and ones simplified and operands ordered.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         match (self.node(a), self.node(b)) {
             (Node::Const(x), Node::Const(y)) => {

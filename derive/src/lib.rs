@@ -11,6 +11,8 @@
 //! `symdyn::Robot<N, P>`. [`Builder::generate`] is the pure step: it returns the files' text.
 //! `symdyn::robot!(Arm, "robots/arm.urdf")` does the same from a macro.
 
+#![warn(missing_docs)]
+
 mod base;
 #[cfg(feature = "codegen")]
 mod builder;
@@ -18,6 +20,7 @@ mod builder;
 mod codegen;
 mod derivation;
 mod error;
+#[doc(hidden)]
 pub mod eval;
 mod expr;
 mod model;
@@ -27,19 +30,29 @@ mod tape;
 
 use std::path::Path;
 
+use derivation::{derive, Derivation};
+
 pub use base::{base_parameters, BaseParameters, RANK_TOLERANCE, ZERO_TOLERANCE};
 #[cfg(feature = "codegen")]
 pub use builder::{write_if_changed, Builder, GeneratedFile};
-pub use derivation::{derive, frame_targets, Derivation, FrameRef, FrameTerms};
 pub use error::{Error, Location, Result};
-pub use expr::{Graph, Id, Node, Var};
 pub use model::{
     Body, Frame, JointDynamics, JointKind, JointLimits, Model, FRICTION_PARAMS_PER_JOINT,
     FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES,
 };
 pub use options::{Function, Options, UnknownName, Variant};
 pub use parse::EXTENSIONS;
-pub use tape::Tape;
+
+/// The generator's intermediate forms, for symdyn's own crates (the runtime's interpreter, the
+/// `symdyn-derive` command, the tests): the expression graph, the derivation, its evaluation
+/// and the interpreter's tapes. Not an API: they change with the generator.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::derivation::{derive, frame_targets, Derivation, FrameRef, FrameTerms};
+    pub use crate::eval::{self, evaluate, Evaluation, State};
+    pub use crate::expr::{Graph, Id, Node, Var};
+    pub use crate::tape::Tape;
+}
 
 /// Reads and validates a description file (not in strict mode).
 pub fn load(path: &Path) -> Result<Model> {
@@ -124,7 +137,7 @@ pub fn generate(model: &Model, runtime_path: &str, options: &Options) -> Result<
     )))
 }
 
-/// The derivation with what `options` asks beyond [`derive`]: the task-space terms of the
+/// The derivation with what `options` asks beyond `derive`: the task-space terms of the
 /// frames picked.
 #[cfg(feature = "codegen")]
 fn derive_for(model: &Model, options: &Options) -> Result<Derivation> {

@@ -7,24 +7,39 @@ use std::fmt;
 /// `robot!(.., functions(..))` and [`Builder::functions`](crate::Builder::functions).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Function {
+    /// `inverse_dynamics`: τ.
     InverseDynamics,
+    /// `mass_matrix`: M.
     MassMatrix,
+    /// `coriolis_matrix`: C in Christoffel form.
     CoriolisMatrix,
+    /// `gravity`: g.
     Gravity,
+    /// `regressor`: Y with τ = Y θ.
     Regressor,
+    /// `regressor_sl`: the Slotine–Li regressor.
     RegressorSl,
+    /// `forward_dynamics`: q̈ by an unrolled LDLᵀ.
     ForwardDynamics,
     /// `body_pose_array`, `frame_poses` and the `Kinematics` trait.
     Poses,
+    /// `inverse_dynamics_derivatives`: ∂τ/∂q and ∂τ/∂q̇.
     InverseDynamicsDerivatives,
+    /// `forward_dynamics_derivatives`: ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹.
     ForwardDynamicsDerivatives,
+    /// `all_terms`: M, C, g and τ from one pass.
     AllTerms,
     /// `base_regressor` and `base_params`, with the base parameters' names and formulas.
     BaseRegressor,
+    /// `base_regressor_sl`: the Slotine–Li form of the base regressor.
     BaseRegressorSl,
+    /// `friction_regressor`: joint friction and armature.
     FrictionRegressor,
+    /// `inverse_dynamics_nominal`: τ with the nominal θ baked in.
     InverseDynamicsNominal,
+    /// `mass_matrix_nominal`: M with the nominal θ baked in.
     MassMatrixNominal,
+    /// `gravity_nominal`: g with the nominal θ baked in.
     GravityNominal,
     /// `frame_jacobian`, `frame_velocity` and `frame_acceleration_bias` of the frames
     /// [`Options::with_frames`] picks, and the `FrameJacobian` trait.
@@ -117,8 +132,10 @@ pub enum Variant {
 }
 
 impl Variant {
+    /// Every variant.
     pub const ALL: [Variant; 3] = [Variant::Avx2, Variant::Avx512, Variant::X8];
 
+    /// The variant's name in `variants(..)`.
     pub fn name(self) -> &'static str {
         match self {
             Variant::Avx2 => "avx2",
@@ -131,8 +148,11 @@ impl Variant {
 /// A name that is not a function or a variant.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UnknownName {
+    /// What was named: `function` or `variant`.
     pub kind: &'static str,
+    /// The name given.
     pub name: String,
+    /// The names there are.
     pub known: Vec<&'static str>,
 }
 
@@ -265,10 +285,12 @@ impl Options {
         self.variants.contains(&v)
     }
 
+    /// The functions picked, in emission order.
     pub fn functions(&self) -> &[Function] {
         &self.functions
     }
 
+    /// The variants picked.
     pub fn variants(&self) -> &[Variant] {
         &self.variants
     }

@@ -50,6 +50,7 @@ impl Tape {
         self.outputs.len()
     }
 
+    /// Whether the tape has no output.
     pub fn is_empty(&self) -> bool {
         self.outputs.is_empty()
     }

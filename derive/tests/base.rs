@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use symdyn_derive::{base_parameters, derive, eval, load, Model};
+use symdyn_derive::__private::{derive, eval};
+use symdyn_derive::{base_parameters, load, Model};
 
 fn robot(name: &str) -> Model {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots");

@@ -1,6 +1,8 @@
 //! `symdyn::robot!(Arm, "robots/arm.urdf");`: derives a description's dynamics at compile time
 //! and expands to `pub struct Arm;` implementing `symdyn::Robot<N, P>`.
 
+#![warn(missing_docs)]
+
 use std::path::PathBuf;
 
 use proc_macro::TokenStream;

@@ -18,10 +18,15 @@ pub enum AdaptationSign {
 /// Adaptive computed-torque control (the paper's Section IV, sign corrected by default):
 /// τ = Y(q, q̇, q̈_r) θ̂ with q̈_r = q̈_d + K_d ė + K_p e; s = ė + Λ e; θ̂' = ±Γ Yᵀ s.
 pub struct Actc<D, const N: usize, const P: usize> {
+    /// The model the law adapts: its regressor and (for the friction) its joints.
     pub robot: D,
+    /// K_p, 1/s².
     pub kp: [f64; N],
+    /// K_d, 1/s.
     pub kd: [f64; N],
+    /// Λ of the filtered error s = ė + Λ e, 1/s.
     pub lambda: [f64; N],
+    /// The sign of the update: corrected (stable) or as the paper prints it.
     pub sign: AdaptationSign,
     /// θ̂ or β̂, Γ, projection and robust modifications.
     pub adaptation: Adaptation<P>,
@@ -30,6 +35,8 @@ pub struct Actc<D, const N: usize, const P: usize> {
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> Actc<D, N, P> {
+    /// The corrected law with gains K_p, K_d, Λ and Γ, from the estimate θ̂ = `initial`, without
+    /// friction compensation.
     pub fn new(
         robot: D,
         kp: [f64; N],
@@ -91,8 +98,11 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Act
 /// Slotine–Li adaptive control: q̇_r = q̇_d + Λ e, q̈_r = q̈_d + Λ ė, s = ė + Λ e,
 /// τ = Y_sl(q, q̇, q̇_r, q̈_r) θ̂ + K_D s, θ̂' = Γ Y_slᵀ s.
 pub struct SlotineLi<D, const N: usize, const P: usize> {
+    /// The model the law adapts.
     pub robot: D,
+    /// Λ of q̇_r = q̇_d + Λ e, 1/s.
     pub lambda: [f64; N],
+    /// K_D of the term K_D s.
     pub k_d: [f64; N],
     /// θ̂ or β̂, Γ, projection and robust modifications.
     pub adaptation: Adaptation<P>,
@@ -101,6 +111,8 @@ pub struct SlotineLi<D, const N: usize, const P: usize> {
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> SlotineLi<D, N, P> {
+    /// The law with gains Λ, K_D and Γ, from the estimate θ̂ = `initial`, without friction
+    /// compensation.
     pub fn new(
         robot: D,
         lambda: [f64; N],
@@ -163,19 +175,26 @@ impl<D: Dynamics<N, P>, const N: usize, const P: usize> Controller<N, P> for Slo
 /// the estimate is held; with physical projection (measured: without it M̂ loses definiteness
 /// and the 2R diverges for every Γ tried) it stays positive definite. It adapts θ only.
 pub struct ActcCraig<D, const N: usize, const P: usize> {
+    /// The model the law adapts.
     pub robot: D,
+    /// K_p, 1/s².
     pub kp: [f64; N],
+    /// K_d, 1/s.
     pub kd: [f64; N],
+    /// Λ of the filtered error s = ė + Λ e (below K_d), 1/s.
     pub lambda: [f64; N],
     /// θ̂, Γ, projection (physical projection keeps M̂ positive definite) and robust
     /// modifications.
     pub adaptation: Adaptation<P>,
+    /// The model's friction φ, compensated by feed-forward (not adapted).
     pub friction: Option<Vec<f64>>,
     /// (q, q̇, s) at the start of the last interval.
     last: Option<([f64; N], [f64; N], [f64; N])>,
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> ActcCraig<D, N, P> {
+    /// The law with gains K_p, K_d, Λ and Γ, from the estimate θ̂ = `initial`, without friction
+    /// compensation.
     pub fn new(
         robot: D,
         kp: [f64; N],

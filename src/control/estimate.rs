@@ -11,7 +11,9 @@ use crate::dynamics::Dynamics;
 #[serde(rename_all = "lowercase")]
 pub enum Adapt {
     #[default]
+    /// θ̂, the P standard parameters.
     Standard,
+    /// β̂, the base parameters.
     Base,
 }
 
@@ -20,6 +22,7 @@ pub enum Adapt {
 pub struct Projection<const P: usize> {
     /// Per-parameter bounds, applied after each update.
     pub lower: Option<[f64; P]>,
+    /// Upper bounds, applied after each update.
     pub upper: Option<[f64; P]>,
     /// Keep each body physically consistent: m ≥ 0 and inertia about the centre of mass
     /// positive semi-definite.
@@ -50,7 +53,9 @@ impl<const P: usize> Projection<P> {
 /// excitation; the dead zone stops adapting to errors as small as noise would make them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Robust {
+    /// σ of the σ-modification (0: off).
     pub sigma: f64,
+    /// δ of the dead zone, in the units of s (0: off).
     pub dead_zone: f64,
     /// θ̂₀, set by the controller from its initial estimate.
     pub prior: Vec<f64>,
@@ -73,6 +78,7 @@ pub struct Adaptation<const P: usize> {
     pub theta: Vec<f64>,
     /// Γ, one per adapted parameter.
     pub gamma: Vec<f64>,
+    /// Whether θ̂ or β̂ is adapted.
     pub adapt: Adapt,
     /// Bounds and physical consistency of θ̂ (with `adapt = Standard` only).
     pub projection: Projection<P>,

@@ -22,21 +22,28 @@ use crate::dynamics::Dynamics;
 /// nothing of the simulation, which depends on them.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Desired<const N: usize> {
+    /// Joint positions.
     pub q: [f64; N],
+    /// Joint velocities.
     pub qd: [f64; N],
+    /// Joint accelerations.
     pub qdd: [f64; N],
 }
 
 /// A feedback law. `control` returns the torque for the coming step and then advances the
 /// controller's internal state (its parameter estimate) over `dt`.
 pub trait Controller<const N: usize, const P: usize> {
+    /// The controller's name in tables and figures.
     fn name(&self) -> String;
+    /// The torque at the measured (q, q̇) for the wanted motion `des`; then the internal state
+    /// advances by `dt`.
     fn control(&mut self, q: &[f64; N], qd: &[f64; N], des: &Desired<N>, dt: f64) -> [f64; N];
     /// The current parameter estimate, for adaptive controllers: θ̂ (P values), or β̂ (the
     /// robot's base parameters) when [`adapts_base`](Self::adapts_base).
     fn estimate(&self) -> Option<Vec<f64>> {
         None
     }
+    /// Whether [`estimate`](Self::estimate) is β̂ rather than θ̂.
     fn adapts_base(&self) -> bool {
         false
     }
@@ -75,15 +82,20 @@ fn with_friction<D: Dynamics<N, P>, const N: usize, const P: usize>(
 /// Computed-torque control on a fixed model (the paper's eq. 2):
 /// τ = M(q̈_d + K_d ė + K_p e) + C q̇ + g, with M, C, g from `model`.
 pub struct Ctc<D, const N: usize, const P: usize> {
+    /// The robot whose M, C and g the law computes.
     pub robot: D,
+    /// K_p, 1/s².
     pub kp: [f64; N],
+    /// K_d, 1/s.
     pub kd: [f64; N],
+    /// θ of the model (the nominal one, or a wrong one to see the law's sensitivity).
     pub model: [f64; P],
     /// The model's friction φ (4 per joint), compensated by feed-forward.
     pub friction: Option<Vec<f64>>,
 }
 
 impl<D: Dynamics<N, P>, const N: usize, const P: usize> Ctc<D, N, P> {
+    /// The law with gains K_p, K_d and model θ, without friction compensation.
     pub fn new(robot: D, kp: [f64; N], kd: [f64; N], model: [f64; P]) -> Self {
         Ctc {
             robot,

@@ -14,18 +14,26 @@ use crate::Pose;
 /// A frame's wanted pose, velocity [v; ω] and acceleration [a; ω̇] at one instant, world axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskTarget {
+    /// Origin of the frame, m.
     pub position: [f64; 3],
+    /// Orientation of the frame (its axes as columns).
     pub rotation: [[f64; 3]; 3],
+    /// [v; ω], m/s and rad/s.
     pub velocity: [f64; 6],
+    /// [a; ω̇], m/s² and rad/s².
     pub acceleration: [f64; 6],
 }
 
 /// A horizontal circle at a fixed orientation: p(t) = c + r (cos ωt, sin ωt, 0), ω = 2π / T.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Circle {
+    /// Centre c, m.
     pub center: [f64; 3],
+    /// Radius r, m.
     pub radius: f64,
+    /// Period T, s.
     pub period: f64,
+    /// The orientation held along the circle.
     pub rotation: [[f64; 3]; 3],
 }
 
@@ -161,8 +169,11 @@ impl Conditioning {
 /// A joint posture held in the task's null space: τ₀ = M (K_p (q₀ − q) − K_d q̇), projected.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Posture<const N: usize> {
+    /// The posture q₀.
     pub q: [f64; N],
+    /// K_p of the posture, 1/s².
     pub kp: f64,
+    /// K_d of the posture, 1/s.
     pub kd: f64,
 }
 
@@ -182,20 +193,29 @@ fn array<const K: usize>(v: &SVector<f64, K>) -> [f64; K] {
 /// posture term. Λ is the damped inverse ([`damped_inverse`], damping `damping` in the units of
 /// J M⁻¹ Jᵀ's eigenvalues, 1/kg and 1/(kg m²)); M, C and g are the fixed `model`'s.
 pub struct Osc<D, const N: usize, const P: usize> {
+    /// The robot, with its frame Jacobians.
     pub robot: D,
+    /// The controlled frame (an index of `Robot::frame_index`).
     pub frame: usize,
+    /// The circle the frame tracks.
     pub reference: Circle,
     /// Position (first three) and orientation gains, 1/s² and 1/s.
     pub kp: [f64; 6],
+    /// Position (first three) and orientation damping gains, 1/s.
     pub kd: [f64; 6],
+    /// The null-space posture, if any.
     pub posture: Option<Posture<N>>,
+    /// θ of the model.
     pub model: [f64; P],
+    /// Damping of Λ's inverse, in the units of J M⁻¹ Jᵀ's eigenvalues.
     pub damping: f64,
+    /// The conditioning of J M⁻¹ Jᵀ seen so far.
     pub conditioning: Conditioning,
     time: f64,
 }
 
 impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Osc<D, N, P> {
+    /// The controller with the nominal θ as its model, no posture and damping 1e-3.
     pub fn new(robot: D, frame: usize, reference: Circle, kp: [f64; 6], kd: [f64; 6]) -> Self {
         let model = robot.nominal_params();
         Osc {
@@ -271,20 +291,30 @@ impl<D: TaskSpace<N, P>, const N: usize, const P: usize> Controller<N, P> for Os
 /// regressor, it learns a payload and leaves no steady Cartesian error. J̇ q̇ stands in for
 /// J̇ q̇_r (equal once s = 0), and the derivative of J⁺ is left out of q̈_r.
 pub struct AdaptiveTaskSpace<D, const N: usize, const P: usize> {
+    /// The robot, with its frame Jacobians.
     pub robot: D,
+    /// The controlled frame (an index of `Robot::frame_index`).
     pub frame: usize,
+    /// The circle the frame tracks.
     pub reference: Circle,
     /// Λ of the task error, 1/s, position then orientation.
     pub lambda: [f64; 6],
+    /// K_D of the term K_D s.
     pub k_d: [f64; N],
+    /// The null-space posture, if any (its K_p is k₀).
     pub posture: Option<Posture<N>>,
+    /// θ̂, Γ, projection and robust modifications.
     pub adaptation: Adaptation<P>,
+    /// Damping λ of the pseudo-inverse.
     pub damping: f64,
+    /// The conditioning of J Jᵀ seen so far.
     pub conditioning: Conditioning,
     time: f64,
 }
 
 impl<D: TaskSpace<N, P>, const N: usize, const P: usize> AdaptiveTaskSpace<D, N, P> {
+    /// The law with gains Λ, K_D and Γ from the estimate θ̂ = `initial`, no posture and damping
+    /// 1e-3.
     pub fn new(
         robot: D,
         frame: usize,

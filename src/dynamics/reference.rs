@@ -38,8 +38,11 @@ fn axis_angle(axis: Vector3<f64>, angle: f64) -> Matrix3<f64> {
 /// World placement of one body: rotation, origin, and joint axis in world coordinates.
 #[derive(Clone, Copy, Debug)]
 pub struct Placement {
+    /// The body's axes in world coordinates.
     pub rotation: Matrix3<f64>,
+    /// The body frame's origin in world coordinates.
     pub origin: Vector3<f64>,
+    /// The joint axis in world coordinates.
     pub axis: Vector3<f64>,
 }
 

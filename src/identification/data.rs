@@ -8,29 +8,48 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
     #[error("{path}: cannot read")]
+    /// The file could not be read.
     Io {
+        /// The data file.
         path: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
     #[error("{path}:{line}: {message}")]
+    /// A row with a bad value.
     Row {
+        /// The data file.
         path: PathBuf,
+        /// The row's line (the header is line 1).
         line: u64,
+        /// What is wrong, naming the column.
         message: String,
     },
+    /// A problem of the whole file (a missing column, no rows, time going backwards).
     #[error("{path}: {message}")]
-    File { path: PathBuf, message: String },
+    File {
+        /// The data file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Samples of one run, in time order. `qd` and `qdd` are `None` when the file has no such
 /// columns (they are then estimated, see [`super::filter`]).
 #[derive(Clone, Debug)]
 pub struct Measurements<const N: usize> {
+    /// The file the samples were read from.
     pub path: PathBuf,
+    /// Sample times, s, increasing.
     pub t: Vec<f64>,
+    /// Joint positions.
     pub q: Vec<[f64; N]>,
+    /// Joint velocities, if the file has them.
     pub qd: Option<Vec<[f64; N]>>,
+    /// Joint accelerations, if the file has them.
     pub qdd: Option<Vec<[f64; N]>>,
+    /// Joint torques (or forces).
     pub tau: Vec<[f64; N]>,
 }
 
@@ -164,10 +183,12 @@ impl<const N: usize> Measurements<N> {
         Ok(m)
     }
 
+    /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()
     }
 
+    /// Whether there are no samples.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }

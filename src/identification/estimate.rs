@@ -46,7 +46,9 @@ pub fn reduce(a: DMatrix<f64>, b: &[f64]) -> Reduced {
 
 /// A solved least-squares problem, in the columns' units.
 pub struct Solution {
+    /// The estimate, one value per column.
     pub x: Vec<f64>,
+    /// One standard deviation of each value.
     pub std_errors: Vec<f64>,
     /// σ_max / σ_min of the unweighted, unscaled observation matrix.
     pub condition_number: f64,

@@ -23,21 +23,26 @@ const MARGIN: f64 = 0.9;
 /// so that it can be repeated and averaged, with analytic q̇ and q̈.
 #[derive(Clone, Debug, Serialize)]
 pub struct Fourier<const N: usize> {
+    /// f, Hz: the trajectory repeats every 1 / f.
     pub base_frequency: f64,
     #[serde(skip)]
+    /// The centre of each joint's motion.
     pub q0: [f64; N],
     /// `a[l][i]`, `b[l][i]`: harmonic l + 1 of joint i.
     #[serde(skip)]
     pub a: Vec<[f64; N]>,
     #[serde(skip)]
+    /// The cosine coefficients, as `a`.
     pub b: Vec<[f64; N]>,
 }
 
 impl<const N: usize> Fourier<N> {
+    /// Harmonics per joint.
     pub fn harmonics(&self) -> usize {
         self.a.len()
     }
 
+    /// The period 1 / f, s.
     pub fn period(&self) -> f64 {
         1.0 / self.base_frequency
     }
@@ -70,9 +75,13 @@ impl<const N: usize> Fourier<N> {
 /// The position range, velocity and acceleration bounds of each joint.
 #[derive(Clone, Copy, Debug)]
 pub struct Bounds {
+    /// Lowest position.
     pub lower: f64,
+    /// Highest position.
     pub upper: f64,
+    /// Largest speed.
     pub velocity: f64,
+    /// Largest acceleration.
     pub acceleration: f64,
 }
 
@@ -131,9 +140,13 @@ fn make_feasible<const N: usize>(f: &mut Fourier<N>, bounds: &[Bounds; N], count
 /// How the search went.
 #[derive(Clone, Debug, Serialize)]
 pub struct Excitation {
+    /// The condition number of the stacked regressor reached.
     pub condition_number: f64,
+    /// Harmonics per joint.
     pub harmonics: usize,
+    /// The base frequency, Hz.
     pub base_frequency: f64,
+    /// Condition numbers evaluated by the search.
     pub evaluations: usize,
 }
 

@@ -28,10 +28,14 @@ pub type Sample<const N: usize> = ([f64; N], [f64; N], [f64; N]);
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FrictionModel {
+    /// No friction columns.
     None,
+    /// Viscous friction `fv`.
     Viscous,
+    /// Viscous and Coulomb friction, `fv` and `fc`.
     Coulomb,
     #[default]
+    /// `fv`, `fc`, the offset `fo` and the armature `ia`.
     Full,
 }
 
@@ -66,22 +70,38 @@ impl std::str::FromStr for FrictionModel {
 #[derive(Debug, thiserror::Error)]
 pub enum IdentifyError {
     #[error(transparent)]
+    /// The data file could not be read or is malformed.
     Data(#[from] DataError),
     #[error("{path}:{line}: the data ends after {samples} samples, which give {rows} equations for {params} parameters; at least {needed} samples are needed")]
+    /// Fewer equations than unknowns.
     TooFewSamples {
+        /// The data file.
         path: PathBuf,
         /// The line of the last sample (the header is line 1).
         line: usize,
+        /// Samples read.
         samples: usize,
+        /// Equations they give (N per sample).
         rows: usize,
+        /// Unknowns.
         params: usize,
+        /// Samples needed.
         needed: usize,
     },
     #[error("{path}: the physically consistent fit did not converge ({reason})")]
-    NotConverged { path: PathBuf, reason: String },
-    #[error("{path}: the data does not excite {} combination(s) of the parameters, so they cannot be identified:\n{}", .combinations.len(), .combinations.join("\n"))]
-    RankDeficient {
+    /// The physically consistent fit did not converge.
+    NotConverged {
+        /// The data file.
         path: PathBuf,
+        /// How it ended.
+        reason: String,
+    },
+    #[error("{path}: the data does not excite {} combination(s) of the parameters, so they cannot be identified:\n{}", .combinations.len(), .combinations.join("\n"))]
+    /// The data leaves combinations of the parameters unexcited.
+    RankDeficient {
+        /// The data file.
+        path: PathBuf,
+        /// The combinations, as text.
         combinations: Vec<String>,
     },
 }
@@ -91,7 +111,9 @@ pub enum IdentifyError {
 /// armature, whose column q̈₁ is also the column of the first body's grouped `izz`).
 #[derive(Clone, Debug, Serialize)]
 pub struct Layout {
+    /// The name of each unknown, base parameters first.
     pub names: Vec<String>,
+    /// How many of them are base parameters.
     pub base: usize,
     /// Indices into φ (4 per joint) of the friction columns kept.
     pub friction: Vec<usize>,
@@ -157,10 +179,12 @@ impl Layout {
         layout
     }
 
+    /// Number of unknowns.
     pub fn len(&self) -> usize {
         self.base + self.friction.len()
     }
 
+    /// Whether there are no unknowns.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -273,7 +297,10 @@ fn spans(a: &DMatrix<f64>, col: &[f64]) -> Option<Vec<f64>> {
 /// What `symdyn identify` prints (`--json` keys).
 #[derive(Clone, Debug, Serialize)]
 pub struct Identification {
+    /// The name of each identified parameter: the base parameters, then the friction parameters
+    /// kept.
     pub base_param_names: Vec<String>,
+    /// The estimate of each.
     pub base_params: Vec<f64>,
     /// One standard deviation of each estimate, from the weighted residual.
     pub std_errors: Vec<f64>,
@@ -281,6 +308,7 @@ pub struct Identification {
     pub condition_number: f64,
     /// Per joint: RMS of τ − τ̂ on the identification data.
     pub rms_residual: Vec<f64>,
+    /// Samples used.
     pub samples: usize,
     /// Friction parameters asked for that a base parameter absorbs.
     pub grouped: Vec<String>,
@@ -291,6 +319,7 @@ pub struct Identification {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub standard_params: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    /// The names of `standard_params`.
     pub standard_param_names: Option<Vec<String>>,
     /// With `--physical`: how the nonlinear fit ended.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -303,6 +332,7 @@ pub struct Identification {
 /// How a physically consistent fit ended.
 #[derive(Clone, Debug, Serialize)]
 pub struct PhysicalFit {
+    /// Residual evaluations spent.
     pub evaluations: usize,
     /// False when a round ran out of evaluations: the estimate is physical but may not be the
     /// best one (the optimum is on the boundary of the physical set).

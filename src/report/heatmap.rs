@@ -10,12 +10,19 @@ use super::plots::{init_font, save_png, FONT};
 /// Values on a grid: `values[ix][iy]`, `None` where the metric does not exist (never settled,
 /// diverged), drawn grey.
 pub struct Heatmap {
+    /// Title above the map.
     pub title: String,
+    /// Label of the x axis (the first varied key).
     pub x_label: String,
+    /// Label of the y axis (the second varied key).
     pub y_label: String,
+    /// Label of the colour bar (the metric).
     pub value_label: String,
+    /// Values of the first key.
     pub xs: Vec<f64>,
+    /// Values of the second key.
     pub ys: Vec<f64>,
+    /// The metric at each point.
     pub values: Vec<Vec<Option<f64>>>,
 }
 

@@ -1,7 +1,7 @@
 //! The report of a scenario: figures, animation, CSV time series, metrics JSON, and report.md /
 //! report.html (the latter self-contained, images embedded).
 
-pub mod animation;
+mod animation;
 mod figures;
 pub mod heatmap;
 mod html;
@@ -21,8 +21,11 @@ use plots::{controller_color, Figure, Line, Mark, Panel, DESIRED, PALETTE};
 
 /// What a report wrote and how long the rendering took.
 pub struct Written {
+    /// Every file written.
     pub files: Vec<PathBuf>,
+    /// Frames of the animation.
     pub frames: usize,
+    /// Time spent drawing.
     pub rendering: Duration,
 }
 
@@ -74,9 +77,13 @@ fn fmt_vec(v: &[f64]) -> String {
     format!("[{}]", items.join(", "))
 }
 
+/// A scenario's runs, ready to be written as a report.
 pub struct Report<'a> {
+    /// The scenario that was run.
     pub scenario: &'a Scenario,
+    /// One outcome per controller.
     pub outcomes: &'a [Outcome],
+    /// Whether each joint is prismatic (for units).
     pub prismatic: Vec<bool>,
 }
 

@@ -10,6 +10,7 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+/// The family name the embedded font is registered under.
 pub const FONT: &str = "sans-serif";
 
 /// Registers the embedded font once per process.
@@ -39,7 +40,9 @@ pub fn controller_color(name: &str) -> RGBColor {
     }
 }
 
+/// Colour of the desired trajectory.
 pub const DESIRED: RGBColor = RGBColor(30, 30, 30);
+/// Colour of marks and reference lines.
 pub const MARKER: RGBColor = RGBColor(110, 110, 110);
 /// Colours for the joints or parameters of one controller's panels.
 pub const PALETTE: [RGBColor; 8] = [
@@ -53,33 +56,48 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
+/// A series of one panel.
 pub struct Line {
+    /// Legend text.
     pub label: String,
+    /// (x, y) points.
     pub points: Vec<(f64, f64)>,
+    /// Line colour.
     pub color: RGBColor,
+    /// Dashed rather than solid.
     pub dashed: bool,
 }
 
 /// A point to mark with a dot and a label.
 pub struct Mark {
+    /// Text beside the dot.
     pub label: String,
+    /// The point.
     pub at: (f64, f64),
+    /// Dot colour.
     pub color: RGBColor,
 }
 
+/// One set of axes of a figure.
 pub struct Panel {
+    /// Title above the axes.
     pub title: String,
+    /// Label of the x axis.
     pub x_label: String,
+    /// Label of the y axis.
     pub y_label: String,
+    /// The series drawn.
     pub lines: Vec<Line>,
     /// A vertical line at this x with a label (the payload time).
     pub vline: Option<(f64, String)>,
+    /// Labelled points.
     pub marks: Vec<Mark>,
     /// Equal scales on both axes (paths in the plane).
     pub equal_aspect: bool,
 }
 
 impl Panel {
+    /// An empty panel with these labels.
     pub fn new(
         title: impl Into<String>,
         x_label: impl Into<String>,
@@ -97,9 +115,13 @@ impl Panel {
     }
 }
 
+/// Panels stacked vertically, written as PNG and SVG.
 pub struct Figure {
+    /// Title above the panels.
     pub title: String,
+    /// The panels, top to bottom.
     pub panels: Vec<Panel>,
+    /// Width and height in pixels.
     pub size: (u32, u32),
 }
 

@@ -9,24 +9,38 @@ use crate::simulation::Run;
 pub const SETTLING_BAND: f64 = 0.01;
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
+/// One controller's figures over a run, per joint where they are vectors (rad or m, N·m or N): the
+/// JSON of `symdyn simulate --json` and `metrics.json`.
 pub struct Metrics {
+    /// The controller's name.
     pub controller: String,
+    /// The robot's name.
     pub robot: String,
+    /// Time of the payload event, s, if any.
     pub t_load: Option<f64>,
+    /// RMS tracking error before the load (the whole run without one).
     pub rms_error_before: Vec<f64>,
+    /// RMS tracking error after the load.
     pub rms_error_after: Vec<f64>,
+    /// Largest tracking error after the load.
     pub max_error_after: Vec<f64>,
+    /// Tracking error at the last step.
     pub final_error: Vec<f64>,
     /// Seconds after the load beyond which max_j |e_j| stays below the band; `None` if it
     /// never settles (or diverged).
     pub settling_time: Option<f64>,
+    /// Largest |τ| over the run.
     pub max_torque: Vec<f64>,
     /// Per joint: Σ |τ(k+1) − τ(k)| over the steps after the load (the whole run without one),
     /// N·m or N: how much the torque moves, so that chatter is measured rather than seen.
     pub torque_variation: Vec<f64>,
+    /// The adaptive estimate at the end (θ̂ or β̂), for adaptive controllers.
     pub params_final: Option<Vec<f64>>,
+    /// The plant's parameters with the payload, in the estimate's form (θ or β).
     pub params_true: Vec<f64>,
+    /// Whether the run stopped early.
     pub diverged: bool,
+    /// When it stopped, s.
     pub diverged_at: Option<f64>,
     /// The Cartesian figures of a task-space scenario (`[task]`).
     #[serde(skip_serializing_if = "Option::is_none")]

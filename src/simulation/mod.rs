@@ -20,16 +20,22 @@ use crate::simulation::trajectory::{desired, JointTrajectory};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
+/// The fixed-step integrator of the plant.
 pub enum Integrator {
+    /// Classical fourth-order Runge–Kutta, the torque held over the step.
     Rk4,
+    /// Explicit Euler (the paper's).
     Euler,
 }
 
 /// A point mass attached at a named frame from `time` on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Payload {
+    /// When the mass is attached, s.
     pub time: f64,
+    /// The mass, kg.
     pub mass: f64,
+    /// The frame it is attached at (an index of `Robot::frame_index`).
     pub frame: usize,
 }
 
@@ -41,6 +47,7 @@ pub struct Payload {
 pub struct PlantFriction {
     /// `[fv, fc, fo, ia]` per joint.
     pub phi: Vec<f64>,
+    /// ε of the Coulomb term's tanh, rad/s or m/s.
     pub smoothing: f64,
 }
 
@@ -60,6 +67,7 @@ impl PlantFriction {
 pub struct Realism {
     /// Standard deviations of the measurement noise on q (rad or m) and q̇ (rad/s or m/s).
     pub noise_q: f64,
+    /// Standard deviation of the noise on q̇.
     pub noise_qd: f64,
     /// Encoder resolution: measured q is rounded to a multiple of it (0: none).
     pub resolution: f64,
@@ -67,6 +75,7 @@ pub struct Realism {
     pub effort: Vec<f64>,
     /// Steps between a torque's computation and its application (0 or more).
     pub delay: usize,
+    /// Seed of the noise.
     pub seed: u64,
 }
 
@@ -110,15 +119,21 @@ pub(crate) fn gaussian(rng: &mut rand::rngs::SmallRng) -> f64 {
 /// Everything about a run except the controller.
 #[derive(Clone, Debug)]
 pub struct Setup<const N: usize> {
+    /// Simulated time, s.
     pub duration: f64,
+    /// Step, s.
     pub dt: f64,
+    /// The plant's integrator.
     pub integrator: Integrator,
+    /// The desired motion of each joint.
     pub trajectory: [JointTrajectory; N],
+    /// Masses attached during the run.
     pub payloads: Vec<Payload>,
     /// Initial (q, q̇); `None` starts on the desired trajectory.
     pub initial: Option<([f64; N], [f64; N])>,
     /// |q| and |q̇| beyond these stop the run as diverged.
     pub max_position: f64,
+    /// See `max_position`.
     pub max_velocity: f64,
     /// The frame whose path is recorded (end effector).
     pub tool_frame: Option<usize>,
@@ -139,19 +154,28 @@ impl<const N: usize> Setup<N> {
 /// The recorded time series, one row per step (steps + 1 rows).
 #[derive(Clone, Debug, Default)]
 pub struct Series {
+    /// Time, s.
     pub t: Vec<f64>,
+    /// Desired q.
     pub q_des: Vec<Vec<f64>>,
+    /// q of the plant.
     pub q: Vec<Vec<f64>>,
+    /// q̇ of the plant.
     pub qd: Vec<Vec<f64>>,
+    /// The applied torque.
     pub tau: Vec<Vec<f64>>,
+    /// The adaptive estimate (empty for fixed-model controllers).
     pub theta_hat: Vec<Vec<f64>>,
+    /// Desired position of the tool point, world frame.
     pub tool_des: Vec<[f64; 3]>,
+    /// Position of the tool point, world frame.
     pub tool: Vec<[f64; 3]>,
     /// World positions of every body origin and then the tool, for drawing the arm.
     pub skeleton: Vec<Vec<[f64; 3]>>,
 }
 
 impl Series {
+    /// The tracking error q_d − q at row `k`.
     pub fn error(&self, k: usize) -> Vec<f64> {
         self.q_des[k]
             .iter()
@@ -164,23 +188,34 @@ impl Series {
 /// Where and why a run stopped early.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Divergence {
+    /// Simulated time of the first bad step, s.
     pub time: f64,
+    /// What went bad.
     pub what: String,
 }
 
 #[derive(Clone, Debug)]
+/// One controller's simulated run: what it recorded and where it stopped.
 pub struct Run {
+    /// The robot's name.
     pub robot: String,
+    /// The controller's name.
     pub controller: String,
+    /// The joint of each coordinate.
     pub joint_names: Vec<String>,
+    /// The name of each adapted parameter (θ's or β's).
     pub param_names: Vec<String>,
     /// Parent of each body (`None`: the root), and the body carrying the tool point.
     pub parents: Vec<Option<usize>>,
+    /// See `parents`.
     pub tool_body: Option<usize>,
     /// Whether each joint is prismatic (metres and newtons) rather than revolute.
     pub prismatic: Vec<bool>,
+    /// The recorded series.
     pub series: Series,
+    /// The plant's parameters with the payload, in the estimate's form.
     pub params_true: Vec<f64>,
+    /// Where and why the run stopped early, if it did.
     pub diverged: Option<Divergence>,
 }
 

@@ -10,7 +10,9 @@ use crate::simulation::{simulate, Run};
 
 /// One controller's run and its figures.
 pub struct Outcome {
+    /// The simulated run.
     pub run: Run,
+    /// Its figures.
     pub metrics: Metrics,
     /// For a task-space scenario: the frame's position (mm) and orientation (degrees) error
     /// at every step; empty otherwise.

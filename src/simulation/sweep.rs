@@ -13,7 +13,9 @@ use crate::simulation::scenario::Scenario;
 /// One varied key and its values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Vary {
+    /// The dotted key into the scenario (`payload.mass`).
     pub key: String,
+    /// Its values, in order.
     pub values: Vec<f64>,
 }
 
@@ -71,14 +73,17 @@ impl Vary {
 /// The grid: every combination of the keys' values, the first key varying slowest.
 #[derive(Clone, Debug)]
 pub struct Grid {
+    /// The varied keys, slowest first.
     pub keys: Vec<Vary>,
 }
 
 impl Grid {
+    /// Number of points.
     pub fn len(&self) -> usize {
         self.keys.iter().map(|k| k.values.len()).product()
     }
 
+    /// Whether the grid has no point.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

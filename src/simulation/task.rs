@@ -26,7 +26,9 @@ pub struct TaskSpec {
     /// m, world axes; default: the frame's start position less the radius along x, so that
     /// the circle starts where the frame is.
     pub center: Option<[f64; 3]>,
+    /// `[task.osc]`: the operational-space controller, if run.
     pub osc: Option<OscSpec>,
+    /// `[task.adaptive]`: the adaptive task-space controller, if run.
     pub adaptive: Option<AdaptiveSpec>,
 }
 
@@ -42,6 +44,7 @@ pub struct OscSpec {
     #[serde(default)]
     pub posture_kp: f64,
     #[serde(default)]
+    /// See `posture_kp`.
     pub posture_kd: f64,
     /// λ of the damped inverse of J M⁻¹ Jᵀ.
     #[serde(default = "default_damping")]
@@ -63,16 +66,22 @@ pub struct AdaptiveSpec {
     #[serde(default)]
     pub posture_kp: f64,
     #[serde(default = "default_damping")]
+    /// λ of the damped pseudo-inverse of J.
     pub damping: f64,
 }
 
 /// The Cartesian figures of a run after the load (the whole run without one).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct TaskMetrics {
+    /// The tracked frame.
     pub frame: String,
+    /// RMS position error, mm.
     pub rms_position_error_mm: f64,
+    /// Largest position error, mm.
     pub max_position_error_mm: f64,
+    /// RMS orientation error, degrees.
     pub rms_orientation_error_deg: f64,
+    /// Largest orientation error, degrees.
     pub max_orientation_error_deg: f64,
     /// Seconds after the load beyond which the position error stays below
     /// [`POSITION_BAND_MM`]; `None` if it never does (or the run diverged).
@@ -82,6 +91,7 @@ pub struct TaskMetrics {
     /// The smallest eigenvalue of J M⁻¹ Jᵀ (OSC) or J Jᵀ (adaptive) seen, and the steps at
     /// which it was below the damping's square: how near the path came to a singularity.
     pub min_task_eigenvalue: Option<f64>,
+    /// See `min_task_eigenvalue`.
     pub damped_steps: Option<usize>,
 }
 

@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
+/// One term amplitude · sin(omega t + phase) of a joint's desired motion.
 pub struct Sinusoid {
+    /// Amplitude, rad or m.
     pub amplitude: f64,
     /// Angular frequency, rad/s.
     pub omega: f64,
@@ -17,14 +19,18 @@ pub struct Sinusoid {
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
+/// A joint's desired motion: an offset plus sinusoids.
 pub struct JointTrajectory {
     #[serde(default)]
+    /// Constant part, rad or m.
     pub offset: f64,
     #[serde(default)]
+    /// The sinusoids.
     pub terms: Vec<Sinusoid>,
 }
 
 impl JointTrajectory {
+    /// (q, q̇, q̈) at time t.
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         let mut out = (self.offset, 0.0, 0.0);
         for s in &self.terms {

@@ -1,6 +1,8 @@
 //! What the `symdyn-derive` command adds to the generator: generated code formatted as a person
 //! reads it, and operation counts taken from that code.
 
+#![warn(missing_docs)]
+
 pub mod stats;
 
 /// A generated file formatted by prettyplease, its `@generated` header kept (a comment, which

@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use symdyn_derive::{derive, eval, load_with, sig4, Id, Model};
+use symdyn_derive::__private::{derive, eval, Id};
+use symdyn_derive::{load_with, sig4, Model};
 use symdyn_derive_cli::{format_code, stats};
 
 #[derive(Parser)]

@@ -11,10 +11,13 @@ use serde::Serialize;
 /// angles, and each `kernel_sin`/`kernel_cos` (or libm `sin`/`cos`/`sin_cos`) of any other angle.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct OpCount {
+    /// Products.
     pub mul: usize,
+    /// Sums and differences.
     pub add: usize,
     /// How many of the products and sums are one fused multiply-add in the AVX2 variants.
     pub fma: usize,
+    /// Sine and cosine calls.
     pub trig: usize,
 }
 

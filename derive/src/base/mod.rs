@@ -35,10 +35,12 @@ pub struct BaseParameters {
 }
 
 impl BaseParameters {
+    /// The number of base parameters.
     pub fn len(&self) -> usize {
         self.columns.len()
     }
 
+    /// Whether there are none (a robot whose dynamics see no parameter).
     pub fn is_empty(&self) -> bool {
         self.columns.is_empty()
     }

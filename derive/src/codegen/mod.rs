@@ -217,7 +217,7 @@ fn trait_impls(
 fn frame_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let n = Literal::usize_unsuffixed(d.dof);
     let count = d.frames.len();
-    let dispatch = |out: &dyn Fn(&crate::FrameTerms) -> Out| {
+    let dispatch = |out: &dyn Fn(&crate::derivation::FrameTerms) -> Out| {
         let arms = d.frames.iter().enumerate().map(|(i, (name, terms))| {
             let i = Literal::usize_unsuffixed(i);
             match terms {

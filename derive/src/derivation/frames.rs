@@ -11,7 +11,9 @@ use crate::model::{JointKind, Model};
 /// The generated code numbers them named frames first, then bodies (see [`frame_targets`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FrameRef {
+    /// A named frame: an index into `Model::frames`.
     Named(usize),
+    /// A body frame: an index into `Model::bodies`.
     Body(usize),
 }
 

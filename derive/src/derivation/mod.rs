@@ -22,8 +22,11 @@ type M3 = [[Id; 3]; 3];
 
 /// The derived quantities of one robot, as nodes of one shared graph.
 pub struct Derivation {
+    /// The graph every quantity below is a node of.
     pub graph: Graph,
+    /// Independent coordinates N.
     pub dof: usize,
+    /// Standard inertial parameters P = 10 × bodies.
     pub params: usize,
     /// τ_i(q, q̇, q̈; θ).
     pub tau: Vec<Id>,
@@ -47,12 +50,15 @@ pub struct Derivation {
     /// groups of `DIRECTIONS`, and each group's tangent is linear in the seeds `Var::Dir(l)`,
     /// so that with seed e_l in lane l its lane l is entry (i, DIRECTIONS·k + l).
     pub tau_dq_dir: Vec<Vec<Id>>,
+    /// ∂τ_i/∂q̇, grouped as `tau_dq_dir`.
     pub tau_dqd_dir: Vec<Vec<Id>>,
     /// Row i of C in all directions at once, grouped as above: ½ ∂τ_i/∂q̇.
     pub coriolis_dir: Vec<Vec<Id>>,
     /// τ, M and g with θ the nominal parameters, folded in as constants.
     pub nominal_tau: Vec<Id>,
+    /// M with the nominal θ folded in.
     pub nominal_mass: Vec<Vec<Id>>,
+    /// g with the nominal θ folded in.
     pub nominal_gravity: Vec<Id>,
     /// World pose of every body frame (rotation, translation).
     pub body_poses: Vec<(M3, V3)>,

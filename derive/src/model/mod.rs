@@ -145,9 +145,13 @@ impl RobotSpec {
 /// A moving body: the link (and everything fixed to it) behind one revolute or prismatic joint.
 #[derive(Clone, Debug)]
 pub struct Body {
+    /// The body's link (after fixed joints are merged, the one nearest the root).
     pub link: String,
+    /// The joint that moves the body.
     pub joint: String,
+    /// Index of the parent body; `None` when the parent is the root link.
     pub parent: Option<usize>,
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// Unit joint axis in the body frame.
     pub axis: Vec3,
@@ -157,11 +161,14 @@ pub struct Body {
     pub params: [f64; PARAMS_PER_BODY],
     /// The joint value is `multiplier · q[coordinate] + offset` (1 and 0 unless a mimic).
     pub coordinate: usize,
+    /// Gain on the coordinate (1 unless a mimic).
     pub multiplier: f64,
+    /// Offset of the joint value (0 unless a mimic).
     pub offset: f64,
 }
 
 impl Body {
+    /// Whether the joint follows another (a URDF `<mimic>`).
     pub fn is_mimic(&self) -> bool {
         self.multiplier != 1.0 || self.offset != 0.0
     }
@@ -170,18 +177,27 @@ impl Body {
 /// A named frame rigidly attached to a body (`None`: to the root link).
 #[derive(Clone, Debug)]
 pub struct Frame {
+    /// The frame's name.
     pub name: String,
+    /// The body it is fixed to.
     pub body: Option<usize>,
+    /// The frame in its body's frame.
     pub transform: Transform,
 }
 
 #[derive(Clone, Debug)]
+/// A description as the generator reads it: moving bodies in depth-first order (parents first),
+/// fixed joints merged, mimic joints resolved to their coordinates.
 pub struct Model {
+    /// The robot's name: lower case, digits and `_` (it names a Rust module).
     pub name: String,
+    /// The description file.
     pub source: PathBuf,
     /// Gravity as an acceleration vector in the root frame.
     pub gravity: Vec3,
+    /// The moving bodies, parents first.
     pub bodies: Vec<Body>,
+    /// The named frames.
     pub frames: Vec<Frame>,
     /// Joint names of the independent coordinates, in q order.
     pub coordinates: Vec<String>,
@@ -201,14 +217,17 @@ impl Model {
         self.coordinates.len()
     }
 
+    /// Standard inertial parameters: 10 per moving body.
     pub fn param_count(&self) -> usize {
         self.bodies.len() * PARAMS_PER_BODY
     }
 
+    /// θ of the description, body by body.
     pub fn nominal_params(&self) -> Vec<f64> {
         self.bodies.iter().flat_map(|b| b.params).collect()
     }
 
+    /// The joint of each coordinate, in q order.
     pub fn joint_names(&self) -> Vec<String> {
         self.coordinates.clone()
     }
@@ -229,6 +248,7 @@ impl Model {
             .collect()
     }
 
+    /// `<link>.<suffix>` for each entry of θ.
     pub fn param_names(&self) -> Vec<String> {
         self.bodies
             .iter()

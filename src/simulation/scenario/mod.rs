@@ -15,6 +15,7 @@ pub use schema::{
 };
 
 impl Scenario {
+    /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             path: path.into(),
@@ -23,6 +24,8 @@ impl Scenario {
         Scenario::parse(path, &text)
     }
 
+    /// Parses and validates a scenario from its text; `path` names it in messages and resolves the
+    /// robot's description.
     pub fn parse(path: &Path, text: &str) -> Result<Scenario> {
         let parsed: std::result::Result<Scenario, _> =
             serde_path_to_error::deserialize(toml::Deserializer::new(text));
