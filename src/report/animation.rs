@@ -84,6 +84,21 @@ impl Quantizer {
     }
 }
 
+/// The chart of one animation panel: plane coordinates in metres.
+type Chart<'a> = ChartContext<
+    'a,
+    BitMapBackend<'a>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// A drawing error as the report's message.
+fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    format!("{e}")
+}
+
 pub struct Animation<'a> {
     pub runs: Vec<&'a Run>,
     pub duration: f64,
@@ -121,14 +136,16 @@ impl Animation<'_> {
         ((cx - half, cx + half), (cy - half, cy + half))
     }
 
+    /// One controller's frame at time `t`: the desired path, the tool's trail, the arm, the
+    /// clock and the payload and divergence events.
     fn draw_panel(
         &self,
         area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
         run: &Run,
         t: f64,
-        ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+        bounds: ((f64, f64), (f64, f64)),
     ) -> Result<(), String> {
-        let err = |e: DrawingAreaErrorKind<_>| format!("{e}");
+        let ((x0, x1), (y0, y1)) = bounds;
         let s = &run.series;
         let k = ((t / self.dt).round() as usize).min(s.t.len() - 1);
         let color = controller_color(&run.controller);
@@ -152,6 +169,25 @@ impl Animation<'_> {
             .disable_mesh()
             .draw()
             .map_err(err)?;
+        self.draw_paths(&mut chart, run, k, color)?;
+        let tool = self.draw_arm(&mut chart, run, k)?;
+        let text_at = |down: f64| (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * down);
+        let clock = format!("t = {t:5.2} s");
+        chart
+            .draw_series(std::iter::once(Text::new(clock, text_at(0.06), (FONT, 16))))
+            .map_err(err)?;
+        self.draw_events(&mut chart, run, t, tool, text_at)
+    }
+
+    /// The desired tool path (dashed) and the last two seconds of the actual one.
+    fn draw_paths(
+        &self,
+        chart: &mut Chart<'_>,
+        run: &Run,
+        k: usize,
+        color: RGBColor,
+    ) -> Result<(), String> {
+        let s = &run.series;
         let stride = (s.tool_des.len() / 400).max(1);
         let desired: Vec<(f64, f64)> = s
             .tool_des
@@ -180,7 +216,12 @@ impl Animation<'_> {
                 ShapeStyle::from(&color).stroke_width(2),
             ))
             .map_err(err)?;
-        let skeleton = &s.skeleton[k];
+        Ok(())
+    }
+
+    /// The arm at step `k`: its links, joints and base; returns the tool point, projected.
+    fn draw_arm(&self, chart: &mut Chart<'_>, run: &Run, k: usize) -> Result<(f64, f64), String> {
+        let skeleton = &run.series.skeleton[k];
         let n = run.parents.len();
         let mut links: Vec<(f64, f64, f64, f64)> = Vec::new();
         for (i, parent) in run.parents.iter().enumerate() {
@@ -216,64 +257,48 @@ impl Animation<'_> {
                 ShapeStyle::from(&LINK).filled(),
             )))
             .map_err(err)?;
-        let clock = format!("t = {t:5.2} s");
-        chart
-            .draw_series(std::iter::once(Text::new(
-                clock,
-                (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * 0.06),
-                (FONT, 16),
-            )))
-            .map_err(err)?;
-        if let Some((tl, mass)) = self.payload {
-            if t + 1e-9 >= tl {
-                let kl = ((tl / self.dt).round() as usize).min(s.t.len() - 1);
-                let at = project(&self.plane, s.tool[kl]);
+        Ok((tx, ty))
+    }
+
+    /// The payload (a cross where it was caught, a dot on the tool, a ring for a second, a
+    /// caption) and the divergence message, once they have happened.
+    fn draw_events(
+        &self,
+        chart: &mut Chart<'_>,
+        run: &Run,
+        t: f64,
+        tool: (f64, f64),
+        text_at: impl Fn(f64) -> (f64, f64),
+    ) -> Result<(), String> {
+        let s = &run.series;
+        if let Some((tl, mass)) = self.payload.filter(|(tl, _)| t + 1e-9 >= *tl) {
+            let kl = ((tl / self.dt).round() as usize).min(s.t.len() - 1);
+            let at = project(&self.plane, s.tool[kl]);
+            let alert = ShapeStyle::from(&ALERT).stroke_width(3);
+            chart
+                .draw_series(std::iter::once(Cross::new(at, 7, alert)))
+                .map_err(err)?;
+            let dot = ShapeStyle::from(&PAYLOAD).filled();
+            chart
+                .draw_series(std::iter::once(Circle::new(tool, 10, dot)))
+                .map_err(err)?;
+            let caption = format!("{mass} kg payload attached at t = {tl} s");
+            let style = (FONT, 14).into_font().color(&ALERT);
+            chart
+                .draw_series(std::iter::once(Text::new(caption, text_at(0.12), style)))
+                .map_err(err)?;
+            if t - tl < 1.0 {
                 chart
-                    .draw_series(std::iter::once(Cross::new(
-                        at,
-                        7,
-                        ShapeStyle::from(&ALERT).stroke_width(3),
-                    )))
+                    .draw_series(std::iter::once(Circle::new(tool, 18, alert)))
                     .map_err(err)?;
-                chart
-                    .draw_series(std::iter::once(Circle::new(
-                        (tx, ty),
-                        10,
-                        ShapeStyle::from(&PAYLOAD).filled(),
-                    )))
-                    .map_err(err)?;
-                let caption = format!("{mass} kg payload attached at t = {tl} s");
-                let style = (FONT, 14).into_font().color(&ALERT);
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        caption,
-                        (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * 0.12),
-                        style,
-                    )))
-                    .map_err(err)?;
-                if t - tl < 1.0 {
-                    chart
-                        .draw_series(std::iter::once(Circle::new(
-                            (tx, ty),
-                            18,
-                            ShapeStyle::from(&ALERT).stroke_width(3),
-                        )))
-                        .map_err(err)?;
-                }
             }
         }
-        if let Some(d) = &run.diverged {
-            if t >= d.time {
-                let style = (FONT, 16).into_font().color(&ALERT);
-                let msg = format!("diverged at t = {:.2} s", d.time);
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        msg,
-                        (x0 + (x1 - x0) * 0.03, y1 - (y1 - y0) * 0.18),
-                        style,
-                    )))
-                    .map_err(err)?;
-            }
+        if let Some(d) = run.diverged.as_ref().filter(|d| t >= d.time) {
+            let style = (FONT, 16).into_font().color(&ALERT);
+            let msg = format!("diverged at t = {:.2} s", d.time);
+            chart
+                .draw_series(std::iter::once(Text::new(msg, text_at(0.18), style)))
+                .map_err(err)?;
         }
         Ok(())
     }

@@ -4,105 +4,21 @@
 use super::*;
 
 impl Report<'_> {
+    /// Every figure of the report, with its file stem.
     pub(super) fn figures(&self) -> Vec<(String, Figure)> {
-        let n = self.prismatic.len();
         let mut figs = Vec::new();
-        let height = (260 * n as u32).clamp(420, 1400);
         for o in self.outcomes {
             let r = &o.run;
-            let s = &r.series;
-            let c = controller_color(&r.controller);
-            let mut tracking = Vec::new();
-            let mut errors = Vec::new();
-            for j in 0..n {
-                let (u, _) = unit(self.prismatic[j]);
-                let mut p = Panel::new(
-                    format!("joint {} ({})", j + 1, r.joint_names[j]),
-                    "time (s)",
-                    format!("q{} ({u})", j + 1),
-                );
-                p.lines.push(Line {
-                    label: "desired".into(),
-                    points: thin(&s.t, |k| s.q_des[k][j]),
-                    color: DESIRED,
-                    dashed: true,
-                });
-                p.lines.push(Line {
-                    label: format!("actual ({})", r.controller),
-                    points: thin(&s.t, |k| s.q[k][j]),
-                    color: c,
-                    dashed: false,
-                });
-                p.vline = self.vline();
-                tracking.push(p);
-                let mut p = Panel::new(
-                    format!("joint {} error", j + 1),
-                    "time (s)",
-                    format!("e{} = q{}d − q{} ({u})", j + 1, j + 1, j + 1),
-                );
-                p.lines.push(Line {
-                    label: r.controller.clone(),
-                    points: thin(&s.t, |k| s.q_des[k][j] - s.q[k][j]),
-                    color: c,
-                    dashed: false,
-                });
-                p.vline = self.vline();
-                errors.push(p);
-            }
-            figs.push((
-                format!("tracking_{}", r.controller),
-                Figure {
-                    title: format!("Joint tracking, {}", r.controller.to_uppercase()),
-                    panels: tracking,
-                    size: (1000, height),
-                },
-            ));
-            figs.push((
-                format!("errors_{}", r.controller),
-                Figure {
-                    title: format!("Tracking errors, {}", r.controller.to_uppercase()),
-                    panels: errors,
-                    size: (1000, height),
-                },
-            ));
-            if !s.theta_hat.is_empty() {
+            let (tracking, errors) = self.joint_figures(o);
+            figs.push((format!("tracking_{}", r.controller), tracking));
+            figs.push((format!("errors_{}", r.controller), errors));
+            if !r.series.theta_hat.is_empty() {
                 figs.push((format!("params_{}", r.controller), self.params_figure(o)));
             }
         }
-        let overlay =
-            |title: &str, y: &dyn Fn(&Outcome, usize, usize) -> f64, what: &str| -> Figure {
-                let panels = (0..n)
-                    .map(|j| {
-                        let (u, tu) = unit(self.prismatic[j]);
-                        let unit = if what == "torque" { tu } else { u };
-                        let label = match what {
-                            "torque" => format!("τ{} ({unit})", j + 1),
-                            "log error" => format!("log₁₀ |e{}| ({unit})", j + 1),
-                            _ => format!("e{} ({unit})", j + 1),
-                        };
-                        let mut p = Panel::new(format!("joint {}", j + 1), "time (s)", label);
-                        for o in self.outcomes {
-                            let s = &o.run.series;
-                            p.lines.push(Line {
-                                label: o.run.controller.clone(),
-                                points: thin(&s.t, |k| y(o, k, j)),
-                                color: controller_color(&o.run.controller),
-                                dashed: false,
-                            });
-                        }
-                        p.vline = self.vline();
-                        p
-                    })
-                    .collect();
-                Figure {
-                    title: title.into(),
-                    panels,
-                    size: (1000, height),
-                }
-            };
         figs.push((
             "errors_all".into(),
-            overlay(
+            self.overlay(
                 "Tracking errors, all controllers",
                 &|o, k, j| o.run.series.q_des[k][j] - o.run.series.q[k][j],
                 "error",
@@ -111,7 +27,7 @@ impl Report<'_> {
         // On a log axis, CTC's 0.4 rad and the adaptive laws' 1e-3 rad are both readable.
         figs.push((
             "errors_log".into(),
-            overlay(
+            self.overlay(
                 "Tracking errors |e|, all controllers, logarithmic",
                 &|o, k, j| {
                     (o.run.series.q_des[k][j] - o.run.series.q[k][j])
@@ -124,7 +40,7 @@ impl Report<'_> {
         ));
         figs.push((
             "torques".into(),
-            overlay(
+            self.overlay(
                 "Control torques",
                 &|o, k, j| o.run.series.tau[k][j],
                 "torque",
@@ -136,6 +52,101 @@ impl Report<'_> {
             figs.push(("task_errors".into(), self.task_error_figure()));
         }
         figs
+    }
+
+    /// The height of a figure with a panel per joint.
+    fn joint_figure_height(&self) -> u32 {
+        (260 * self.prismatic.len() as u32).clamp(420, 1400)
+    }
+
+    /// One controller's tracking (desired and actual q) and error figures, a panel per joint.
+    fn joint_figures(&self, o: &Outcome) -> (Figure, Figure) {
+        let (r, s) = (&o.run, &o.run.series);
+        let c = controller_color(&r.controller);
+        let mut tracking = Vec::new();
+        let mut errors = Vec::new();
+        for j in 0..self.prismatic.len() {
+            let (u, _) = unit(self.prismatic[j]);
+            let mut p = Panel::new(
+                format!("joint {} ({})", j + 1, r.joint_names[j]),
+                "time (s)",
+                format!("q{} ({u})", j + 1),
+            );
+            p.lines.push(Line {
+                label: "desired".into(),
+                points: thin(&s.t, |k| s.q_des[k][j]),
+                color: DESIRED,
+                dashed: true,
+            });
+            p.lines.push(Line {
+                label: format!("actual ({})", r.controller),
+                points: thin(&s.t, |k| s.q[k][j]),
+                color: c,
+                dashed: false,
+            });
+            p.vline = self.vline();
+            tracking.push(p);
+            let mut p = Panel::new(
+                format!("joint {} error", j + 1),
+                "time (s)",
+                format!("e{} = q{}d − q{} ({u})", j + 1, j + 1, j + 1),
+            );
+            p.lines.push(Line {
+                label: r.controller.clone(),
+                points: thin(&s.t, |k| s.q_des[k][j] - s.q[k][j]),
+                color: c,
+                dashed: false,
+            });
+            p.vline = self.vline();
+            errors.push(p);
+        }
+        let figure = |title: &str, panels| Figure {
+            title: format!("{title}, {}", r.controller.to_uppercase()),
+            panels,
+            size: (1000, self.joint_figure_height()),
+        };
+        (
+            figure("Joint tracking", tracking),
+            figure("Tracking errors", errors),
+        )
+    }
+
+    /// Every controller's `y(outcome, step, joint)` in one panel per joint: `what` is `error`,
+    /// `log error` or `torque` (the axis label and unit).
+    fn overlay(
+        &self,
+        title: &str,
+        y: &dyn Fn(&Outcome, usize, usize) -> f64,
+        what: &str,
+    ) -> Figure {
+        let panels = (0..self.prismatic.len())
+            .map(|j| {
+                let (u, tu) = unit(self.prismatic[j]);
+                let unit = if what == "torque" { tu } else { u };
+                let label = match what {
+                    "torque" => format!("τ{} ({unit})", j + 1),
+                    "log error" => format!("log₁₀ |e{}| ({unit})", j + 1),
+                    _ => format!("e{} ({unit})", j + 1),
+                };
+                let mut p = Panel::new(format!("joint {}", j + 1), "time (s)", label);
+                for o in self.outcomes {
+                    let s = &o.run.series;
+                    p.lines.push(Line {
+                        label: o.run.controller.clone(),
+                        points: thin(&s.t, |k| y(o, k, j)),
+                        color: controller_color(&o.run.controller),
+                        dashed: false,
+                    });
+                }
+                p.vline = self.vline();
+                p
+            })
+            .collect();
+        Figure {
+            title: title.into(),
+            panels,
+            size: (1000, self.joint_figure_height()),
+        }
     }
 
     /// A task-space scenario's path against its reference, seen from above (xy) and from the

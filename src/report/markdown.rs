@@ -44,15 +44,41 @@ impl Report<'_> {
         }
     }
 
-    /// A task-space scenario's Cartesian errors over time, every controller.
+    /// The report's Markdown: the scenario, the gains, the metrics, the figures (`images`:
+    /// caption and file) and where symdyn departs from the paper.
     pub(super) fn markdown(
         &self,
         images: &[(String, String)],
         simulation: Duration,
         rendering: Option<Duration>,
     ) -> String {
-        let sc = self.scenario;
         let mut md = String::new();
+        self.scenario_markdown(&mut md);
+        self.gains_markdown(&mut md);
+        self.task_markdown(&mut md);
+        self.metrics_markdown(&mut md);
+        let _ = writeln!(md, "\nThe same figures, unrounded, are in `metrics.json` (what `symdyn simulate --json` prints).\n");
+        let _ = writeln!(
+            md,
+            "Simulation took {:.3} s{}.\n",
+            simulation.as_secs_f64(),
+            rendering.map_or(String::new(), |r| format!(
+                ", rendering {:.3} s",
+                r.as_secs_f64()
+            ))
+        );
+        let _ = writeln!(md, "## Figures\n");
+        for (caption, file) in images {
+            let _ = writeln!(md, "### {caption}\n\n![{caption}]({file})\n");
+        }
+        let _ = writeln!(md, "## Where symdyn departs from the paper\n");
+        let _ = writeln!(md, "{}", DEPARTURES);
+        md
+    }
+
+    /// The title and the `## Scenario` section: robot, timing, trajectories and payloads.
+    fn scenario_markdown(&self, md: &mut String) {
+        let sc = self.scenario;
         let title = sc
             .report
             .title
@@ -94,8 +120,13 @@ impl Report<'_> {
                 p.mass, p.frame, p.time
             );
         }
+    }
+
+    /// The `## Gains` section: one line per joint-space controller configured.
+    fn gains_markdown(&self, md: &mut String) {
+        let c = &self.scenario.controllers;
         let _ = writeln!(md, "\n## Gains\n");
-        if let Some(c) = &sc.controllers.ctc {
+        if let Some(c) = &c.ctc {
             let _ = writeln!(
                 md,
                 "- CTC: K_p = {}, K_d = {}, on the nominal model",
@@ -103,7 +134,7 @@ impl Report<'_> {
                 gain_text(&c.kd)
             );
         }
-        if let Some(c) = &sc.controllers.actc {
+        if let Some(c) = &c.actc {
             let _ = writeln!(
                 md,
                 "- ACTC: K_p = {}, K_d = {}, Λ = {}, Γ = {}, θ̂(0) = nominal",
@@ -113,7 +144,7 @@ impl Report<'_> {
                 gain_text(&c.gamma)
             );
         }
-        if let Some(c) = &sc.controllers.actc_craig {
+        if let Some(c) = &c.actc_craig {
             let relative = if c.relative_gamma {
                 " · (|θ_j| + 1e-3)²"
             } else {
@@ -128,7 +159,7 @@ impl Report<'_> {
                 gain_text(&c.gamma)
             );
         }
-        if let Some(c) = &sc.controllers.slotine_li {
+        if let Some(c) = &c.slotine_li {
             let _ = writeln!(
                 md,
                 "- Slotine–Li: Λ = {}, K_D = {}, Γ = {}, θ̂(0) = nominal",
@@ -137,7 +168,10 @@ impl Report<'_> {
                 gain_text(&c.gamma)
             );
         }
-        self.task_markdown(&mut md);
+    }
+
+    /// The `## Metrics` table, one row per controller.
+    fn metrics_markdown(&self, md: &mut String) {
         let _ = writeln!(md, "\n## Metrics\n");
         let _ = writeln!(md, "Errors e = q_d − q per joint; RMS before and after the load; settling: time after the load beyond which every |e_j| < 0.01.\n");
         let _ = writeln!(md, "| controller | RMS error before | RMS error after | max error after | final error | settling time (s) | max torque | torque variation after | diverged |");
@@ -164,22 +198,5 @@ impl Report<'_> {
                 div
             );
         }
-        let _ = writeln!(md, "\nThe same figures, unrounded, are in `metrics.json` (what `symdyn simulate --json` prints).\n");
-        let _ = writeln!(
-            md,
-            "Simulation took {:.3} s{}.\n",
-            simulation.as_secs_f64(),
-            rendering.map_or(String::new(), |r| format!(
-                ", rendering {:.3} s",
-                r.as_secs_f64()
-            ))
-        );
-        let _ = writeln!(md, "## Figures\n");
-        for (caption, file) in images {
-            let _ = writeln!(md, "### {caption}\n\n![{caption}]({file})\n");
-        }
-        let _ = writeln!(md, "## Where symdyn departs from the paper\n");
-        let _ = writeln!(md, "{}", DEPARTURES);
-        md
     }
 }

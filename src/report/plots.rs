@@ -143,8 +143,9 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+/// The axes' ranges of a panel: the data's, padded; a time axis starts and ends with the
+/// data; with `equal_aspect` both axes get the same scale on an area of `(w, h)` pixels.
+fn panel_bounds(p: &Panel, (w, h): (u32, u32)) -> ((f64, f64), (f64, f64)) {
     let xs = p
         .lines
         .iter()
@@ -167,7 +168,6 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             }
         }
     } else {
-        let (w, h) = area.dim_in_pixel();
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
         let scale = ((x1 - x0) / w as f64).max((y1 - y0) / h as f64);
         x0 = cx - scale * w as f64 / 2.0;
@@ -175,6 +175,22 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         y0 = cy - scale * h as f64 / 2.0;
         y1 = cy + scale * h as f64 / 2.0;
     }
+    ((x0, x1), (y0, y1))
+}
+
+/// A panel's chart: data coordinates on both axes.
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let ((x0, x1), (y0, y1)) = panel_bounds(p, area.dim_in_pixel());
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 17))
         .margin(12)
@@ -192,6 +208,36 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         .bold_line_style(RGBColor(215, 215, 215))
         .draw()
         .map_err(err)?;
+    draw_lines(&mut chart, p)?;
+    if let Some((t, label)) = &p.vline {
+        let style = ShapeStyle::from(&MARKER).stroke_width(1);
+        chart
+            .draw_series(DashedLineSeries::new(vec![(*t, y0), (*t, y1)], 4, 4, style))
+            .map_err(err)?;
+        let dx = (x1 - x0) * 0.008;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*t + dx, y1 - (y1 - y0) * 0.03),
+                (FONT, 13).into_font().color(&MARKER),
+            )))
+            .map_err(err)?;
+    }
+    draw_marks(&mut chart, p)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.88))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font((FONT, 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+/// A panel's lines, each with its legend entry.
+fn draw_lines<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, p: &Panel) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     for line in &p.lines {
         let style = ShapeStyle::from(&line.color).stroke_width(2);
         let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 22, y)], style);
@@ -214,20 +260,12 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
                 .legend(legend);
         }
     }
-    if let Some((t, label)) = &p.vline {
-        let style = ShapeStyle::from(&MARKER).stroke_width(1);
-        chart
-            .draw_series(DashedLineSeries::new(vec![(*t, y0), (*t, y1)], 4, 4, style))
-            .map_err(err)?;
-        let dx = (x1 - x0) * 0.008;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                label.clone(),
-                (*t + dx, y1 - (y1 - y0) * 0.03),
-                (FONT, 13).into_font().color(&MARKER),
-            )))
-            .map_err(err)?;
-    }
+    Ok(())
+}
+
+/// A panel's marks: a dot each, with its legend entry.
+fn draw_marks<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, p: &Panel) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     for m in &p.marks {
         let c = m.color;
         chart
@@ -240,14 +278,6 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             .label(&m.label)
             .legend(move |(x, y)| Circle::new((x + 11, y), 5, ShapeStyle::from(&c).filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.88))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font((FONT, 13))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
     Ok(())
 }
 

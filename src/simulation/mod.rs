@@ -12,7 +12,7 @@ pub mod trajectory;
 
 use nalgebra::SMatrix;
 
-use crate::control::Controller;
+use crate::control::{Controller, Desired};
 use crate::dynamics::params;
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
@@ -370,6 +370,90 @@ fn tool_position<D: Dynamics<N, P>, const N: usize, const P: usize>(
     }
 }
 
+/// The motors: each command is applied `delay` steps after it was computed (zero torque
+/// before the first), clipped to the effort limits.
+struct Actuators<const N: usize> {
+    pending: std::collections::VecDeque<[f64; N]>,
+}
+
+impl<const N: usize> Actuators<N> {
+    fn apply(&mut self, command: [f64; N], realism: &Realism) -> [f64; N] {
+        self.pending.push_back(command);
+        let tau = if self.pending.len() > realism.delay {
+            self.pending.pop_front().expect("non-empty")
+        } else {
+            [0.0; N]
+        };
+        realism.saturate(tau)
+    }
+}
+
+impl Series {
+    /// Appends the step at time `t`: the desired and actual state, the torque applied, the
+    /// estimate and the tool point and skeleton for drawing.
+    #[allow(clippy::too_many_arguments)]
+    fn record<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &mut self,
+        robot: &D,
+        tool_frame: Option<usize>,
+        t: f64,
+        des: &Desired<N>,
+        state: &State<N>,
+        tau: &[f64; N],
+        estimate: Option<Vec<f64>>,
+    ) {
+        self.t.push(t);
+        self.q_des.push(des.q.to_vec());
+        self.q.push(state.0.to_vec());
+        self.qd.push(state.1.to_vec());
+        self.tau.push(tau.to_vec());
+        if let Some(e) = estimate {
+            self.theta_hat.push(e);
+        }
+        self.tool_des.push(tool_position(robot, &des.q, tool_frame));
+        let tool = tool_position(robot, &state.0, tool_frame);
+        self.tool.push(tool);
+        let mut skeleton: Vec<[f64; 3]> = robot
+            .body_poses(&state.0)
+            .iter()
+            .map(|p| p.translation)
+            .collect();
+        skeleton.push(tool);
+        self.skeleton.push(skeleton);
+    }
+}
+
+/// Why `state` ends the run, if it does: a non-finite value, or |q| or |q̇| beyond the bounds.
+fn out_of_bounds<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    setup: &Setup<N>,
+    state: &State<N>,
+) -> Option<String> {
+    (0..N).find_map(|i| {
+        let (q, v) = (state.0[i], state.1[i]);
+        if !q.is_finite() || q.abs() > setup.max_position {
+            Some(format!(
+                "position of joint {} is {q:.6e}, beyond ±{}",
+                robot.joint_names()[i],
+                setup.max_position
+            ))
+        } else if !v.is_finite() || v.abs() > setup.max_velocity {
+            Some(format!(
+                "velocity of joint {} is {v:.6e}, beyond ±{}",
+                robot.joint_names()[i],
+                setup.max_velocity
+            ))
+        } else {
+            None
+        }
+    })
+}
+
+/// How many payloads are attached at time `t`.
+fn attached_at(payloads: &[Payload], t: f64, dt: f64) -> usize {
+    payloads.iter().filter(|p| p.time <= t + 1e-9 * dt).count()
+}
+
 /// Runs `controller` on the plant for the whole setup. A non-finite value or a state beyond
 /// the bounds stops the run; the returned [`Run`] then carries the divergence.
 pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
@@ -386,15 +470,13 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
     let mut theta = robot.nominal_params();
     let mut attached = usize::MAX;
     let mut rng = <rand::rngs::SmallRng as rand::SeedableRng>::seed_from_u64(setup.realism.seed);
-    let mut pending: std::collections::VecDeque<[f64; N]> = std::collections::VecDeque::new();
+    let mut motors = Actuators {
+        pending: Default::default(),
+    };
     for k in 0..=steps {
         let t = k as f64 * dt;
         // q and q̇ are continuous across a payload event; only the parameters jump.
-        let now = setup
-            .payloads
-            .iter()
-            .filter(|p| p.time <= t + 1e-9 * dt)
-            .count();
+        let now = attached_at(&setup.payloads, t, dt);
         if now != attached {
             theta = true_params(robot, &setup.payloads, t, dt);
             attached = now;
@@ -402,35 +484,8 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         let des = desired(&setup.trajectory, t);
         let estimate = controller.estimate();
         let (mq, mqd) = setup.realism.measure(&mut rng, &state);
-        let command = controller.control(&mq, &mqd, &des, dt);
-        // The motors give the command of `delay` steps ago (zero before the first), clipped.
-        pending.push_back(command);
-        let tau = if pending.len() > setup.realism.delay {
-            pending.pop_front().expect("non-empty")
-        } else {
-            [0.0; N]
-        };
-        let tau = setup.realism.saturate(tau);
-        series.t.push(t);
-        series.q_des.push(des.q.to_vec());
-        series.q.push(state.0.to_vec());
-        series.qd.push(state.1.to_vec());
-        series.tau.push(tau.to_vec());
-        if let Some(e) = estimate {
-            series.theta_hat.push(e);
-        }
-        series
-            .tool_des
-            .push(tool_position(robot, &des.q, setup.tool_frame));
-        let tool = tool_position(robot, &state.0, setup.tool_frame);
-        series.tool.push(tool);
-        let mut skeleton: Vec<[f64; 3]> = robot
-            .body_poses(&state.0)
-            .iter()
-            .map(|p| p.translation)
-            .collect();
-        skeleton.push(tool);
-        series.skeleton.push(skeleton);
+        let tau = motors.apply(controller.control(&mq, &mqd, &des, dt), &setup.realism);
+        series.record(robot, setup.tool_frame, t, &des, &state, &tau, estimate);
         if k % 256 == 0 {
             progress(k, steps);
         }
@@ -444,15 +499,8 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         if k == steps {
             break;
         }
-        let Some(next) = step(
-            robot,
-            setup.integrator,
-            state,
-            &tau,
-            &theta,
-            dt,
-            setup.friction.as_ref(),
-        ) else {
+        let friction = setup.friction.as_ref();
+        let Some(next) = step(robot, setup.integrator, state, &tau, &theta, dt, friction) else {
             diverged = Some(Divergence {
                 time: t,
                 what: singular_mass_matrix(robot, &state.0, &theta),
@@ -460,42 +508,35 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
             break;
         };
         state = next;
-        let bad = (0..N).find_map(|i| {
-            let (q, v) = (state.0[i], state.1[i]);
-            if !q.is_finite() || q.abs() > setup.max_position {
-                Some(format!(
-                    "position of joint {} is {q:.6e}, beyond ±{}",
-                    robot.joint_names()[i],
-                    setup.max_position
-                ))
-            } else if !v.is_finite() || v.abs() > setup.max_velocity {
-                Some(format!(
-                    "velocity of joint {} is {v:.6e}, beyond ±{}",
-                    robot.joint_names()[i],
-                    setup.max_velocity
-                ))
-            } else {
-                None
-            }
-        });
-        if let Some(what) = bad {
+        if let Some(what) = out_of_bounds(robot, setup, &state) {
             diverged = Some(Divergence { time: t + dt, what });
             break;
         }
     }
     progress(steps, steps);
+    finished_run(robot, setup, &*controller, series, &theta, diverged)
+}
+
+/// The [`Run`] of a finished (or stopped) simulation: the robot's names and tree, the series
+/// and the plant's parameters at the end.
+fn finished_run<D: Dynamics<N, P>, const N: usize, const P: usize>(
+    robot: &D,
+    setup: &Setup<N>,
+    controller: &dyn Controller<N, P>,
+    series: Series,
+    theta: &[f64; P],
+    diverged: Option<Divergence>,
+) -> Run {
+    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
     Run {
         robot: robot.name().into(),
         controller: controller.name(),
-        joint_names: robot.joint_names().iter().map(|s| s.to_string()).collect(),
+        joint_names: names(robot.joint_names()),
         param_names: if controller.adapts_base() {
-            robot.base_param_names()
+            names(robot.base_param_names())
         } else {
-            robot.param_names()
-        }
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
+            names(robot.param_names())
+        },
         parents: robot.bodies().iter().map(|b| b.parent).collect(),
         prismatic: robot
             .bodies()
@@ -508,7 +549,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
         },
         series,
         params_true: if controller.adapts_base() {
-            robot.base_params(&theta).as_ref().to_vec()
+            robot.base_params(theta).as_ref().to_vec()
         } else {
             theta.to_vec()
         },

@@ -192,9 +192,15 @@ impl Batched<'_> {
         shape: &[usize],
         (body, body_zmm): (TokenStream, TokenStream),
     ) -> TokenStream {
-        let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
-        let group = Literal::usize_unsuffixed(self.group);
-        let name = format_ident!("{}", name);
+        let sig = self.signature(name, args, shape);
+        match &self.fallback {
+            Some(fallback) => self.fallback_function(&sig, fallback, &body_zmm),
+            None => self.lanes_function(&sig, shape, &body, &body_zmm),
+        }
+    }
+
+    /// The pieces of the signature every form of the function shares.
+    fn signature(&self, name: &str, args: &[&str], shape: &[usize]) -> Signature {
         let args: Vec<_> = args.iter().map(|a| format_ident!("{}", a)).collect();
         let theta_arg = self.params.map(|p| {
             let p = Literal::usize_unsuffixed(p);
@@ -207,82 +213,82 @@ impl Batched<'_> {
             let t = theta_arg.iter();
             quote!(#(#lane_args),* #(, #t)*)
         };
-        let (args8, args_l) = (params(quote!(8)), params(quote!(L)));
-        let (ret8, ret_l) = (Self::ty(shape, quote!(8)), Self::ty(shape, quote!(L)));
-        // One pass of eight lanes, inlined; or two of four, each a call of one non-inlined body,
-        // so that the code of a large function is not there twice (measured, the Panda's forward
-        // dynamics x8 was 86 KB of AVX2 code unrolled).
-        let one_pass = self.group == 8;
-        let passes: Vec<TokenStream> = (0..8)
-            .step_by(self.group)
-            .map(|offset| {
-                let offset = Literal::usize_unsuffixed(offset);
-                let group_args = args
-                    .iter()
-                    .map(|a| quote!(&#rt::__private::lane_group::<M, #n>(#a, #offset)));
-                let pass = if one_pass {
-                    quote!(lanes::<M, T>)
-                } else {
-                    quote!(pass)
-                };
-                quote! {
-                    let group = #pass(#(#group_args,)* #theta);
-                    #rt::__private::PutLanes::put_lanes(&mut out, &group, #offset);
-                }
-            })
-            .collect();
         let th = theta.iter();
-        let call = quote!(#(#args),* #(, #th)*);
-        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
-            let k = Literal::usize_unsuffixed(k);
-            quote!([#inner; #k])
-        });
-        // The argument types alone, for the pass's `Fn` bound.
-        let types_m = {
-            let ty = Self::ty(&[self.dof], quote!(M));
-            let lane_types = args.iter().map(|_| quote!(&#ty));
-            let theta_ty = self.params.map(|p| {
-                let p = Literal::usize_unsuffixed(p);
-                quote!(&[f64; #p])
-            });
-            quote!(#(#lane_types,)* #theta_ty)
+        Signature {
+            name: format_ident!("{}", name),
+            call: quote!(#(#args),* #(, #th)*),
+            args8: params(quote!(8)),
+            args_l: params(quote!(L)),
+            args_g: params({
+                let group = Literal::usize_unsuffixed(self.group);
+                quote!(#group)
+            }),
+            ret8: Self::ty(shape, quote!(8)),
+            args,
+            theta,
+        }
+    }
+
+    /// A function that runs `fallback` (the scalar form per state), or on AVX-512 the body:
+    /// on all eight lanes, or written through `out_ptr` where the body is given that way.
+    fn fallback_function(
+        &self,
+        sig: &Signature,
+        fallback: &TokenStream,
+        body_zmm: &TokenStream,
+    ) -> TokenStream {
+        let (rt, name, args8, ret8, call) = (self.rt, &sig.name, &sig.args8, &sig.ret8, &sig.call);
+        let Some(into) = self.into.as_ref().filter(|_| self.avx512) else {
+            let avx512 = self.all_avx512(sig, body_zmm);
+            return quote! {
+                fn #name(&self, #args8) -> #ret8 {
+                    #avx512
+                    #fallback
+                }
+            };
         };
-        let ret_m = Self::ty(shape, quote!(M));
-        let (args_g, ret_g) = (params(quote!(#group)), Self::ty(shape, quote!(#group)));
-        // One pass calls the body directly: through an `Fn` argument, the body of eight lanes
-        // was compiled outside the AVX2 variant (measured: M x8 2x slower).
-        let (pass, pass_avx2, pass_param) = if one_pass {
-            (quote!(), quote!(), quote!())
-        } else {
-            (
-                quote!(, pass_default),
-                quote!(, |#(#args,)* #theta| unsafe { pass_avx2(#call) }),
-                quote!(, pass: impl Fn(#types_m) -> #ret_m),
-            )
+        // Zeroed first, the output took a memset of all of it before its stores (the Panda's
+        // 31 KB). Left uninitialised, each element is written once; by a non-inlined function
+        // taking `&mut MaybeUninit`, so that the compiler hands it the caller's return slot
+        // (written inline, the array was built on the stack and copied out). Measured per
+        // state: UR5 35.6 -> 29.5 ns, Panda 53.5 -> 45.8.
+        let avx512 = quote! {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            #[inline(never)]
+            unsafe fn write_avx512(#args8, out: &mut ::core::mem::MaybeUninit<#ret8>) {
+                #[allow(dead_code)]
+                const L: usize = 8;
+                type T = #rt::__private::Fused;
+                use #rt::__private::Arith as _;
+                let out_ptr = out.as_mut_ptr().cast::<[f64; 8]>();
+                #into
+            }
+            #[cfg(target_arch = "x86_64")]
+            if #rt::has_avx512() {
+                let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
+                // SAFETY: the CPU has AVX-512 (checked just above); `write_avx512`
+                // writes every element of `out`.
+                unsafe {
+                    write_avx512(#call, &mut out);
+                    return out.assume_init();
+                }
+            }
         };
-        // The default variant is the compile target's own arithmetic: fused where the target
-        // enables AVX2 and FMA, and the AVX2 variant is then not compiled.
-        let default_arith = quote!(#rt::__private::NativeArith);
-        let not_native = not_native();
-        let pass_avx2_fn = self.avx2.then(|| {
-            quote! {
-                #not_native
-                #[target_feature(enable = "avx2,fma")]
-                #[inline(never)]
-                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::__private::Fused>(#call) }
+        quote! {
+            fn #name(&self, #args8) -> #ret8 {
+                #avx512
+                #fallback
             }
-        });
-        let pass_fns = (!one_pass).then(|| {
-            quote! {
-                #[inline(never)]
-                fn pass_default(#args_g) -> #ret_g { lanes::<#group, #default_arith>(#call) }
-                #pass_avx2_fn
-            }
-        });
-        // With AVX-512 the body runs once on eight lanes, one register a value, whatever its
-        // size: measured, τ x8 1.2-1.5x, M x8 1.5-1.9x, g x8 2.1x faster than on AVX2, and the
-        // Panda's forward dynamics x8 2.3x (no spills with 32 registers).
-        let avx512 = self.avx512.then(|| {
+        }
+    }
+
+    /// With AVX-512 the body runs once on eight lanes, one register a value, whatever its
+    /// size: measured, τ x8 1.2-1.5x, M x8 1.5-1.9x, g x8 2.1x faster than on AVX2, and the
+    /// Panda's forward dynamics x8 2.3x (no spills with 32 registers).
+    fn all_avx512(&self, sig: &Signature, body_zmm: &TokenStream) -> Option<TokenStream> {
+        let (rt, args8, ret8, call) = (self.rt, &sig.args8, &sig.ret8, &sig.call);
+        self.avx512.then(|| {
             quote! {
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
@@ -300,7 +306,34 @@ impl Batched<'_> {
                     return unsafe { all_avx512(#call) };
                 }
             }
+        })
+    }
+
+    /// The function on lanes: the body for `L` lanes, run on all eight (AVX-512) or on groups
+    /// of `self.group` in the AVX2 and default variants.
+    fn lanes_function(
+        &self,
+        sig: &Signature,
+        shape: &[usize],
+        body: &TokenStream,
+        body_zmm: &TokenStream,
+    ) -> TokenStream {
+        let rt = self.rt;
+        let group = Literal::usize_unsuffixed(self.group);
+        let (name, args8, ret8, call, args_l) =
+            (&sig.name, &sig.args8, &sig.ret8, &sig.call, &sig.args_l);
+        let ret_l = Self::ty(shape, quote!(L));
+        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
         });
+        let passes = self.passes(sig);
+        let (pass, pass_avx2, pass_param, pass_fns) = self.pass_items(sig, shape);
+        // The default variant is the compile target's own arithmetic: fused where the target
+        // enables AVX2 and FMA, and the AVX2 variant is then not compiled.
+        let default_arith = quote!(#rt::__private::NativeArith);
+        let not_native = not_native();
+        let avx512 = self.all_avx512(sig, body_zmm);
         let avx2 = self.avx2.then(|| {
             quote! {
                 #not_native
@@ -316,50 +349,6 @@ impl Batched<'_> {
                 }
             }
         });
-        if let Some(fallback) = &self.fallback {
-            if let Some(into) = self.into.as_ref().filter(|_| self.avx512) {
-                // Zeroed first, the output took a memset of all of it before its stores (the
-                // Panda's 31 KB). Left uninitialised, each element is written once; by a
-                // non-inlined function taking `&mut MaybeUninit`, so that the compiler hands it
-                // the caller's return slot (written inline, the array was built on the stack and
-                // copied out). Measured per state: UR5 35.6 -> 29.5 ns, Panda 53.5 -> 45.8.
-                let avx512 = quote! {
-                    #[cfg(target_arch = "x86_64")]
-                    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-                    #[inline(never)]
-                    unsafe fn write_avx512(#args8, out: &mut ::core::mem::MaybeUninit<#ret8>) {
-                        #[allow(dead_code)]
-                        const L: usize = 8;
-                        type T = #rt::__private::Fused;
-                        use #rt::__private::Arith as _;
-                        let out_ptr = out.as_mut_ptr().cast::<[f64; 8]>();
-                        #into
-                    }
-                    #[cfg(target_arch = "x86_64")]
-                    if #rt::has_avx512() {
-                        let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
-                        // SAFETY: the CPU has AVX-512 (checked just above); `write_avx512`
-                        // writes every element of `out`.
-                        unsafe {
-                            write_avx512(#call, &mut out);
-                            return out.assume_init();
-                        }
-                    }
-                };
-                return quote! {
-                    fn #name(&self, #args8) -> #ret8 {
-                        #avx512
-                        #fallback
-                    }
-                };
-            }
-            return quote! {
-                fn #name(&self, #args8) -> #ret8 {
-                    #avx512
-                    #fallback
-                }
-            };
-        }
         quote! {
             fn #name(&self, #args8) -> #ret8 {
                 #[inline(always)]
@@ -377,4 +366,96 @@ impl Batched<'_> {
             }
         }
     }
+
+    /// The passes over the eight lanes: one of eight, inlined; or two of four, each a call of
+    /// one non-inlined body, so that the code of a large function is not there twice
+    /// (measured, the Panda's forward dynamics x8 was 86 KB of AVX2 code unrolled).
+    fn passes(&self, sig: &Signature) -> Vec<TokenStream> {
+        let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
+        let theta = &sig.theta;
+        (0..8)
+            .step_by(self.group)
+            .map(|offset| {
+                let offset = Literal::usize_unsuffixed(offset);
+                let group_args = sig
+                    .args
+                    .iter()
+                    .map(|a| quote!(&#rt::__private::lane_group::<M, #n>(#a, #offset)));
+                let pass = if self.group == 8 {
+                    quote!(lanes::<M, T>)
+                } else {
+                    quote!(pass)
+                };
+                quote! {
+                    let group = #pass(#(#group_args,)* #theta);
+                    #rt::__private::PutLanes::put_lanes(&mut out, &group, #offset);
+                }
+            })
+            .collect()
+    }
+
+    /// With passes of four: the pass argument of `groups` in the default and AVX2 variants, its
+    /// parameter, and the non-inlined pass functions (none for one pass of eight).
+    fn pass_items(
+        &self,
+        sig: &Signature,
+        shape: &[usize],
+    ) -> (TokenStream, TokenStream, TokenStream, Option<TokenStream>) {
+        // One pass calls the body directly: through an `Fn` argument, the body of eight lanes
+        // was compiled outside the AVX2 variant (measured: M x8 2x slower).
+        if self.group == 8 {
+            return (quote!(), quote!(), quote!(), None);
+        }
+        let rt = self.rt;
+        let group = Literal::usize_unsuffixed(self.group);
+        let (args, theta, call, args_g) = (&sig.args, &sig.theta, &sig.call, &sig.args_g);
+        // The argument types alone, for the pass's `Fn` bound.
+        let types_m = {
+            let ty = Self::ty(&[self.dof], quote!(M));
+            let lane_types = args.iter().map(|_| quote!(&#ty));
+            let theta_ty = self.params.map(|p| {
+                let p = Literal::usize_unsuffixed(p);
+                quote!(&[f64; #p])
+            });
+            quote!(#(#lane_types,)* #theta_ty)
+        };
+        let ret_m = Self::ty(shape, quote!(M));
+        let ret_g = Self::ty(shape, quote!(#group));
+        let default_arith = quote!(#rt::__private::NativeArith);
+        let not_native = not_native();
+        let pass_avx2_fn = self.avx2.then(|| {
+            quote! {
+                #not_native
+                #[target_feature(enable = "avx2,fma")]
+                #[inline(never)]
+                unsafe fn pass_avx2(#args_g) -> #ret_g { lanes::<#group, #rt::__private::Fused>(#call) }
+            }
+        });
+        let pass_fns = quote! {
+            #[inline(never)]
+            fn pass_default(#args_g) -> #ret_g { lanes::<#group, #default_arith>(#call) }
+            #pass_avx2_fn
+        };
+        (
+            quote!(, pass_default),
+            quote!(, |#(#args,)* #theta| unsafe { pass_avx2(#call) }),
+            quote!(, pass: impl Fn(#types_m) -> #ret_m),
+            Some(pass_fns),
+        )
+    }
+}
+
+/// The signature of a batched function, in the forms its variants spell it.
+struct Signature {
+    name: proc_macro2::Ident,
+    args: Vec<proc_macro2::Ident>,
+    /// `theta`, if the function takes θ.
+    theta: Option<TokenStream>,
+    /// The arguments as a call passes them on.
+    call: TokenStream,
+    /// The parameters on 8, `L` and `group` lanes.
+    args8: TokenStream,
+    args_l: TokenStream,
+    args_g: TokenStream,
+    ret8: TokenStream,
 }

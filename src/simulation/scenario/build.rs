@@ -273,19 +273,7 @@ impl Scenario {
         } else {
             Some(frame("tool", &self.tool)?)
         };
-        let initial = match &self.initial {
-            None => None,
-            Some(i) => {
-                let q = self.gain::<N>("initial.q", &Gain::Diagonal(i.q.clone()), "joints")?;
-                let qd = match &i.qd {
-                    Some(v) => {
-                        self.gain::<N>("initial.qd", &Gain::Diagonal(v.clone()), "joints")?
-                    }
-                    None => [0.0; N],
-                };
-                Some((q, qd))
-            }
-        };
+        let initial = self.initial_state::<N>()?;
         Ok(Setup {
             duration: self.duration,
             dt: self.dt,
@@ -296,24 +284,43 @@ impl Scenario {
             max_position: self.bounds.max_position,
             max_velocity: self.bounds.max_velocity,
             tool_frame,
-            friction: match self.plant_friction(robot)? {
-                None => None,
-                Some(phi) => {
-                    let smoothing = self
-                        .friction
-                        .as_ref()
-                        .map_or(default_smoothing(), |f| f.smoothing);
-                    if !(smoothing > 0.0 && smoothing.is_finite()) {
-                        return Err(self.err(
-                            "friction.smoothing",
-                            format!("must be > 0, got {smoothing}"),
-                        ));
-                    }
-                    Some(PlantFriction { phi, smoothing })
-                }
-            },
+            friction: self.friction_setup(robot)?,
             realism: self.realism(robot)?,
         })
+    }
+
+    /// `[initial]`: the plant's initial (q, q̇), if given (q̇ defaults to zero).
+    fn initial_state<const N: usize>(&self) -> Result<Option<([f64; N], [f64; N])>> {
+        let Some(i) = &self.initial else {
+            return Ok(None);
+        };
+        let q = self.gain::<N>("initial.q", &Gain::Diagonal(i.q.clone()), "joints")?;
+        let qd = match &i.qd {
+            Some(v) => self.gain::<N>("initial.qd", &Gain::Diagonal(v.clone()), "joints")?,
+            None => [0.0; N],
+        };
+        Ok(Some((q, qd)))
+    }
+
+    /// The plant's friction with its Coulomb smoothing, if the scenario has a `[friction]` table.
+    fn friction_setup<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+    ) -> Result<Option<PlantFriction>> {
+        let Some(phi) = self.plant_friction(robot)? else {
+            return Ok(None);
+        };
+        let smoothing = self
+            .friction
+            .as_ref()
+            .map_or(default_smoothing(), |f| f.smoothing);
+        if !(smoothing > 0.0 && smoothing.is_finite()) {
+            return Err(self.err(
+                "friction.smoothing",
+                format!("must be > 0, got {smoothing}"),
+            ));
+        }
+        Ok(Some(PlantFriction { phi, smoothing }))
     }
 
     /// The controllers to run: `only` if given, else every one the scenario configures (the
@@ -323,31 +330,13 @@ impl Scenario {
         robot: &D,
         only: Option<ControllerKind>,
     ) -> Result<Vec<Box<dyn Controller<N, P>>>> {
-        let c = &self.controllers;
-        let task = |k: &str| {
-            self.task.as_ref().is_some_and(|t| match k {
-                "osc" => t.osc.is_some(),
-                _ => t.adaptive.is_some(),
-            })
-        };
-        let wanted: Vec<ControllerKind> = match only {
+        let wanted = match only {
             Some(k) => vec![k],
-            None => [
-                c.ctc.as_ref().map(|_| ControllerKind::Ctc),
-                c.actc.as_ref().map(|_| ControllerKind::Actc),
-                c.actc_craig.as_ref().map(|_| ControllerKind::ActcCraig),
-                c.slotine_li.as_ref().map(|_| ControllerKind::SlotineLi),
-                task("osc").then_some(ControllerKind::Osc),
-                task("adaptive").then_some(ControllerKind::AdaptiveOsc),
-            ]
-            .into_iter()
-            .flatten()
-            .collect(),
+            None => self.configured_controllers(),
         };
         if wanted.is_empty() {
             return Err(self.err("controllers", "no controller configured: add [controllers.ctc], [controllers.actc], [controllers.actc_craig], [controllers.slotine_li], [task.osc] or [task.adaptive]"));
         }
-        let nominal = robot.nominal_params();
         let friction = self.model_friction(robot)?;
         let mut out: Vec<Box<dyn Controller<N, P>>> = Vec::new();
         for kind in wanted {
@@ -356,121 +345,137 @@ impl Scenario {
                 ControllerKind::AdaptiveOsc => {
                     out.extend(self.task_controllers(robot, Some("adaptive"))?)
                 }
-                ControllerKind::Ctc => {
-                    let s = c
-                        .ctc
-                        .as_ref()
-                        .ok_or_else(|| self.err("controllers.ctc", "not configured"))?;
-                    let mut ctc = Ctc::new(
-                        robot.clone(),
-                        self.positive("controllers.ctc.kp", &s.kp, "joints")?,
-                        self.positive("controllers.ctc.kd", &s.kd, "joints")?,
-                        nominal,
-                    );
-                    ctc.friction = friction.clone();
-                    out.push(Box::new(ctc));
-                }
+                ControllerKind::Ctc => out.push(Box::new(self.ctc(robot, &friction)?)),
                 ControllerKind::Actc | ControllerKind::ActcPaperSign => {
-                    let s = c
-                        .actc
-                        .as_ref()
-                        .ok_or_else(|| self.err("controllers.actc", "not configured"))?;
-                    let (gamma, base) = self.adaptive_gamma(
-                        robot,
-                        "controllers.actc",
-                        &s.gamma,
-                        s.adapt,
-                        &s.projection,
-                    )?;
-                    let mut a = Actc::new(
-                        robot.clone(),
-                        self.positive("controllers.actc.kp", &s.kp, "joints")?,
-                        self.positive("controllers.actc.kd", &s.kd, "joints")?,
-                        self.positive("controllers.actc.lambda", &s.lambda, "joints")?,
-                        gamma,
-                        nominal,
-                    );
-                    if let Some(g) = base {
-                        a = a.adapting_base(g, &nominal);
-                    }
-                    a.adaptation.projection =
-                        self.projection("controllers.actc.projection", &s.projection)?;
-                    self.robust(
-                        "controllers.actc",
-                        s.sigma,
-                        s.dead_zone,
-                        &mut a.adaptation.robust,
-                    )?;
-                    if kind == ControllerKind::ActcPaperSign {
-                        a.sign = AdaptationSign::Paper;
-                    }
-                    a.friction = friction.clone();
-                    out.push(Box::new(a));
+                    out.push(Box::new(self.actc(robot, kind, &friction)?))
                 }
-                ControllerKind::ActcCraig => {
-                    let s = c
-                        .actc_craig
-                        .as_ref()
-                        .ok_or_else(|| self.err("controllers.actc_craig", "not configured"))?;
-                    let f = "controllers.actc_craig";
-                    let mut a = ActcCraig::new(
-                        robot.clone(),
-                        self.positive(&format!("{f}.kp"), &s.kp, "joints")?,
-                        self.positive(&format!("{f}.kd"), &s.kd, "joints")?,
-                        self.positive(&format!("{f}.lambda"), &s.lambda, "joints")?,
-                        {
-                            let mut g: [f64; P] =
-                                self.positive(&format!("{f}.gamma"), &s.gamma, "parameters")?;
-                            if s.relative_gamma {
-                                for (g, t) in g.iter_mut().zip(&nominal) {
-                                    *g *= (t.abs() + 1e-3).powi(2);
-                                }
-                            }
-                            g
-                        },
-                        nominal,
-                    );
-                    a.adaptation.projection =
-                        self.projection(&format!("{f}.projection"), &s.projection)?;
-                    self.robust(f, s.sigma, s.dead_zone, &mut a.adaptation.robust)?;
-                    a.friction = friction.clone();
-                    out.push(Box::new(a));
-                }
-                ControllerKind::SlotineLi => {
-                    let s = c
-                        .slotine_li
-                        .as_ref()
-                        .ok_or_else(|| self.err("controllers.slotine_li", "not configured"))?;
-                    let (gamma, base) = self.adaptive_gamma(
-                        robot,
-                        "controllers.slotine_li",
-                        &s.gamma,
-                        s.adapt,
-                        &s.projection,
-                    )?;
-                    let mut sl = SlotineLi::new(
-                        robot.clone(),
-                        self.positive("controllers.slotine_li.lambda", &s.lambda, "joints")?,
-                        self.positive("controllers.slotine_li.kd", &s.kd, "joints")?,
-                        gamma,
-                        nominal,
-                    );
-                    if let Some(g) = base {
-                        sl = sl.adapting_base(g, &nominal);
-                    }
-                    sl.adaptation.projection =
-                        self.projection("controllers.slotine_li.projection", &s.projection)?;
-                    sl.friction = friction.clone();
-                    self.robust(
-                        "controllers.slotine_li",
-                        s.sigma,
-                        s.dead_zone,
-                        &mut sl.adaptation.robust,
-                    )?;
-                    out.push(Box::new(sl));
-                }
+                ControllerKind::ActcCraig => out.push(Box::new(self.actc_craig(robot, &friction)?)),
+                ControllerKind::SlotineLi => out.push(Box::new(self.slotine_li(robot, &friction)?)),
             }
         }
         Ok(out)
+    }
+
+    /// Every controller the scenario has a table for, in the order they are run.
+    fn configured_controllers(&self) -> Vec<ControllerKind> {
+        let c = &self.controllers;
+        let task = self.task.as_ref();
+        [
+            c.ctc.as_ref().map(|_| ControllerKind::Ctc),
+            c.actc.as_ref().map(|_| ControllerKind::Actc),
+            c.actc_craig.as_ref().map(|_| ControllerKind::ActcCraig),
+            c.slotine_li.as_ref().map(|_| ControllerKind::SlotineLi),
+            task.and_then(|t| t.osc.as_ref())
+                .map(|_| ControllerKind::Osc),
+            task.and_then(|t| t.adaptive.as_ref())
+                .map(|_| ControllerKind::AdaptiveOsc),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
+    }
+
+    /// `[controllers.ctc]`.
+    fn ctc<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        friction: &Option<Vec<f64>>,
+    ) -> Result<Ctc<D, N, P>> {
+        let s = self.controllers.ctc.as_ref();
+        let s = s.ok_or_else(|| self.err("controllers.ctc", "not configured"))?;
+        let mut ctc = Ctc::new(
+            robot.clone(),
+            self.positive("controllers.ctc.kp", &s.kp, "joints")?,
+            self.positive("controllers.ctc.kd", &s.kd, "joints")?,
+            robot.nominal_params(),
+        );
+        ctc.friction = friction.clone();
+        Ok(ctc)
+    }
+
+    /// `[controllers.actc]`, with the corrected sign or (`ActcPaperSign`) the paper's.
+    fn actc<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        kind: ControllerKind,
+        friction: &Option<Vec<f64>>,
+    ) -> Result<Actc<D, N, P>> {
+        let f = "controllers.actc";
+        let s = self.controllers.actc.as_ref();
+        let s = s.ok_or_else(|| self.err(f, "not configured"))?;
+        let nominal = robot.nominal_params();
+        let (gamma, base) = self.adaptive_gamma(robot, f, &s.gamma, s.adapt, &s.projection)?;
+        let mut a = Actc::new(
+            robot.clone(),
+            self.positive("controllers.actc.kp", &s.kp, "joints")?,
+            self.positive("controllers.actc.kd", &s.kd, "joints")?,
+            self.positive("controllers.actc.lambda", &s.lambda, "joints")?,
+            gamma,
+            nominal,
+        );
+        if let Some(g) = base {
+            a = a.adapting_base(g, &nominal);
+        }
+        a.adaptation.projection = self.projection("controllers.actc.projection", &s.projection)?;
+        self.robust(f, s.sigma, s.dead_zone, &mut a.adaptation.robust)?;
+        if kind == ControllerKind::ActcPaperSign {
+            a.sign = AdaptationSign::Paper;
+        }
+        a.friction = friction.clone();
+        Ok(a)
+    }
+
+    /// `[controllers.actc_craig]`.
+    fn actc_craig<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        friction: &Option<Vec<f64>>,
+    ) -> Result<ActcCraig<D, N, P>> {
+        let f = "controllers.actc_craig";
+        let s = self.controllers.actc_craig.as_ref();
+        let s = s.ok_or_else(|| self.err(f, "not configured"))?;
+        let nominal = robot.nominal_params();
+        let kp = self.positive(&format!("{f}.kp"), &s.kp, "joints")?;
+        let kd = self.positive(&format!("{f}.kd"), &s.kd, "joints")?;
+        let lambda = self.positive(&format!("{f}.lambda"), &s.lambda, "joints")?;
+        let mut gamma: [f64; P] = self.positive(&format!("{f}.gamma"), &s.gamma, "parameters")?;
+        if s.relative_gamma {
+            for (g, t) in gamma.iter_mut().zip(&nominal) {
+                *g *= (t.abs() + 1e-3).powi(2);
+            }
+        }
+        let mut a = ActcCraig::new(robot.clone(), kp, kd, lambda, gamma, nominal);
+        a.adaptation.projection = self.projection(&format!("{f}.projection"), &s.projection)?;
+        self.robust(f, s.sigma, s.dead_zone, &mut a.adaptation.robust)?;
+        a.friction = friction.clone();
+        Ok(a)
+    }
+
+    /// `[controllers.slotine_li]`.
+    fn slotine_li<D: Dynamics<N, P>, const N: usize, const P: usize>(
+        &self,
+        robot: &D,
+        friction: &Option<Vec<f64>>,
+    ) -> Result<SlotineLi<D, N, P>> {
+        let f = "controllers.slotine_li";
+        let s = self.controllers.slotine_li.as_ref();
+        let s = s.ok_or_else(|| self.err(f, "not configured"))?;
+        let nominal = robot.nominal_params();
+        let (gamma, base) = self.adaptive_gamma(robot, f, &s.gamma, s.adapt, &s.projection)?;
+        let mut sl = SlotineLi::new(
+            robot.clone(),
+            self.positive("controllers.slotine_li.lambda", &s.lambda, "joints")?,
+            self.positive("controllers.slotine_li.kd", &s.kd, "joints")?,
+            gamma,
+            nominal,
+        );
+        if let Some(g) = base {
+            sl = sl.adapting_base(g, &nominal);
+        }
+        sl.adaptation.projection =
+            self.projection("controllers.slotine_li.projection", &s.projection)?;
+        sl.friction = friction.clone();
+        self.robust(f, s.sigma, s.dead_zone, &mut sl.adaptation.robust)?;
+        Ok(sl)
     }
 }
