@@ -51,6 +51,57 @@ fn edges(v: &[f64]) -> (f64, f64, f64) {
     (v[0] - h / 2.0, v[v.len() - 1] + h / 2.0, h)
 }
 
+/// The range the colours span: the finite values'. A flat map (every cell equal) gets a
+/// unit-wide scale from its value, so that the colour bar's labels stay distinct.
+fn value_range(h: &Heatmap) -> (f64, f64) {
+    let finite = h.values.iter().flatten().flatten().copied();
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi - lo < 1e-9 * lo.abs().max(1.0) {
+        (lo, lo + 1.0)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// The colour bar from `lo` to `hi`, labelled `label`.
+fn draw_scale(
+    bar: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    label: &str,
+    (lo, hi): (f64, f64),
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let mut scale = ChartBuilder::on(bar)
+        .margin_top(50)
+        .margin_bottom(60)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .caption(label, (FONT, 12))
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(err)?;
+    scale
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .label_style((FONT, 12))
+        .draw()
+        .map_err(err)?;
+    let steps = 100;
+    scale
+        .draw_series((0..steps).map(|k| {
+            let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+            Rectangle::new(
+                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+                color(a).filled(),
+            )
+        }))
+        .map_err(err)?;
+    Ok(())
+}
+
 /// Writes `stem.png` (appended, so that a stem may hold dots: `..._gamma=0.5`).
 pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
     init_font()?;
@@ -61,19 +112,7 @@ pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
         let err = |e: DrawingAreaErrorKind<_>| format!("{}: {e}", stem.display());
         root.fill(&WHITE).map_err(err)?;
         let (main, bar) = root.split_horizontally(760);
-        let finite = h.values.iter().flatten().flatten().copied();
-        let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        // A flat map (every cell equal) gets a unit-wide scale from its value, so that the
-        // colour bar's labels stay distinct.
-        let (lo, hi) = if !lo.is_finite() {
-            (0.0, 1.0)
-        } else if hi - lo < 1e-9 * lo.abs().max(1.0) {
-            (lo, lo + 1.0)
-        } else {
-            (lo, hi)
-        };
+        let (lo, hi) = value_range(h);
         let (x0, x1, dx) = edges(&h.xs);
         let (y0, y1, dy) = edges(&h.ys);
         let mut chart = ChartBuilder::on(&main)
@@ -110,31 +149,8 @@ pub fn write(h: &Heatmap, stem: &Path) -> Result<(), String> {
                 )
             }))
             .map_err(err)?;
-        let mut scale = ChartBuilder::on(&bar)
-            .margin_top(50)
-            .margin_bottom(60)
-            .margin_right(10)
-            .y_label_area_size(70)
-            .caption(&h.value_label, (FONT, 12))
-            .build_cartesian_2d(0.0..1.0, lo..hi)
-            .map_err(err)?;
-        scale
-            .configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .label_style((FONT, 12))
-            .draw()
-            .map_err(err)?;
-        let steps = 100;
-        scale
-            .draw_series((0..steps).map(|k| {
-                let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
-                Rectangle::new(
-                    [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
-                    color(a).filled(),
-                )
-            }))
-            .map_err(err)?;
+        draw_scale(&bar, &h.value_label, (lo, hi))
+            .map_err(|e| format!("{}: {e}", stem.display()))?;
         root.present().map_err(err)?;
     }
     let mut png = stem.as_os_str().to_owned();

@@ -83,17 +83,7 @@ pub(super) fn batched_functions(
     }
     if options.has(Function::ForwardDynamics) {
         let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
-        let fd = with(
-            &fd_state,
-            (
-                solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
-                if avx512 {
-                    solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
-                } else {
-                    TokenStream::new()
-                },
-            ),
-        );
+        let fd = with(&fd_state, forward_dynamics_bodies(d, rt, avx512));
         let args = ["q", "qd", "tau"];
         let f = f("forward_dynamics_x8", &args, &[n], fd, nodes(&fd_ids));
         impls.push(("ForwardDynamicsX8", f));
@@ -105,6 +95,20 @@ pub(super) fn batched_functions(
         ));
     }
     impls
+}
+
+/// The forward dynamics' body on `Lanes<L>` and (with `avx512`) on `Zmm8`.
+fn forward_dynamics_bodies(
+    d: &Derivation,
+    rt: &TokenStream,
+    avx512: bool,
+) -> (TokenStream, TokenStream) {
+    let zmm = if avx512 {
+        solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
+    } else {
+        TokenStream::new()
+    };
+    (solve::forward_dynamics_body(d, rt, solve::Form::Lanes), zmm)
 }
 
 /// The batched regressor. Its output (N × P × 8 values, 31 KB for the Panda) bounds it by

@@ -504,6 +504,29 @@ fn scalar_functions(
             fd,
         )
     });
+    impls.extend(combined_functions(d, dispatch, options));
+    impls
+}
+
+/// The opt-in functions of one state that take several outputs at once: τ's derivatives, the
+/// forward dynamics' derivatives and `all_terms`.
+fn combined_functions(
+    d: &Derivation,
+    dispatch: &Dispatch,
+    options: &Options,
+) -> Vec<(&'static str, TokenStream)> {
+    let rt = dispatch.rt;
+    let n = Literal::usize_unsuffixed(d.dof);
+    let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
+    let lanes = crate::derivation::DIRECTIONS;
+    let matrix = quote!([[f64; #n]; #n]);
+    let state = ["q", "qd", "qdd", "theta"];
+    let mut impls = Vec::new();
+    let mut add = |f: Function, tr: &'static str, make: &dyn Fn() -> TokenStream| {
+        if options.has(f) {
+            impls.push((tr, make()));
+        }
+    };
     add(
         Function::InverseDynamicsDerivatives,
         "InverseDynamicsDerivatives",

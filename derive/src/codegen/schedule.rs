@@ -431,23 +431,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
         lets.push(seeds);
     }
     if trig_joints(graph, &order) > 0 {
-        lets.push(match (lanes, fuse) {
-            (Lanes::One | Lanes::Tangent, false) => {
-                quote!(let (sin_q, cos_q) = #rt::__private::sin_cos_joints(q);)
-            }
-            (Lanes::One | Lanes::Tangent, true) => {
-                quote!(let (sin_q, cos_q) = T::sin_cos_joints(q);)
-            }
-            (Lanes::X8 | Lanes::Arrays, false) => {
-                quote!(let (sin_q, cos_q) = #rt::__private::Lanes::sin_cos_joints(&q);)
-            }
-            (Lanes::X8 | Lanes::Arrays, true) if zmm => {
-                quote!(let (sin_q, cos_q) = #rt::__private::Zmm8::sin_cos_joints(&q);)
-            }
-            (Lanes::X8 | Lanes::Arrays, true) => {
-                quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)
-            }
-        });
+        lets.push(joint_sin_cos(rt, lanes, target));
     }
     let tangents = tangent_nodes(graph, &order);
     let mut s = Schedule {
@@ -493,29 +477,58 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
             }
         }
     }
-    if early.is_some() {
-        let lets = std::mem::take(&mut s.lets);
-        if s.into.is_some() {
-            return quote!(#(#lets)*);
+    s.finish(out, lanes, early.is_some())
+}
+
+/// The `let (sin_q, cos_q) = ..` of the joint angles for the target's lanes and arithmetic.
+fn joint_sin_cos(rt: &TokenStream, lanes: Lanes, target: Target) -> TokenStream {
+    match (lanes, target.fuses()) {
+        (Lanes::One | Lanes::Tangent, false) => {
+            quote!(let (sin_q, cos_q) = #rt::__private::sin_cos_joints(q);)
         }
-        return quote! {
+        (Lanes::One | Lanes::Tangent, true) => {
+            quote!(let (sin_q, cos_q) = T::sin_cos_joints(q);)
+        }
+        (Lanes::X8 | Lanes::Arrays, false) => {
+            quote!(let (sin_q, cos_q) = #rt::__private::Lanes::sin_cos_joints(&q);)
+        }
+        (Lanes::X8 | Lanes::Arrays, true) if target.zmm() => {
+            quote!(let (sin_q, cos_q) = #rt::__private::Zmm8::sin_cos_joints(&q);)
+        }
+        (Lanes::X8 | Lanes::Arrays, true) => {
+            quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)
+        }
+    }
+}
+
+impl Schedule<'_> {
+    /// The body from the scheduled statements: with the leaves stored `early`, the statements
+    /// and `out` (or the statements alone when they write through `out_ptr`); else the
+    /// statements and the output literal.
+    fn finish(mut self, out: &Out, lanes: Lanes, early: bool) -> TokenStream {
+        let lets = std::mem::take(&mut self.lets);
+        if early {
+            if self.into.is_some() {
+                return quote!(#(#lets)*);
+            }
+            return quote! {
+                #(#lets)*
+                out
+            };
+        }
+        let result = Emitter {
+            graph: self.graph,
+            rt: self.rt,
+            names: self.names,
+            lanes,
+            tangents: &self.tangents,
+            fusable: &self.fusable,
+            zmm: self.zmm,
+        }
+        .out(out);
+        quote! {
             #(#lets)*
-            out
-        };
-    }
-    let lets = std::mem::take(&mut s.lets);
-    let result = Emitter {
-        graph,
-        rt,
-        names: s.names,
-        lanes,
-        tangents: &s.tangents,
-        fusable: &s.fusable,
-        zmm,
-    }
-    .out(out);
-    quote! {
-        #(#lets)*
-        #result
+            #result
+        }
     }
 }
