@@ -68,7 +68,7 @@ pub use symdyn_macros::robot;
 
 pub mod control;
 pub mod dynamics;
-pub mod error;
+mod error;
 #[cfg(feature = "identification")]
 pub mod identification;
 #[cfg(feature = "report")]

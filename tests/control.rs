@@ -7,9 +7,9 @@ use symdyn::control::Controller;
 use symdyn::control::Desired;
 use symdyn::dynamics::reference;
 use symdyn::prelude::*;
-use symdyn::simulation::run::{run_scenario, Outcome};
-use symdyn::simulation::scenario::{ControllerKind, Scenario};
+use symdyn::simulation::{run_scenario, Outcome};
 use symdyn::simulation::{simulate, true_params, Integrator, Setup};
+use symdyn::simulation::{ControllerKind, Scenario};
 use symdyn_shipped::Planar2r;
 
 fn scenario(name: &str) -> Scenario {
@@ -80,7 +80,7 @@ fn nominal_ctc_keeps_the_predicted_gravity_error() {
     let qdd: [f64; 2] =
         std::array::from_fn(|j| (series.qd[last][j] - series.qd[last - 2][j]) / (2.0 * dt));
     let t = series.t[last - 1];
-    let des = symdyn::simulation::trajectory::desired(&s.setup(&Planar2r).unwrap().trajectory, t);
+    let des = symdyn::simulation::desired(&s.setup(&Planar2r).unwrap().trajectory, t);
     let e = series.error(last - 1);
     let ed: [f64; 2] = std::array::from_fn(|j| des.qd[j] - qd[j]);
     let edd: [f64; 2] = std::array::from_fn(|j| des.qdd[j] - qdd[j]);
@@ -208,12 +208,11 @@ fn rk4_plant_conserves_energy_without_torque() {
 #[test]
 fn projection_keeps_estimates_physical() {
     let mut s = scenario("paper.toml");
-    s.controllers.actc.as_mut().unwrap().projection =
-        Some(symdyn::simulation::scenario::ProjectionSpec {
-            physical: true,
-            lower: None,
-            upper: None,
-        });
+    s.controllers.actc.as_mut().unwrap().projection = Some(symdyn::simulation::ProjectionSpec {
+        physical: true,
+        lower: None,
+        upper: None,
+    });
     let o = run(&s, ControllerKind::Actc);
     assert!(!o.metrics.diverged);
     for k in (0..o.run.series.theta_hat.len()).step_by(500) {

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use symdyn::identification::Measurements;
-use symdyn::simulation::run::run_scenario;
-use symdyn::simulation::scenario::Scenario;
+use symdyn::simulation::run_scenario;
+use symdyn::simulation::Scenario;
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus")

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use symdyn::dynamics::Interpreted;
 use symdyn::prelude::*;
-use symdyn::simulation::run::run_scenario;
-use symdyn::simulation::scenario::Scenario;
+use symdyn::simulation::run_scenario;
+use symdyn::simulation::Scenario;
 use symdyn_shipped::Puma560;
 
 use crate::common::*;
@@ -234,7 +234,7 @@ fn singular_mass_matrix_names_the_joint_that_moves_nothing() {
     let scenario = Scenario::load(&file).unwrap();
     let out = run_scenario(
         &scenario,
-        Some(symdyn::simulation::scenario::ControllerKind::Ctc),
+        Some(symdyn::simulation::ControllerKind::Ctc),
         &mut |_, _, _| {},
     )
     .unwrap();
@@ -253,7 +253,7 @@ fn singular_mass_matrix_names_the_joint_that_moves_nothing() {
 /// is the default build (the 2R compiled in); every shipped description exists.
 #[test]
 fn robot_names_resolve_to_compiled_robots_or_a_clear_error() {
-    use symdyn::simulation::run::{resolve_robot, RobotSource};
+    use symdyn::simulation::{resolve_robot, RobotSource};
     for (name, path) in symdyn::robots::SHIPPED {
         assert!(Path::new(path).is_file(), "{name}: {path}");
         let resolved = resolve_robot(name);

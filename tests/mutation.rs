@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 use symdyn::identification::Measurements;
-use symdyn::simulation::scenario::Scenario;
+use symdyn::simulation::Scenario;
 
 fn cases() -> u32 {
     std::env::var("SYMDYN_MUTATION_CASES")

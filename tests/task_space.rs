@@ -194,7 +194,7 @@ fn rotation_log_inverts_known_rotations() {
 /// orientation error (rad) over the run after the load.
 fn track_circle(controller: &str, payload: f64) -> (f64, f64) {
     use symdyn::control::{AdaptiveTaskSpace, Circle, Controller, Osc, Posture};
-    use symdyn::simulation::trajectory::JointTrajectory;
+    use symdyn::simulation::JointTrajectory;
     use symdyn::simulation::{simulate, Integrator, Payload, Realism, Setup};
     let robot = symdyn_shipped::Ur5;
     let q0 = [0.0, -1.2, 1.5, -1.9, -1.57, 0.0];
@@ -314,8 +314,8 @@ fn scenario_path(name: &str) -> std::path::PathBuf {
 /// fixed model leaves centimetres), in position and in orientation.
 #[test]
 fn task_scenarios_run_and_the_adaptive_law_removes_the_payload_error() {
-    use symdyn::simulation::run::run_scenario;
-    use symdyn::simulation::scenario::Scenario;
+    use symdyn::simulation::run_scenario;
+    use symdyn::simulation::Scenario;
     for file in ["ur5_task.toml", "panda_task.toml"] {
         let s = Scenario::load(&scenario_path(file)).unwrap();
         let out = run_scenario(&s, None, &mut |_, _, _| {}).unwrap();
@@ -344,8 +344,8 @@ fn task_scenarios_run_and_the_adaptive_law_removes_the_payload_error() {
 /// frames there are.
 #[test]
 fn task_scenario_with_an_unknown_frame_names_field_line_and_frames() {
-    use symdyn::simulation::run::run_scenario;
-    use symdyn::simulation::scenario::Scenario;
+    use symdyn::simulation::run_scenario;
+    use symdyn::simulation::Scenario;
     let path = scenario_path("ur5_task.toml");
     let text = std::fs::read_to_string(&path)
         .unwrap()

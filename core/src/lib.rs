@@ -4,6 +4,33 @@
 //! Parameters θ follow symdyn's convention: per moving body
 //! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]` ([`PARAM_SUFFIXES`]), the inertia
 //! tensor about the body frame's origin in body axes. Matrices are arrays of rows.
+//!
+//! Generic code is written once against the traits, for every robot that has the functions it
+//! calls (a generated unit type, or an interpreted description):
+//!
+//! ```
+//! use symdyn_core::{spd_inverse, Gravity, MassMatrix};
+//!
+//! /// q̈ of a robot hanging still under gravity at q: M(q)⁻¹ (−g(q)).
+//! fn falling<R: MassMatrix<N, P> + Gravity<N, P>, const N: usize, const P: usize>(
+//!     robot: &R,
+//!     q: &[f64; N],
+//! ) -> [f64; N] {
+//!     let theta = robot.nominal_params();
+//!     let (m_inv, g) = (spd_inverse(&robot.mass_matrix(q, &theta)), robot.gravity(q, &theta));
+//!     core::array::from_fn(|i| -(0..N).map(|j| m_inv[i][j] * g[j]).sum::<f64>())
+//! }
+//!
+//! // spd_inverse inverts a symmetric positive definite matrix, here to rounding.
+//! let m = [[2.0, 0.5], [0.5, 1.0]];
+//! let inv = spd_inverse(&m);
+//! for i in 0..2 {
+//!     for j in 0..2 {
+//!         let e: f64 = (0..2).map(|k| m[i][k] * inv[k][j]).sum();
+//!         assert!((e - if i == j { 1.0 } else { 0.0 }).abs() < 1e-15);
+//!     }
+//! }
+//! ```
 
 #![warn(missing_docs)]
 #![no_std]

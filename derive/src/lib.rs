@@ -1,15 +1,32 @@
 //! symdyn-derive: reads robot descriptions (symdyn TOML, DH tables, URDF), derives their
 //! rigid-body dynamics symbolically and emits straight-line Rust.
 //!
-//! In a build script, [`Builder`] writes the code of each robot into `OUT_DIR`:
+//! In a build script, [`Builder`] writes the code of each robot into `OUT_DIR`
+//! (`Builder::new().robot("robots/arm.urdf").compile()`), then
+//! `include!(concat!(env!("OUT_DIR"), "/arm.rs"));` defines `pub struct Arm` implementing
+//! `symdyn::Robot<N, P>` and one trait per function. [`Builder::generate`] is the pure step: it
+//! returns the files' text. `symdyn::robot!(Arm, "robots/arm.urdf")` does the same from a macro.
 //!
-//! ```no_run
-//! symdyn_derive::Builder::new().robot("robots/arm.urdf").compile().unwrap();
 //! ```
+//! use std::path::Path;
 //!
-//! then `include!(concat!(env!("OUT_DIR"), "/arm.rs"));` defines `pub struct Arm` implementing
-//! `symdyn::Robot<N, P>`. [`Builder::generate`] is the pure step: it returns the files' text.
-//! `symdyn::robot!(Arm, "robots/arm.urdf")` does the same from a macro.
+//! // The 2R arm of the founding paper, as symdyn ships it.
+//! let model = symdyn_derive::load(Path::new("../generated/robots/planar_2r.toml")).unwrap();
+//! assert_eq!((model.dof(), model.param_count()), (2, 20));
+//! assert_eq!(model.joint_names(), ["joint1", "joint2"]);
+//!
+//! # #[cfg(feature = "codegen")]
+//! # {
+//! // Only the functions asked for are generated, each as its trait's implementation.
+//! let options = symdyn_derive::Options::default()
+//!     .with_functions(&["mass_matrix"])
+//!     .unwrap();
+//! let code = symdyn_derive::generate(&model, "::symdyn", &options).unwrap();
+//! let code: String = code.split_whitespace().collect();
+//! assert!(code.contains("impl::symdyn::MassMatrix<2,20>forPlanar2r"));
+//! assert!(!code.contains("impl::symdyn::Gravity<2,20>forPlanar2r"));
+//! # }
+//! ```
 
 #![warn(missing_docs)]
 
@@ -30,6 +47,7 @@ mod tape;
 
 use std::path::Path;
 
+#[cfg(feature = "codegen")]
 use derivation::{derive, Derivation};
 
 pub use base::{base_parameters, BaseParameters, RANK_TOLERANCE, ZERO_TOLERANCE};

@@ -13,7 +13,7 @@ impl Report<'_> {
         let _ = writeln!(
             md,
             "Frame `{frame}` on a horizontal circle of radius {} m, period {} s, at its start orientation. Errors: ‖p_d − p‖ and the angle of R_d Rᵀ, after the load; settling: time after the load beyond which the position error stays below {} mm.\n",
-            task.radius, task.period, crate::simulation::task::POSITION_BAND_MM
+            task.radius, task.period, crate::simulation::POSITION_BAND_MM
         );
         if let Some(c) = &task.osc {
             let _ = writeln!(md, "- OSC: K_p = {}, K_d = {}, posture K_p = {}, K_d = {}, damping {}, on the nominal model", gain_text(&c.kp), gain_text(&c.kd), c.posture_kp, c.posture_kd, c.damping);

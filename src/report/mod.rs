@@ -13,9 +13,9 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
-use crate::simulation::metrics::Metrics;
-use crate::simulation::run::Outcome;
-use crate::simulation::scenario::{Gain, Scenario};
+use crate::simulation::Metrics;
+use crate::simulation::Outcome;
+use crate::simulation::{Gain, Scenario};
 use animation::Animation;
 use plots::{controller_color, Figure, Line, Mark, Panel, DESIRED, PALETTE};
 

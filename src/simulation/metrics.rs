@@ -44,7 +44,7 @@ pub struct Metrics {
     pub diverged_at: Option<f64>,
     /// The Cartesian figures of a task-space scenario (`[task]`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub task: Option<crate::simulation::task::TaskMetrics>,
+    pub task: Option<crate::simulation::TaskMetrics>,
 }
 
 fn rms(rows: &[Vec<f64>], n: usize) -> Vec<f64> {

@@ -3,12 +3,23 @@
 //!
 //! The controller runs once per step and its torque is held over the step (zero-order hold).
 
-pub mod metrics;
-pub mod run;
-pub mod scenario;
+mod metrics;
+mod run;
+mod scenario;
 pub mod sweep;
-pub mod task;
-pub mod trajectory;
+mod task;
+mod trajectory;
+
+pub use metrics::{metrics, Metrics, SETTLING_BAND};
+pub use run::{resolve_robot, run_scenario, Outcome, RobotSource};
+#[cfg(feature = "interpreted")]
+pub use run::{load_description, unsupported_size};
+pub use scenario::{
+    ActcCraigSpec, ActcSpec, BoundsSpec, ControllerKind, ControllersSpec, CtcSpec, FrictionSpec,
+    Gain, InitialSpec, PayloadSpec, PlantSpec, ProjectionSpec, ReportSpec, Scenario, SlotineLiSpec,
+};
+pub use task::{AdaptiveSpec, OscSpec, TaskMetrics, TaskSpec, POSITION_BAND_MM};
+pub use trajectory::{desired, JointTrajectory, Sinusoid};
 
 use nalgebra::SMatrix;
 
@@ -16,7 +27,6 @@ use crate::control::{Controller, Desired};
 use crate::dynamics::params;
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
-use crate::simulation::trajectory::{desired, JointTrajectory};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

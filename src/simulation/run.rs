@@ -4,9 +4,9 @@
 
 use crate::dynamics::TaskSpace;
 use crate::error::{Error, Result};
-use crate::simulation::metrics::{metrics, Metrics};
-use crate::simulation::scenario::{ControllerKind, Scenario};
+use crate::simulation::{metrics, Metrics};
 use crate::simulation::{simulate, Run};
+use crate::simulation::{ControllerKind, Scenario};
 
 /// One controller's run and its figures.
 pub struct Outcome {

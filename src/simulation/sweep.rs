@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::simulation::metrics::Metrics;
-use crate::simulation::scenario::Scenario;
+use crate::simulation::Metrics;
+use crate::simulation::Scenario;
 
 /// One varied key and its values.
 #[derive(Clone, Debug, PartialEq)]

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::control::{pose_error, AdaptiveTaskSpace, Circle, Controller, Osc, Posture};
 use crate::dynamics::TaskSpace;
 use crate::error::Result;
-use crate::simulation::scenario::{Gain, Scenario};
 use crate::simulation::Run;
+use crate::simulation::{Gain, Scenario};
 
 fn default_damping() -> f64 {
     1e-3

@@ -6,8 +6,8 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use symdyn::dynamics::Dynamics;
 use symdyn::sig4;
-use symdyn::simulation::run::run_scenario;
-use symdyn::simulation::scenario::{ControllerKind, Scenario};
+use symdyn::simulation::run_scenario;
+use symdyn::simulation::{ControllerKind, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -82,7 +82,7 @@ enum Command {
 /// interpreted) and `$n`, `$p` its sizes; `?`s the loading errors.
 macro_rules! with_any_robot {
     ($robot:expr, $strict:expr, $d:ident, $n:ident, $p:ident => $body:expr) => {{
-        use symdyn::simulation::run::{resolve_robot, RobotSource};
+        use symdyn::simulation::{resolve_robot, RobotSource};
         let robot: &str = $robot;
         let file = if is_description(robot) {
             Some(std::path::PathBuf::from(robot))
@@ -94,9 +94,9 @@ macro_rules! with_any_robot {
         };
         match file {
             Some(file) => {
-                let model = symdyn::simulation::run::load_description(&file, $strict)?;
+                let model = symdyn::simulation::load_description(&file, $strict)?;
                 symdyn::with_interpreted!(&model, $d, $n, $p => $body)
-                    .ok_or_else(|| symdyn::simulation::run::unsupported_size(&model))??
+                    .ok_or_else(|| symdyn::simulation::unsupported_size(&model))??
             }
             None => symdyn::with_robot!(robot, R, $n, $p => {
                 let $d = R::default();
@@ -124,11 +124,7 @@ fn main() -> std::process::ExitCode {
 
 /// One controller's metrics as an aligned table: a row per metric, a column per joint, each
 /// value with its unit (rad or m, N·m or N by joint kind).
-fn metrics_table(
-    m: &symdyn::simulation::metrics::Metrics,
-    joints: &[String],
-    prismatic: &[bool],
-) -> String {
+fn metrics_table(m: &symdyn::simulation::Metrics, joints: &[String], prismatic: &[bool]) -> String {
     let unit = |j: usize, force: bool| match (prismatic.get(j).copied().unwrap_or(false), force) {
         (false, false) => "rad",
         (true, false) => "m",

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use rayon::prelude::*;
-use symdyn::simulation::metrics::Metrics;
-use symdyn::simulation::run::run_scenario;
-use symdyn::simulation::scenario::ControllerKind;
+use symdyn::simulation::run_scenario;
 use symdyn::simulation::sweep::{header, point_scenario, row, Grid, Vary};
+use symdyn::simulation::ControllerKind;
+use symdyn::simulation::Metrics;
 
 /// `symdyn sweep SCENARIO --vary .. --out DIR`, or `symdyn sweep merge DIR... --out DIR`.
 #[derive(clap::Args)]

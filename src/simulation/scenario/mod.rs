@@ -105,7 +105,7 @@ impl Scenario {
                 return Err(self.err("robot", format!("no description file {}", file.display())))
             }
             None => {
-                if let Err(message) = crate::simulation::run::resolve_robot(&self.robot) {
+                if let Err(message) = crate::simulation::resolve_robot(&self.robot) {
                     return Err(self.err("robot", message));
                 }
             }

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use serde::Deserialize;
 
 use crate::control::Adapt;
-use crate::simulation::trajectory::JointTrajectory;
 use crate::simulation::Integrator;
+use crate::simulation::JointTrajectory;
 
 /// A diagonal gain: one number for every joint (or parameter), or one per joint.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -330,7 +330,7 @@ pub struct Scenario {
     pub report: ReportSpec,
     /// A task-space scenario: the frame's circle and its controllers.
     #[serde(default)]
-    pub task: Option<crate::simulation::task::TaskSpec>,
+    pub task: Option<crate::simulation::TaskSpec>,
 }
 
 /// The controllers a scenario can run.
