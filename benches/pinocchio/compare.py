@@ -10,10 +10,13 @@ for r in load(sys.argv[1]):
     k = (r["robot"], r["fn"])
     ours[k] = min(ours.get(k, float("inf")), r["ns"])
 pin = {}
+# The code-generating peers' records say which peer they are (`"peer": "casadi"`).
+peers = {}
 for path in sys.argv[2:]:
     for r in load(path):
         k = (r["robot"], r["fn"])
-        pin[k] = min(pin.get(k, float("inf")), r["ns"])
+        table = peers.setdefault(r["peer"], {}) if "peer" in r else pin
+        table[k] = min(table.get(k, float("inf")), r["ns"])
 
 pairs = [
     ("τ", "inverse_dynamics", "rnea"),
@@ -52,3 +55,30 @@ for label, fn in baked:
         a, b = ours.get((r, fn + "_nominal")), ours.get((r, fn))
         cells.append(f"{a:.0f} vs {b:.0f} ({b / a:.2f}×)" if a and b else "–")
     print(f"| {label} | " + " | ".join(cells) + " |")
+
+# Against the code generators: CasADi's SX code generation (casadi-kin-dyn, C by casadi 3.8
+# with `cse`, gcc -O3 -march=native); its forward dynamics is the faster of its ABA and of a
+# symbolic LDLᵀ of M.
+casadi = peers.get("casadi", {})
+if casadi:
+    print()
+    print("Against CasADi's generated C, symdyn ns / CasADi ns (ratio):")
+    print("| function | " + " | ".join(robots) + " |")
+    print("|---" * (len(robots) + 1) + "|")
+    for label, fn, theirs in [
+        ("τ", "inverse_dynamics", ["inverse_dynamics"]),
+        ("M", "mass_matrix", ["mass_matrix"]),
+        ("g", "gravity", ["gravity"]),
+        ("forward dynamics", "forward_dynamics", ["forward_dynamics", "forward_dynamics_ldl"]),
+    ]:
+        cells = []
+        for r in robots:
+            a = ours.get((r, fn))
+            got = [(casadi[(r, t)], t) for t in theirs if (r, t) in casadi]
+            if a and got:
+                b, t = min(got)
+                form = " LDLᵀ" if t.endswith("_ldl") else ""
+                cells.append(f"{a:.0f} / {b:.0f}{form} ({b / a:.2f}×)")
+            else:
+                cells.append("–")
+        print(f"| {label} | " + " | ".join(cells) + " |")

@@ -30,6 +30,14 @@ build -o "$work/pin_native" &
 build -mno-avx512f -o "$work/pin_noavx512" &
 wait
 
+# The code-generating peers (PEERS=0 leaves them out): CasADi's generated C, built by
+# benches/peers/casadi.sh in venvs of its own.
+casadi_bins=()
+if [ "${PEERS:-1}" != 0 ]; then
+    "$here/../peers/casadi.sh" "$work" planar_2r ur5 panda
+    casadi_bins=("$work"/casadi_planar_2r "$work"/casadi_ur5 "$work"/casadi_panda)
+fi
+
 args=()
 for robot in planar_2r ur5 panda; do
     python3 -c 'import sys, pinocchio as pin; pin.buildModelFromUrdf(sys.argv[1]).saveToText(sys.argv[2])' \
@@ -41,9 +49,17 @@ done
 : > "$work/pin_native.json"
 : > "$work/pin_noavx512.json"
 : > "$work/symdyn.json"
+: > "$work/casadi.json"
 for _ in $(seq "${RUNS:-1}"); do
     "$work/pin_native" "${args[@]}" >> "$work/pin_native.json"
     "$work/pin_noavx512" "${args[@]}" >> "$work/pin_noavx512.json"
     cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" >> "$work/symdyn.json"
+    for bin in "${casadi_bins[@]}"; do "$bin" >> "$work/casadi.json"; done
 done
-python3 "$here/compare.py" "$work/symdyn.json" "$work/pin_native.json" "$work/pin_noavx512.json"
+python3 "$here/compare.py" "$work/symdyn.json" "$work/pin_native.json" "$work/pin_noavx512.json" \
+    "$work/casadi.json"
+if [ -s "$work/casadi_ops.json" ]; then
+    echo
+    echo "CasADi's n_instructions per function (benches/peers/generate_casadi.py):"
+    cat "$work/casadi_ops.json"
+fi
