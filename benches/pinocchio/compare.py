@@ -57,12 +57,13 @@ for label, fn in baked:
     print(f"| {label} | " + " | ".join(cells) + " |")
 
 # Against the code generators: CasADi's SX code generation (casadi-kin-dyn, C by casadi 3.8
-# with `cse`, gcc -O3 -march=native); its forward dynamics is the faster of its ABA and of a
-# symbolic LDLᵀ of M.
-casadi = peers.get("casadi", {})
-if casadi:
+# with `cse`, gcc -O3 -march=native; its forward dynamics is the faster of its ABA and of a
+# symbolic LDLᵀ of M) and Pinocchio's CppADCodeGen backend (gcc -Ofast).
+if peers:
+    casadi, cg = peers.get("casadi", {}), peers.get("pinocchio-cg", {})
     print()
-    print("Against CasADi's generated C, symdyn ns / CasADi ns (ratio):")
+    print("Against the code generators, ns per call: symdyn / CasADi / Pinocchio-CG, and symdyn's")
+    print("lead over the fastest of them:")
     print("| function | " + " | ".join(robots) + " |")
     print("|---" * (len(robots) + 1) + "|")
     for label, fn, theirs in [
@@ -70,15 +71,20 @@ if casadi:
         ("M", "mass_matrix", ["mass_matrix"]),
         ("g", "gravity", ["gravity"]),
         ("forward dynamics", "forward_dynamics", ["forward_dynamics", "forward_dynamics_ldl"]),
+        ("∂τ", "inverse_dynamics_derivatives", ["inverse_dynamics_derivatives"]),
+        ("∂q̈", "forward_dynamics_derivatives", ["forward_dynamics_derivatives"]),
     ]:
         cells = []
         for r in robots:
             a = ours.get((r, fn))
-            got = [(casadi[(r, t)], t) for t in theirs if (r, t) in casadi]
-            if a and got:
-                b, t = min(got)
-                form = " LDLᵀ" if t.endswith("_ldl") else ""
-                cells.append(f"{a:.0f} / {b:.0f}{form} ({b / a:.2f}×)")
-            else:
+            c = [(casadi[(r, t)], t) for t in theirs if (r, t) in casadi]
+            c = min(c) if c else None
+            g = cg.get((r, fn))
+            times = [x for x in (c[0] if c else None, g) if x]
+            if not a or not times:
                 cells.append("–")
+                continue
+            ctext = "–" if not c else f"{c[0]:.0f}" + (" (LDLᵀ)" if c[1].endswith("_ldl") else "")
+            gtext = "–" if not g else f"{g:.0f}"
+            cells.append(f"{a:.0f} / {ctext} / {gtext} (**{min(times) / a:.2f}×**)")
         print(f"| {label} | " + " | ".join(cells) + " |")

@@ -26,16 +26,23 @@ build() {
         -I"$prefix/include" -I"$prefix/include/eigen3" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" \
         -lboost_serialization
 }
-build -o "$work/pin_native" &
-build -mno-avx512f -o "$work/pin_noavx512" &
-wait
+# Each build takes several minutes; it is redone only when bench.cpp changes.
+if [ ! -x "$work/pin_noavx512" ] || [ "$here/bench.cpp" -nt "$work/pin_noavx512" ]; then
+    build -o "$work/pin_native" &
+    build -mno-avx512f -o "$work/pin_noavx512" &
+    wait
+fi
 
 # The code-generating peers (PEERS=0 leaves them out): CasADi's generated C, built by
-# benches/peers/casadi.sh in venvs of its own.
+# benches/peers/casadi.sh in venvs of its own, and Pinocchio's CppADCodeGen backend
+# (benches/peers/pinocchio_cg.sh).
 casadi_bins=()
+cg=false
 if [ "${PEERS:-1}" != 0 ]; then
     "$here/../peers/casadi.sh" "$work" planar_2r ur5 panda
     casadi_bins=("$work"/casadi_planar_2r "$work"/casadi_ur5 "$work"/casadi_panda)
+    "$here/../peers/pinocchio_cg.sh" "$work"
+    cg=true
 fi
 
 args=()
@@ -50,14 +57,16 @@ done
 : > "$work/pin_noavx512.json"
 : > "$work/symdyn.json"
 : > "$work/casadi.json"
+: > "$work/pinocchio_cg.json"
 for _ in $(seq "${RUNS:-1}"); do
     "$work/pin_native" "${args[@]}" >> "$work/pin_native.json"
     "$work/pin_noavx512" "${args[@]}" >> "$work/pin_noavx512.json"
     cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" >> "$work/symdyn.json"
     for bin in "${casadi_bins[@]}"; do "$bin" >> "$work/casadi.json"; done
+    if $cg; then (cd "$work/cg" && "$work/bench_cg" "${args[@]}") >> "$work/pinocchio_cg.json"; fi
 done
 python3 "$here/compare.py" "$work/symdyn.json" "$work/pin_native.json" "$work/pin_noavx512.json" \
-    "$work/casadi.json"
+    "$work/casadi.json" "$work/pinocchio_cg.json"
 if [ -s "$work/casadi_ops.json" ]; then
     echo
     echo "CasADi's n_instructions per function (benches/peers/generate_casadi.py):"
