@@ -11,9 +11,9 @@ mod task;
 mod trajectory;
 
 pub use metrics::{metrics, Metrics, SETTLING_BAND};
-pub use run::{resolve_robot, run_scenario, Outcome, RobotSource};
 #[cfg(feature = "interpreted")]
 pub use run::{load_description, unsupported_size};
+pub use run::{resolve_robot, run_scenario, Outcome, RobotSource};
 pub use scenario::{
     ActcCraigSpec, ActcSpec, BoundsSpec, ControllerKind, ControllersSpec, CtcSpec, FrictionSpec,
     Gain, InitialSpec, PayloadSpec, PlantSpec, ProjectionSpec, ReportSpec, Scenario, SlotineLiSpec,
