@@ -158,14 +158,17 @@ pub fn count(code: &str) -> Result<BTreeMap<String, OpCount>, syn::Error> {
     Ok(out)
 }
 
-/// The functions of an item: itself, the methods of an impl, those inside a module.
+/// The functions of an item: itself, the methods of an impl, those inside a module. The robot's
+/// data (the `Robot` impl, and methods returning `&'static` names) compute nothing and are left
+/// out.
 fn functions(item: &syn::Item, add: &mut impl FnMut(&syn::Ident, &syn::Block)) {
     match item {
         syn::Item::Fn(f) => add(&f.sig.ident, &f.block),
-        syn::Item::Impl(i) => {
+        syn::Item::Impl(i) if !is_robot_impl(i) => {
             for it in &i.items {
-                if let syn::ImplItem::Fn(f) = it {
-                    add(&f.sig.ident, &f.block);
+                match it {
+                    syn::ImplItem::Fn(f) if !returns_reference(&f.sig) => add(&f.sig.ident, &f.block),
+                    _ => {}
                 }
             }
         }
@@ -176,4 +179,15 @@ fn functions(item: &syn::Item, add: &mut impl FnMut(&syn::Ident, &syn::Block)) {
         }
         _ => {}
     }
+}
+
+/// Whether `i` implements the runtime's `Robot` trait (the robot's data).
+fn is_robot_impl(i: &syn::ItemImpl) -> bool {
+    let last = i.trait_.as_ref().and_then(|(path, _)| path.segments.last());
+    last.is_some_and(|s| s.ident == "Robot")
+}
+
+/// Whether a function returns a reference (names and tables, not a computation).
+fn returns_reference(sig: &syn::Signature) -> bool {
+    matches!(&sig.output, syn::ReturnType::Type(_, t) if matches!(**t, syn::Type::Reference(_)))
 }
