@@ -75,6 +75,37 @@ fn interpreted_puma_equals_generated() {
             t,
             None,
         );
+        // The interpreter solves M q̈ = τ − h through M⁻¹, the generated code by an unrolled
+        // LDLᵀ: both to rounding times M's condition number (below 1e4 for physical θ here).
+        let tau = interp.inverse_dynamics(&q, &qd, &qdd, &theta);
+        assert_close(
+            "forward dynamics",
+            &interp.forward_dynamics(&q, &qd, &tau, &theta),
+            &robot.forward_dynamics(&q, &qd, &tau, &theta),
+            1e-8,
+            Some(max_abs(&qdd).max(1.0)),
+        );
+        // Rows as vectors (their length is the description's) against the generated arrays.
+        let rows = |r: &[Vec<f64>]| r.concat();
+        assert_close(
+            "Y_base",
+            &rows(&interp.base_regressor(&q, &qd, &qdd)),
+            &robot.base_regressor(&q, &qd, &qdd).concat(),
+            t,
+            None,
+        );
+        assert_close(
+            "β",
+            &interp.base_params(&theta),
+            &robot.base_params(&theta),
+            t,
+            None,
+        );
+        assert_eq!(interp.base_param_names(), robot.base_param_names());
+        assert_eq!(
+            rows(&interp.friction_regressor(&qd, &qdd)),
+            robot.friction_regressor(&qd, &qdd).concat()
+        );
         let (a, b) = (interp.body_poses(&q), robot.body_poses(&q));
         assert_close(
             "body poses",
