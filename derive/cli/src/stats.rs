@@ -167,7 +167,9 @@ fn functions(item: &syn::Item, add: &mut impl FnMut(&syn::Ident, &syn::Block)) {
         syn::Item::Impl(i) if !is_robot_impl(i) => {
             for it in &i.items {
                 match it {
-                    syn::ImplItem::Fn(f) if !returns_reference(&f.sig) => add(&f.sig.ident, &f.block),
+                    syn::ImplItem::Fn(f) if !returns_reference(&f.sig) => {
+                        add(&f.sig.ident, &f.block)
+                    }
                     _ => {}
                 }
             }
