@@ -1,5 +1,5 @@
 //! A description file's dynamics without compiling it: the generator's graph flattened into
-//! tapes ([`symdyn_derive::__private::Tape`]) and interpreted. What the CLI uses for `robot = "arm.urdf"`.
+//! tapes (symdyn-derive's) and interpreted. What the CLI uses for `robot = "arm.urdf"`.
 //!
 //! The names and tree data are leaked once per loaded robot, so that an interpreted robot
 //! answers with the same `&'static` data as a generated one.
@@ -7,7 +7,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use symdyn_derive::__private::{Tape, Var};
+use symdyn_derive::__private::{Id, Tape, Var};
 use symdyn_derive::Model;
 
 use crate::error::{Error, Result};
@@ -114,12 +114,7 @@ pub fn tree(model: &Model) -> (&'static [BodyInfo], &'static [FrameInfo]) {
 }
 
 /// The ids of a list of poses, rotation rows then translation, 12 per pose.
-fn pose_ids(
-    poses: &[(
-        [[symdyn_derive::__private::Id; 3]; 3],
-        [symdyn_derive::__private::Id; 3],
-    )],
-) -> Vec<symdyn_derive::__private::Id> {
+fn pose_ids(poses: &[([[Id; 3]; 3], [Id; 3])]) -> Vec<Id> {
     poses
         .iter()
         .flat_map(|(r, t)| r.iter().flatten().chain(t).copied().collect::<Vec<_>>())
@@ -146,15 +141,14 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
         d.add_frames(model, Some(&every))
             .map_err(Error::Description)?;
         let g = &d.graph;
-        let flat = |rows: &[Vec<symdyn_derive::__private::Id>]| Tape::new(g, &rows.concat());
+        let flat = |rows: &[Vec<Id>]| Tape::new(g, &rows.concat());
         let (bodies, frames) = tree(model);
         let base = symdyn_derive::base_parameters(model, &d);
-        let select =
-            |rows: &[Vec<symdyn_derive::__private::Id>]| -> Vec<Vec<symdyn_derive::__private::Id>> {
-                rows.iter()
-                    .map(|r| base.columns.iter().map(|&c| r[c]).collect())
-                    .collect()
-            };
+        let select = |rows: &[Vec<Id>]| -> Vec<Vec<Id>> {
+            rows.iter()
+                .map(|r| base.columns.iter().map(|&c| r[c]).collect())
+                .collect()
+        };
         let inner = Inner {
             friction_names: leak_names(model.friction_param_names()),
             friction: Box::leak(model.nominal_friction().into_boxed_slice()),
