@@ -37,7 +37,8 @@ pub enum Error {
         message: String,
     },
     #[error("simulation of `{robot}` with {controller} diverged at t = {time:.4} s: {what}")]
-    /// A simulation that left the finite numbers, or whose mass matrix lost definiteness.
+    /// A simulation that left the finite numbers or its bounds, or whose mass matrix lost
+    /// definiteness.
     Diverged {
         /// The robot simulated.
         robot: String,

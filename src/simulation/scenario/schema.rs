@@ -37,7 +37,7 @@ pub struct InitialSpec {
     /// q at t = 0, one per joint.
     pub q: Vec<f64>,
     #[serde(default)]
-    /// q̇ at t = 0 (default: the trajectory's).
+    /// q̇ at t = 0 (default: zero).
     pub qd: Option<Vec<f64>>,
 }
 
