@@ -7,7 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::report::plots::{controller_color, init_font, DESIRED, FONT};
+use crate::report::plots::{self, controller_color, err, init_font, DESIRED, FONT};
 use crate::simulation::Run;
 
 /// Frames per second of simulated time.
@@ -85,19 +85,7 @@ impl Quantizer {
 }
 
 /// The chart of one animation panel: plane coordinates in metres.
-type Chart<'a> = ChartContext<
-    'a,
-    BitMapBackend<'a>,
-    plotters::coord::cartesian::Cartesian2d<
-        plotters::coord::types::RangedCoordf64,
-        plotters::coord::types::RangedCoordf64,
-    >,
->;
-
-/// A drawing error as the report's message.
-fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
-    format!("{e}")
-}
+type Chart<'a> = plots::Chart<'a, BitMapBackend<'a>>;
 
 pub struct Animation<'a> {
     pub runs: Vec<&'a Run>,

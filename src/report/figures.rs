@@ -91,12 +91,8 @@ impl Report<'_> {
                 "time (s)",
                 format!("e{} = q{}d − q{} ({u})", j + 1, j + 1, j + 1),
             );
-            p.lines.push(Line {
-                label: r.controller.clone(),
-                points: thin(&s.t, |k| s.q_des[k][j] - s.q[k][j]),
-                color: c,
-                dashed: false,
-            });
+            let error = thin(&s.t, |k| s.q_des[k][j] - s.q[k][j]);
+            p.lines.push(controller_line(o, error));
             p.vline = self.vline();
             errors.push(p);
         }
@@ -131,12 +127,7 @@ impl Report<'_> {
                 let mut p = Panel::new(format!("joint {}", j + 1), "time (s)", label);
                 for o in self.outcomes {
                     let s = &o.run.series;
-                    p.lines.push(Line {
-                        label: o.run.controller.clone(),
-                        points: thin(&s.t, |k| y(o, k, j)),
-                        color: controller_color(&o.run.controller),
-                        dashed: false,
-                    });
+                    p.lines.push(controller_line(o, thin(&s.t, |k| y(o, k, j))));
                 }
                 p.vline = self.vline();
                 p
@@ -153,21 +144,13 @@ impl Report<'_> {
     /// side (xz).
     pub(super) fn task_path_figure(&self) -> Figure {
         let panel = |plane: &str| {
-            let axes: Vec<char> = plane.chars().collect();
-            let mut p = Panel::new(
-                format!("{plane} projection"),
-                format!("{} (m)", axes[0]),
-                format!("{} (m)", axes[1]),
-            );
-            p.equal_aspect = true;
+            let mut p = plane_panel(format!("{plane} projection"), plane);
             for o in self.outcomes {
                 let s = &o.run.series;
-                p.lines.push(Line {
-                    label: o.run.controller.clone(),
-                    points: projected(plane, s.t.len(), |k| s.tool[k]),
-                    color: controller_color(&o.run.controller),
-                    dashed: false,
-                });
+                p.lines.push(controller_line(
+                    o,
+                    projected(plane, s.t.len(), |k| s.tool[k]),
+                ));
             }
             if let Some(first) = self.outcomes.first() {
                 let s = &first.run.series;
@@ -194,12 +177,10 @@ impl Report<'_> {
             let mut p = Panel::new(title, "time (s)", label);
             for o in self.outcomes {
                 let s = &o.run.series;
-                p.lines.push(Line {
-                    label: o.run.controller.clone(),
-                    points: thin(&s.t, |k| o.task_errors.get(k).map_or(0.0, |e| e[which])),
-                    color: controller_color(&o.run.controller),
-                    dashed: false,
-                });
+                p.lines.push(controller_line(
+                    o,
+                    thin(&s.t, |k| o.task_errors.get(k).map_or(0.0, |e| e[which])),
+                ));
             }
             p.vline = self.vline();
             p
@@ -213,21 +194,13 @@ impl Report<'_> {
 
     pub(super) fn path_figure(&self) -> Figure {
         let plane = &self.scenario.report.plane;
-        let axes: Vec<char> = plane.chars().collect();
-        let mut p = Panel::new(
-            format!("end-effector path, {plane} plane"),
-            format!("{} (m)", axes[0]),
-            format!("{} (m)", axes[1]),
-        );
-        p.equal_aspect = true;
+        let mut p = plane_panel(format!("end-effector path, {plane} plane"), plane);
         for o in self.outcomes {
             let s = &o.run.series;
-            p.lines.push(Line {
-                label: o.run.controller.clone(),
-                points: projected(plane, s.t.len(), |k| s.tool[k]),
-                color: controller_color(&o.run.controller),
-                dashed: false,
-            });
+            p.lines.push(controller_line(
+                o,
+                projected(plane, s.t.len(), |k| s.tool[k]),
+            ));
             if let Some(tl) = self.scenario.t_load() {
                 let k = ((tl / self.scenario.dt).round() as usize).min(s.t.len() - 1);
                 p.marks.push(Mark {
@@ -301,4 +274,26 @@ impl Report<'_> {
             size: (1000, 560),
         }
     }
+}
+
+/// One controller's series in its colour, labelled with its name.
+fn controller_line(o: &Outcome, points: Vec<(f64, f64)>) -> Line {
+    Line {
+        label: o.run.controller.clone(),
+        points,
+        color: controller_color(&o.run.controller),
+        dashed: false,
+    }
+}
+
+/// An empty panel of paths in `plane` (`xy`, `xz` or `yz`), metres on both axes at one scale.
+fn plane_panel(title: String, plane: &str) -> Panel {
+    let axes: Vec<char> = plane.chars().collect();
+    let mut p = Panel::new(
+        title,
+        format!("{} (m)", axes[0]),
+        format!("{} (m)", axes[1]),
+    );
+    p.equal_aspect = true;
+    p
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plots::{init_font, save_png, FONT};
+use super::plots::{err, init_font, save_png, FONT};
 
 /// Values on a grid: `values[ix][iy]`, `None` where the metric does not exist (never settled,
 /// diverged), drawn grey.
@@ -73,7 +73,6 @@ fn draw_scale(
     label: &str,
     (lo, hi): (f64, f64),
 ) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
     let mut scale = ChartBuilder::on(bar)
         .margin_top(50)
         .margin_bottom(60)

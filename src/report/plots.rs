@@ -179,7 +179,7 @@ fn panel_bounds(p: &Panel, (w, h): (u32, u32)) -> ((f64, f64), (f64, f64)) {
 }
 
 /// A panel's chart: data coordinates on both axes.
-type Chart<'a, DB> = ChartContext<
+pub(super) type Chart<'a, DB> = ChartContext<
     'a,
     DB,
     plotters::coord::cartesian::Cartesian2d<
@@ -188,8 +188,12 @@ type Chart<'a, DB> = ChartContext<
     >,
 >;
 
+/// A drawing error as the report's message.
+pub(super) fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    e.to_string()
+}
+
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let ((x0, x1), (y0, y1)) = panel_bounds(p, area.dim_in_pixel());
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FONT, 17))
@@ -237,7 +241,6 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
 
 /// A panel's lines, each with its legend entry.
 fn draw_lines<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, p: &Panel) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     for line in &p.lines {
         let style = ShapeStyle::from(&line.color).stroke_width(2);
         let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 22, y)], style);
@@ -265,7 +268,6 @@ fn draw_lines<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, p: &Panel) -> Resul
 
 /// A panel's marks: a dot each, with its legend entry.
 fn draw_marks<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, p: &Panel) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     for m in &p.marks {
         let c = m.color;
         chart
