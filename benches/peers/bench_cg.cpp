@@ -7,25 +7,12 @@
 #include <pinocchio/codegen/cppadcg-algo.hpp>
 #include <pinocchio/serialization.hpp>
 
-#include <algorithm>
-#include <chrono>
+#include "../pinocchio/harness.hpp"
+
 #include <cstdio>
-#include <random>
 #include <string>
-#include <vector>
 
 using namespace pinocchio;
-
-template <class F> double time_ns(int states, F f) {
-  double best = 1e300;
-  for (int rep = 0; rep < 30; ++rep) {
-    auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < states; ++k) f(k);
-    auto t1 = std::chrono::steady_clock::now();
-    best = std::min(best, std::chrono::duration<double, std::nano>(t1 - t0).count() / states);
-  }
-  return best;
-}
 
 // Generates, compiles and loads the library of `cg` (named after the robot, so that the three
 // robots' libraries do not collide).
@@ -42,33 +29,26 @@ int main(int argc, char** argv) {
     Model model;
     model.loadFromText(argv[r + 1]);
     model.name = name;
-    std::mt19937_64 rng(42);
-    std::uniform_real_distribution<double> u(-2.0, 2.0);
-    auto vec = [&](int n) { Eigen::VectorXd v(n); for (int i = 0; i < n; ++i) v[i] = u(rng); return v; };
-    std::vector<Eigen::VectorXd> q, v, a;
-    for (int k = 0; k < S; ++k) {
-      q.push_back(integrate(model, neutral(model), vec(model.nv)));
-      v.push_back(vec(model.nv));
-      a.push_back(vec(model.nv));
-    }
+    const bench::States st(model, S);
+    const auto &q = st.q, &v = st.v, &a = st.a;
     auto report = [&](const char* fn, double ns) {
       std::printf("{\"robot\": \"%s\", \"fn\": \"%s\", \"ns\": %.2f, \"peer\": \"pinocchio-cg\"}\n", name.c_str(), fn, ns);
       std::fflush(stdout);
     };
     CodeGenRNEA<double> rnea(model);
     ready(rnea);
-    report("inverse_dynamics", time_ns(S, [&](int k) { rnea.evalFunction(q[k], v[k], a[k]); }));
+    report("inverse_dynamics", bench::time_ns(S, [&](int k) { rnea.evalFunction(q[k], v[k], a[k]); }));
     CodeGenCRBA<double> crba(model);
     ready(crba);
-    report("mass_matrix", time_ns(S, [&](int k) { crba.evalFunction(q[k]); }));
+    report("mass_matrix", bench::time_ns(S, [&](int k) { crba.evalFunction(q[k]); }));
     CodeGenABA<double> aba(model);
     ready(aba);
-    report("forward_dynamics", time_ns(S, [&](int k) { aba.evalFunction(q[k], v[k], a[k]); }));
+    report("forward_dynamics", bench::time_ns(S, [&](int k) { aba.evalFunction(q[k], v[k], a[k]); }));
     CodeGenRNEADerivatives<double> drnea(model);
     ready(drnea);
-    report("inverse_dynamics_derivatives", time_ns(S, [&](int k) { drnea.evalFunction(q[k], v[k], a[k]); }));
+    report("inverse_dynamics_derivatives", bench::time_ns(S, [&](int k) { drnea.evalFunction(q[k], v[k], a[k]); }));
     CodeGenABADerivatives<double> daba(model);
     ready(daba);
-    report("forward_dynamics_derivatives", time_ns(S, [&](int k) { daba.evalFunction(q[k], v[k], a[k]); }));
+    report("forward_dynamics_derivatives", bench::time_ns(S, [&](int k) { daba.evalFunction(q[k], v[k], a[k]); }));
   }
 }

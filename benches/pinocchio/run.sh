@@ -26,8 +26,9 @@ build() {
         -I"$prefix/include" -I"$prefix/include/eigen3" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" \
         -lboost_serialization
 }
-# Each build takes several minutes; it is redone only when bench.cpp changes.
-if [ ! -x "$work/pin_noavx512" ] || [ "$here/bench.cpp" -nt "$work/pin_noavx512" ]; then
+# Each build takes several minutes; it is redone only when bench.cpp or harness.hpp changes.
+if [ ! -x "$work/pin_noavx512" ] || [ "$here/bench.cpp" -nt "$work/pin_noavx512" ] \
+    || [ "$here/harness.hpp" -nt "$work/pin_noavx512" ]; then
     build -o "$work/pin_native" &
     build -mno-avx512f -o "$work/pin_noavx512" &
     wait
