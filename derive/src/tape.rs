@@ -55,6 +55,13 @@ impl Tape {
         self.outputs.is_empty()
     }
 
+    /// The outputs at the inputs `value` gives, as a new vector (see [`Tape::eval`]).
+    pub fn values(&self, value: impl Fn(Var) -> f64) -> Vec<f64> {
+        let mut out = vec![0.0; self.len()];
+        self.eval(value, &mut out);
+        out
+    }
+
     /// Evaluates the tape with the inputs `value(var)`, writing the outputs into `out`.
     pub fn eval(&self, value: impl Fn(Var) -> f64, out: &mut [f64]) {
         let mut v: Vec<f64> = Vec::with_capacity(self.ops.len());

@@ -229,20 +229,13 @@ fn poses(flat: &[f64]) -> Vec<Pose> {
 }
 
 impl<const N: usize, const P: usize> Interpreted<N, P> {
-    /// Evaluates `tape` at the state, into a vector of its length.
-    fn eval(&self, tape: &Tape, at: impl Fn(Var) -> f64) -> Vec<f64> {
-        let mut out = vec![0.0; tape.len()];
-        tape.eval(at, &mut out);
-        out
-    }
-
     /// J (6 N), J q̇ and J̇ q̇ of `frame`, in one evaluation.
     fn eval_frame_terms(&self, frame: usize, q: &[f64; N], qd: &[f64; N]) -> Vec<f64> {
         let count = self.inner.frame_terms.len();
         let Some(tape) = self.inner.frame_terms.get(frame) else {
             panic!("frame index {frame} out of range: the robot has {count} frames");
         };
-        self.eval(tape, inputs(q, qd, &[], &[], &[], &[]))
+        tape.values(inputs(q, qd, &[], &[], &[], &[]))
     }
 }
 
@@ -294,32 +287,42 @@ impl<const N: usize, const P: usize> InverseDynamics<N, P> for Interpreted<N, P>
         theta: &[f64; P],
     ) -> [f64; N] {
         let at = inputs(q, qd, qdd, &[], &[], theta);
-        rows::<1, N>(&self.eval(&self.inner.tau, at))[0]
+        rows::<1, N>(&self.inner.tau.values(at))[0]
     }
 }
 
 impl<const N: usize, const P: usize> MassMatrix<N, P> for Interpreted<N, P> {
     fn mass_matrix(&self, q: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
-        rows(&self.eval(&self.inner.mass, inputs(q, &[], &[], &[], &[], theta)))
+        rows(&self.inner.mass.values(inputs(q, &[], &[], &[], &[], theta)))
     }
 }
 
 impl<const N: usize, const P: usize> CoriolisMatrix<N, P> for Interpreted<N, P> {
     fn coriolis_matrix(&self, q: &[f64; N], qd: &[f64; N], theta: &[f64; P]) -> [[f64; N]; N] {
-        rows(&self.eval(&self.inner.coriolis, inputs(q, qd, &[], &[], &[], theta)))
+        rows(
+            &self
+                .inner
+                .coriolis
+                .values(inputs(q, qd, &[], &[], &[], theta)),
+        )
     }
 }
 
 impl<const N: usize, const P: usize> Gravity<N, P> for Interpreted<N, P> {
     fn gravity(&self, q: &[f64; N], theta: &[f64; P]) -> [f64; N] {
         let at = inputs(q, &[], &[], &[], &[], theta);
-        rows::<1, N>(&self.eval(&self.inner.grav, at))[0]
+        rows::<1, N>(&self.inner.grav.values(at))[0]
     }
 }
 
 impl<const N: usize, const P: usize> Regressor<N, P> for Interpreted<N, P> {
     fn regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [[f64; P]; N] {
-        rows(&self.eval(&self.inner.regressor, inputs(q, qd, qdd, &[], &[], &[])))
+        rows(
+            &self
+                .inner
+                .regressor
+                .values(inputs(q, qd, qdd, &[], &[], &[])),
+        )
     }
 }
 
@@ -331,7 +334,12 @@ impl<const N: usize, const P: usize> RegressorSl<N, P> for Interpreted<N, P> {
         v: &[f64; N],
         a: &[f64; N],
     ) -> [[f64; P]; N] {
-        rows(&self.eval(&self.inner.regressor_sl, inputs(q, qd, &[], v, a, &[])))
+        rows(
+            &self
+                .inner
+                .regressor_sl
+                .values(inputs(q, qd, &[], v, a, &[])),
+        )
     }
 }
 
@@ -357,14 +365,19 @@ impl<const N: usize, const P: usize> Kinematics<N, P> for Interpreted<N, P> {
     fn frame_pose(&self, q: &[f64; N], frame: usize) -> Option<Pose> {
         let Some(body) = frame.checked_sub(self.inner.frames.len()) else {
             let at = inputs(q, &[], &[], &[], &[], &[]);
-            return poses(&self.eval(&self.inner.frame_poses, at))
+            return poses(&self.inner.frame_poses.values(at))
                 .get(frame)
                 .copied();
         };
         self.body_pose(q, body)
     }
     fn body_poses(&self, q: &[f64; N]) -> Vec<Pose> {
-        poses(&self.eval(&self.inner.body_poses, inputs(q, &[], &[], &[], &[], &[])))
+        poses(
+            &self
+                .inner
+                .body_poses
+                .values(inputs(q, &[], &[], &[], &[], &[])),
+        )
     }
 }
 
@@ -379,7 +392,7 @@ impl<const N: usize, const P: usize> BaseRegressor<N, P> for Interpreted<N, P> {
     }
     fn base_regressor(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [Vec<f64>; N] {
         let at = inputs(q, qd, qdd, &[], &[], &[]);
-        split_rows(self.eval(&self.inner.base_regressor, at))
+        split_rows(self.inner.base_regressor.values(at))
     }
     fn base_params(&self, theta: &[f64; P]) -> Vec<f64> {
         self.inner
@@ -399,7 +412,7 @@ impl<const N: usize, const P: usize> BaseRegressorSl<N, P> for Interpreted<N, P>
         a: &[f64; N],
     ) -> [Vec<f64>; N] {
         let at = inputs(q, qd, &[], v, a, &[]);
-        split_rows(self.eval(&self.inner.base_regressor_sl, at))
+        split_rows(self.inner.base_regressor_sl.values(at))
     }
 }
 

@@ -382,6 +382,7 @@ fn tool_position<D: Dynamics<N, P>, const N: usize, const P: usize>(
 
 /// The motors: each command is applied `delay` steps after it was computed (zero torque
 /// before the first), clipped to the effort limits.
+#[derive(Default)]
 struct Actuators<const N: usize> {
     pending: std::collections::VecDeque<[f64; N]>,
 }
@@ -480,9 +481,7 @@ pub fn simulate<D: Dynamics<N, P>, const N: usize, const P: usize>(
     let mut theta = robot.nominal_params();
     let mut attached = usize::MAX;
     let mut rng = <rand::rngs::SmallRng as rand::SeedableRng>::seed_from_u64(setup.realism.seed);
-    let mut motors = Actuators {
-        pending: Default::default(),
-    };
+    let mut motors = Actuators::default();
     for k in 0..=steps {
         let t = k as f64 * dt;
         // q and q̇ are continuous across a payload event; only the parameters jump.
