@@ -83,10 +83,8 @@ pub fn robot_items(
         .into_iter()
         .map(|(tr, items)| {
             let tr = format_ident!("{}", tr);
-            // `unused_mut`: an output with no non-zero entry (the Jacobian of a frame on the
-            // fixed root) is `let mut out = zeros; out`.
             quote! {
-                #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+                #[allow(unused_variables, unused_parens, clippy::all)]
                 impl #rt::#tr<#n, #p> for #ty { #items }
             }
         });

@@ -464,9 +464,19 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
         let shape = shape_of(out);
         s.lets.extend(zero_runs(graph, &shape, leaves));
         s.into = Some(shape);
-    } else if early.is_some() {
+    } else if let Some(leaves) = early.as_ref() {
         let zeros = zeros(out, lanes);
-        s.lets.push(quote!(let mut out = #zeros;));
+        // Zero leaves are not stored (`out` starts as zeros), so an output of zeros alone (the
+        // Jacobian of a frame on the fixed root) is never written.
+        let zero = Node::Const(0.0f64.to_bits());
+        let written = leaves
+            .keys()
+            .any(|&i| graph.node(Id::from_index(i)) != zero);
+        s.lets.push(if written {
+            quote!(let mut out = #zeros;)
+        } else {
+            quote!(let out = #zeros;)
+        });
     }
     for k in 0..s.order.len() {
         let id = s.order[k];

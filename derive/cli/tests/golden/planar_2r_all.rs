@@ -363,7 +363,7 @@ pub mod planar_2r {
             Self::NOMINAL_FRICTION
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamics<2, 20> for Planar2r {
         fn inverse_dynamics(
             &self,
@@ -463,7 +463,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrix<2, 20> for Planar2r {
         fn mass_matrix(&self, q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
             /// # Safety
@@ -501,7 +501,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::CoriolisMatrix<2, 20> for Planar2r {
         fn coriolis_matrix(
             &self,
@@ -577,7 +577,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Gravity<2, 20> for Planar2r {
         fn gravity(&self, q: &[f64; 2], theta: &[f64; 20]) -> [f64; 2] {
             /// # Safety
@@ -624,7 +624,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Regressor<2, 20> for Planar2r {
         fn regressor(
             &self,
@@ -691,7 +691,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::RegressorSl<2, 20> for Planar2r {
         fn regressor_sl(
             &self,
@@ -729,7 +729,7 @@ pub mod planar_2r {
             out
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamics<2, 20> for Planar2r {
         fn forward_dynamics(
             &self,
@@ -811,7 +811,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, tau, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamicsDerivatives<2, 20> for Planar2r {
         fn inverse_dynamics_derivatives(
             &self,
@@ -934,7 +934,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamicsDerivatives<2, 20> for Planar2r {
         fn forward_dynamics_derivatives(
             &self,
@@ -1135,7 +1135,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, tau, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::CombinedTerms<2, 20> for Planar2r {
         fn all_terms(
             &self,
@@ -1276,7 +1276,7 @@ pub mod planar_2r {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Kinematics<2, 20> for Planar2r {
         fn body_pose(&self, q: &[f64; 2], body: usize) -> Option<::symdyn::Pose> {
             self.body_pose_array(q).get(body).copied()
@@ -1288,7 +1288,7 @@ pub mod planar_2r {
             }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::FrameJacobian<2, 20> for Planar2r {
         fn frame_jacobian(&self, frame: usize, q: &[f64; 2]) -> [[f64; 2]; 6] {
             match frame {
@@ -1416,7 +1416,7 @@ pub mod planar_2r {
             }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Friction<2, 20> for Planar2r {
         type FrictionRow = [f64; 8];
         fn friction_regressor(&self, qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 8]; 2] {
@@ -1426,7 +1426,7 @@ pub mod planar_2r {
             ]
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::BaseRegressor<2, 20> for Planar2r {
         type BaseRow = [f64; 6];
         fn base_param_names(&self) -> &'static [&'static str] {
@@ -1490,7 +1490,7 @@ pub mod planar_2r {
             ]
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::BaseRegressorSl<2, 20> for Planar2r {
         fn base_regressor_sl(
             &self,
@@ -1527,7 +1527,7 @@ pub mod planar_2r {
             ]
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamicsX8<2, 20> for Planar2r {
         fn inverse_dynamics_x8(
             &self,
@@ -1706,7 +1706,7 @@ pub mod planar_2r {
             groups::<8, ::symdyn::__private::NativeArith>(q, qd, qdd, theta)
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrixX8<2, 20> for Planar2r {
         fn mass_matrix_x8(
             &self,
@@ -1810,7 +1810,7 @@ pub mod planar_2r {
             groups::<8, ::symdyn::__private::NativeArith>(q, theta)
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::GravityX8<2, 20> for Planar2r {
         fn gravity_x8(&self, q: &[[f64; 8]; 2], theta: &[f64; 20]) -> [[f64; 8]; 2] {
             #[inline(always)]
@@ -1907,7 +1907,7 @@ pub mod planar_2r {
             groups::<8, ::symdyn::__private::NativeArith>(q, theta)
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamicsX8<2, 20> for Planar2r {
         fn forward_dynamics_x8(
             &self,
@@ -2082,7 +2082,7 @@ pub mod planar_2r {
             groups::<8, ::symdyn::__private::NativeArith>(q, qd, tau, theta)
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::RegressorX8<2, 20> for Planar2r {
         fn regressor_x8(
             &self,

@@ -508,7 +508,7 @@ pub mod ur5 {
             Self::NOMINAL_FRICTION
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::InverseDynamics<6, 60> for Ur5 {
         fn inverse_dynamics(
             &self,
@@ -1031,7 +1031,7 @@ pub mod ur5 {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::MassMatrix<6, 60> for Ur5 {
         fn mass_matrix(&self, q: &[f64; 6], theta: &[f64; 60]) -> [[f64; 6]; 6] {
             /// # Safety
@@ -1250,7 +1250,7 @@ pub mod ur5 {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::CoriolisMatrix<6, 60> for Ur5 {
         fn coriolis_matrix(
             &self,
@@ -1907,7 +1907,7 @@ pub mod ur5 {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Gravity<6, 60> for Ur5 {
         fn gravity(&self, q: &[f64; 6], theta: &[f64; 60]) -> [f64; 6] {
             /// # Safety
@@ -2019,7 +2019,7 @@ pub mod ur5 {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Regressor<6, 60> for Ur5 {
         fn regressor(
             &self,
@@ -2531,7 +2531,7 @@ pub mod ur5 {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, qdd) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::RegressorSl<6, 60> for Ur5 {
         fn regressor_sl(
             &self,
@@ -3399,7 +3399,7 @@ pub mod ur5 {
             out
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::ForwardDynamics<6, 60> for Ur5 {
         fn forward_dynamics(
             &self,
@@ -4137,7 +4137,7 @@ pub mod ur5 {
             unsafe { body::<::symdyn::__private::NativeTangent>(q, qd, tau, theta) }
         }
     }
-    #[allow(unused_variables, unused_parens, unused_mut, clippy::all)]
+    #[allow(unused_variables, unused_parens, clippy::all)]
     impl ::symdyn::Kinematics<6, 60> for Ur5 {
         fn body_pose(&self, q: &[f64; 6], body: usize) -> Option<::symdyn::Pose> {
             self.body_pose_array(q).get(body).copied()
