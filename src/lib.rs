@@ -50,11 +50,13 @@ pub use symdyn_core::{
     RegressorX8, Robot, RobotDynamics, DESCRIPTION_EXTENSIONS, FRICTION_PARAMS_PER_JOINT,
     FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES, X8,
 };
+pub use symdyn_core::{floating, FloatingRobot};
 
 /// The robot traits, one per generated function, and the nalgebra views: `use
 /// symdyn::prelude::*` to call any generated function by its name.
 pub mod prelude {
     pub use crate::dynamics::RobotExt;
+    pub use symdyn_core::FloatingRobot;
     pub use symdyn_core::{
         BaseRegressor, BaseRegressorSl, Batched, CombinedTerms, CoriolisMatrix, ForwardDynamics,
         ForwardDynamicsDerivatives, ForwardDynamicsX8, FrameJacobian, Friction, Gravity, GravityX8,

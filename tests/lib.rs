@@ -4,6 +4,7 @@ mod common;
 mod control;
 mod corpus;
 mod dynamics;
+mod floating;
 mod identification;
 mod interpreted;
 mod mutation;

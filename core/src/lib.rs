@@ -37,6 +37,7 @@
 
 extern crate alloc;
 
+pub mod floating;
 mod fused;
 mod tangent;
 mod trig;
@@ -44,6 +45,7 @@ mod x8;
 #[cfg(target_arch = "x86_64")]
 mod zmm;
 
+pub use floating::FloatingRobot;
 #[cfg(target_arch = "x86_64")]
 pub use fused::Fused;
 #[cfg(target_arch = "x86_64")]
@@ -73,6 +75,7 @@ pub mod __private {
     };
     #[cfg(target_arch = "x86_64")]
     pub use crate::{Avx4, Fused, Wide, Zmm8, ZmmValue};
+    pub use alloc::vec::Vec;
 }
 
 /// The file extensions of robot descriptions: symdyn TOML (and DH tables in it) and URDF.

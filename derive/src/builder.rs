@@ -36,6 +36,7 @@ pub struct Builder {
     robots: Vec<PathBuf>,
     runtime_path: String,
     strict: bool,
+    floating: bool,
     macros: bool,
     out_dir: Option<PathBuf>,
     functions: Option<Vec<String>>,
@@ -56,6 +57,7 @@ impl Builder {
             robots: Vec::new(),
             runtime_path: crate::DEFAULT_RUNTIME_PATH.to_owned(),
             strict: false,
+            floating: false,
             macros: false,
             out_dir: None,
             functions: None,
@@ -91,6 +93,14 @@ impl Builder {
     /// Strict mode: inertias that break the triangle inequality are errors, not warnings.
     pub fn strict(mut self, strict: bool) -> Self {
         self.strict = strict;
+        self
+    }
+
+    /// Every robot's root link floats free (as `floating = true` in a TOML): its type
+    /// implements `FloatingRobot<NQ, NV, P>`, with q = [x, y, z, qx, qy, qz, qw, joints] and
+    /// v = [v_base, ω_base, q̇] in base axes.
+    pub fn floating_base(mut self, floating: bool) -> Self {
+        self.floating = floating;
         self
     }
 
@@ -169,7 +179,11 @@ impl Builder {
     pub fn models(&self) -> Result<Vec<Model>> {
         let mut models: Vec<Model> = Vec::new();
         for path in &self.robots {
-            let model = crate::load_with(path, self.strict)?;
+            let reading = crate::Reading {
+                strict: self.strict,
+                floating: self.floating,
+            };
+            let model = crate::load_as(path, reading)?;
             if let Some(other) = models.iter().find(|m| m.name == model.name) {
                 return Err(Error::invalid(
                     path,
@@ -282,13 +296,15 @@ fn index(models: &[Model], macros: bool) -> String {
             Literal::usize_unsuffixed(m.param_count()),
         )
     };
-    let each = models.iter().map(|m| {
+    // The macros are over arms (`Robot<N, P>`); a floating robot is named by its type.
+    let arms_only = || models.iter().filter(|m| !m.floating);
+    let each = arms_only().map(|m| {
         let module = format_ident!("{}", m.name);
         let ty = format_ident!("{}", type_name(&m.name));
         let (n, p) = sizes(m);
         quote!($m!(#module, $crate::#ty, #n, #p);)
     });
-    let arms = models.iter().map(|m| {
+    let arms = arms_only().map(|m| {
         let name = &m.name;
         let ty = format_ident!("{}", type_name(&m.name));
         let (n, p) = sizes(m);

@@ -55,7 +55,7 @@ pub use base::{base_parameters, BaseParameters, RANK_TOLERANCE, ZERO_TOLERANCE};
 pub use builder::{write_if_changed, Builder, GeneratedFile};
 pub use error::{Error, Location, Result};
 pub use model::{
-    Body, Frame, JointDynamics, JointKind, JointLimits, Model, FRICTION_PARAMS_PER_JOINT,
+    Body, Frame, JointDynamics, JointKind, JointLimits, Model, RootBody, FRICTION_PARAMS_PER_JOINT,
     FRICTION_SUFFIXES, PARAMS_PER_BODY, PARAM_SUFFIXES,
 };
 pub use options::{Function, Options, UnknownName, Variant};
@@ -66,7 +66,9 @@ pub use parse::EXTENSIONS;
 /// and the interpreter's tapes. Not an API: they change with the generator.
 #[doc(hidden)]
 pub mod __private {
-    pub use crate::derivation::{derive, frame_targets, Derivation, FrameRef, FrameTerms};
+    pub use crate::derivation::{
+        derive, frame_targets, Derivation, FloatingTerms, FrameRef, FrameTerms, BASE_NQ, BASE_NV,
+    };
     pub use crate::eval::{self, evaluate, Evaluation, State};
     pub use crate::expr::{Graph, Id, Node, Var};
     pub use crate::tape::Tape;
@@ -79,8 +81,29 @@ pub fn load(path: &Path) -> Result<Model> {
 
 /// Reads and validates a description file; `strict` turns warnings into errors.
 pub fn load_with(path: &Path, strict: bool) -> Result<Model> {
+    load_as(
+        path,
+        Reading {
+            strict,
+            floating: false,
+        },
+    )
+}
+
+/// How a description is read, beyond what the file says itself: each option forces its
+/// setting on (a file may ask for strict mode or a floating base on its own).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Reading {
+    /// Warnings (inertias that break the triangle inequality) become errors.
+    pub strict: bool,
+    /// The root link floats free, as with `floating = true` in the TOML.
+    pub floating: bool,
+}
+
+/// Reads and validates a description file with the options of `reading`.
+pub fn load_as(path: &Path, reading: Reading) -> Result<Model> {
     let source = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse_with(path, &source, strict)
+    parse_as(path, &source, reading)
 }
 
 /// Parses a description from its text; `path` names it in messages and picks the format.
@@ -90,8 +113,18 @@ pub fn parse(path: &Path, source: &str) -> Result<Model> {
 
 /// [`parse`], with strict mode forced on when `strict` (a description may ask for it itself).
 pub fn parse_with(path: &Path, source: &str, strict: bool) -> Result<Model> {
+    let reading = Reading {
+        strict,
+        floating: false,
+    };
+    parse_as(path, source, reading)
+}
+
+/// [`parse`] with the options of `reading`.
+pub fn parse_as(path: &Path, source: &str, reading: Reading) -> Result<Model> {
     let mut spec = parse::parse_spec(path, source)?;
-    spec.strict |= strict;
+    spec.strict |= reading.strict;
+    spec.floating |= reading.floating;
     check_name(&spec)?;
     let mut model = spec.build()?;
     // DH tables carry each joint on a massless `linkN_joint`; name the body after its link.

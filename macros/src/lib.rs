@@ -10,19 +10,20 @@ use quote::quote;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
 
-/// `Type, "path"` then, comma-separated and in any order, `strict`, `functions(..)`,
+/// `Type, "path"` then, comma-separated and in any order, `strict`, `floating`, `functions(..)`,
 /// `variants(..)` and `frames(..)`.
 struct Input {
     ty: Ident,
     path: LitStr,
     strict: bool,
+    floating: bool,
     functions: Option<Vec<Ident>>,
     variants: Option<Vec<Ident>>,
     frames: Option<Vec<String>>,
 }
 
 const USAGE: &str = "expected `robot!(Type, \"path/to/description\")`, optionally followed by \
-    `, strict`, `, functions(name, ..)`, `, variants(avx2 | avx512 | x8, ..)` and \
+    `, strict`, `, floating`, `, functions(name, ..)`, `, variants(avx2 | avx512 | x8, ..)` and \
     `, frames(name, ..)`";
 
 /// The names in `( a, b, .. )`.
@@ -64,6 +65,7 @@ impl Parse for Input {
             ty,
             path,
             strict: false,
+            floating: false,
             functions: None,
             variants: None,
             frames: None,
@@ -72,6 +74,7 @@ impl Parse for Input {
             let option: Ident = input.parse()?;
             match option.to_string().as_str() {
                 "strict" => parsed.strict = true,
+                "floating" => parsed.floating = true,
                 "functions" => parsed.functions = Some(names(input)?),
                 "variants" => parsed.variants = Some(names(input)?),
                 "frames" => parsed.frames = Some(frame_names(input)?),
@@ -99,7 +102,12 @@ impl Parse for Input {
 /// symdyn::robot!(Arm, "robots/arm.urdf", functions(inverse_dynamics, mass_matrix, gravity));
 /// symdyn::robot!(Arm, "robots/arm.urdf", functions(default, all_terms), variants(avx2, x8));
 /// symdyn::robot!(Arm, "robots/arm.urdf", frames(tool0));  // frame_jacobian of tool0 only
+/// symdyn::robot!(Quad, "robots/go1.urdf", floating);  // the root link floats free
 /// ```
+///
+/// With `floating` (or `floating = true` in the TOML) the type implements
+/// `FloatingRobot<NQ, NV, P>` instead: q = [x, y, z, qx, qy, qz, qw, joints], v = [v_base,
+/// ω_base, q̇] in base axes, and the whole floating set of functions.
 ///
 /// `functions(..)` picks what is generated (default: `default`, the set M, C, g, τ, Y, Y_sl,
 /// forward dynamics and the poses; `all` is every function). Each function is a trait
@@ -141,7 +149,11 @@ fn expand(input: &Input) -> Result<proc_macro2::TokenStream, String> {
     if let Some(frames) = &input.frames {
         options = options.with_frames(frames);
     }
-    let model = symdyn_derive::load_with(&path, input.strict).map_err(|e| e.to_string())?;
+    let reading = symdyn_derive::Reading {
+        strict: input.strict,
+        floating: input.floating,
+    };
+    let model = symdyn_derive::load_as(&path, reading).map_err(|e| e.to_string())?;
     let items = symdyn_derive::generate_items(
         &model,
         &input.ty,

@@ -48,11 +48,20 @@ pub struct Placement {
 
 /// Forward kinematics of every body at generalised coordinates q.
 pub fn placements(bodies: &[BodyInfo], q: &[f64]) -> Vec<Placement> {
+    placements_from(bodies, q, (Matrix3::identity(), Vector3::zeros()))
+}
+
+/// Forward kinematics with the root at pose `root` (rotation, origin) in the world.
+fn placements_from(
+    bodies: &[BodyInfo],
+    q: &[f64],
+    root: (Matrix3<f64>, Vector3<f64>),
+) -> Vec<Placement> {
     let mut out: Vec<Placement> = Vec::with_capacity(bodies.len());
     for b in bodies {
         let (pr, po) = match b.parent {
             Some(p) => (out[p].rotation, out[p].origin),
-            None => (Matrix3::identity(), Vector3::zeros()),
+            None => root,
         };
         let r0 = m3(b.origin.rotation);
         let p0 = v3(b.origin.translation);
@@ -155,59 +164,188 @@ pub fn rnea(
     qdd: &[f64],
     theta: &[f64],
 ) -> Vec<f64> {
-    let n = bodies.len();
     let pl = placements(bodies, q);
-    let mut w = vec![Vector3::zeros(); n];
-    let mut wd = vec![Vector3::zeros(); n];
-    let mut a = vec![Vector3::zeros(); n];
+    let z = Vector3::zeros();
+    let root = RootMotion {
+        origin: z,
+        omega: z,
+        omega_dot: z,
+        acc: -v3(gravity),
+    };
+    rnea_from(bodies, &pl, &root, qd, qdd, theta).0
+}
+
+/// The root's motion in world coordinates: its origin, ω, ω̇ and the classical acceleration
+/// of its origin (gravity included as an upward acceleration).
+struct RootMotion {
+    origin: Vector3<f64>,
+    omega: Vector3<f64>,
+    omega_dot: Vector3<f64>,
+    acc: Vector3<f64>,
+}
+
+/// The world-frame body motions (ω, ω̇, acceleration of the origin) from the root's.
+#[allow(clippy::type_complexity)]
+fn motions(
+    bodies: &[BodyInfo],
+    pl: &[Placement],
+    root: &RootMotion,
+    qd: &[f64],
+    qdd: &[f64],
+) -> Vec<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+    let mut out: Vec<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(pl.len());
     for (i, b) in bodies.iter().enumerate() {
-        let (wp, wdp, ap, op) = match b.parent {
-            Some(p) => (w[p], wd[p], a[p], pl[p].origin),
-            None => (
-                Vector3::zeros(),
-                Vector3::zeros(),
-                -v3(gravity),
-                Vector3::zeros(),
-            ),
+        let ((wp, wdp, ap), op) = match b.parent {
+            Some(p) => (out[p], pl[p].origin),
+            None => ((root.omega, root.omega_dot, root.acc), root.origin),
         };
         let r = pl[i].origin - op;
         let z = pl[i].axis;
         let a_point = ap + wdp.cross(&r) + wp.cross(&wp.cross(&r));
         let (qd, qdd) = (rate(b, qd), rate(b, qdd));
-        match b.kind {
-            JointKind::Revolute => {
-                w[i] = wp + z * qd;
-                wd[i] = wdp + wp.cross(&(z * qd)) + z * qdd;
-                a[i] = a_point;
-            }
-            JointKind::Prismatic => {
-                w[i] = wp;
-                wd[i] = wdp;
-                a[i] = a_point + wp.cross(&(z * qd)) * 2.0 + z * qdd;
-            }
-        }
+        out.push(match b.kind {
+            JointKind::Revolute => (wp + z * qd, wdp + wp.cross(&(z * qd)) + z * qdd, a_point),
+            JointKind::Prismatic => (wp, wdp, a_point + wp.cross(&(z * qd)) * 2.0 + z * qdd),
+        });
     }
-    let mut f = vec![Vector3::zeros(); n];
-    let mut nm = vec![Vector3::zeros(); n];
-    for i in 0..n {
-        let (m, h, inertia) = world_inertial(&pl[i], theta, i);
-        f[i] = a[i] * m + wd[i].cross(&h) + w[i].cross(&w[i].cross(&h));
-        nm[i] = inertia * wd[i] + w[i].cross(&(inertia * w[i])) + h.cross(&a[i]);
-    }
+    out
+}
+
+/// The wrench (force, moment about the origin) of a body of world inertial data `(m, h, I)`.
+fn wrench(
+    (m, h, inertia): (f64, Vector3<f64>, Matrix3<f64>),
+    (w, wd, a): (Vector3<f64>, Vector3<f64>, Vector3<f64>),
+) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        a * m + wd.cross(&h) + w.cross(&w.cross(&h)),
+        inertia * wd + w.cross(&(inertia * w)) + h.cross(&a),
+    )
+}
+
+/// τ of the bodies from the root's motion, and the wrench their joints to the root carry
+/// into it (world axes, about the root's origin).
+fn rnea_from(
+    bodies: &[BodyInfo],
+    pl: &[Placement],
+    root: &RootMotion,
+    qd: &[f64],
+    qdd: &[f64],
+    theta: &[f64],
+) -> (Vec<f64>, (Vector3<f64>, Vector3<f64>)) {
+    let n = bodies.len();
+    let mo = motions(bodies, pl, root, qd, qdd);
+    let (mut f, mut nm): (Vec<_>, Vec<_>) = (0..n)
+        .map(|i| wrench(world_inertial(&pl[i], theta, i), mo[i]))
+        .unzip();
     let mut tau = vec![0.0; n];
+    let mut to_root = (Vector3::zeros(), Vector3::zeros());
     for i in (0..n).rev() {
         tau[i] = match bodies[i].kind {
             JointKind::Revolute => pl[i].axis.dot(&nm[i]),
             JointKind::Prismatic => pl[i].axis.dot(&f[i]),
         };
-        if let Some(p) = bodies[i].parent {
-            let r = pl[i].origin - pl[p].origin;
-            let (fi, ni) = (f[i], nm[i]);
-            f[p] += fi;
-            nm[p] += ni + r.cross(&fi);
+        let (fi, ni) = (f[i], nm[i]);
+        match bodies[i].parent {
+            Some(p) => {
+                let r = pl[i].origin - pl[p].origin;
+                f[p] += fi;
+                nm[p] += ni + r.cross(&fi);
+            }
+            None => {
+                let r = pl[i].origin - root.origin;
+                to_root.0 += fi;
+                to_root.1 += ni + r.cross(&fi);
+            }
         }
     }
-    project(bodies, &tau)
+    (project(bodies, &tau), to_root)
+}
+
+/// The base of a floating robot at q: its rotation (from the quaternion) and origin.
+fn base_pose(q: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
+    let quat = nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]);
+    let rot = nalgebra::UnitQuaternion::from_quaternion(quat).to_rotation_matrix();
+    (rot.into_inner(), Vector3::new(q[0], q[1], q[2]))
+}
+
+/// Floating-base inverse dynamics by Newton–Euler in world coordinates: q, v, a and θ as
+/// [`FloatingRobot::inverse_dynamics`](crate::FloatingRobot::inverse_dynamics) takes them
+/// (θ's first ten entries the base's). The base's twist is turned into world axes, its classical
+/// acceleration is a_lin + ω × v_lin, and the base wrench comes back to base axes.
+pub fn rnea_floating(
+    bodies: &[BodyInfo],
+    gravity: [f64; 3],
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    theta: &[f64],
+) -> Vec<f64> {
+    let (rot, origin) = base_pose(q);
+    let (vb, wb) = (v3([v[0], v[1], v[2]]), v3([v[3], v[4], v[5]]));
+    let (ab, alpha) = (v3([a[0], a[1], a[2]]), v3([a[3], a[4], a[5]]));
+    let root = RootMotion {
+        origin,
+        omega: rot * wb,
+        omega_dot: rot * alpha,
+        acc: rot * (ab + wb.cross(&vb)) - v3(gravity),
+    };
+    let base = Placement {
+        rotation: rot,
+        origin,
+        axis: Vector3::zeros(),
+    };
+    let pl = placements_from(bodies, &q[7..], (rot, origin));
+    let (tau, (f, n)) = rnea_from(bodies, &pl, &root, &v[6..], &a[6..], &theta[10..]);
+    let motion = (root.omega, root.omega_dot, root.acc);
+    let (f0, n0) = wrench(world_inertial(&base, theta, 0), motion);
+    let (f, n) = (rot.transpose() * (f + f0), rot.transpose() * (n + n0));
+    [f.x, f.y, f.z, n.x, n.y, n.z]
+        .into_iter()
+        .chain(tau)
+        .collect()
+}
+
+/// The momentum of a floating robot, world axes: linear, and angular about the world origin,
+/// summed body by body from world velocities (base first).
+pub fn momentum_floating(
+    bodies: &[BodyInfo],
+    q: &[f64],
+    v: &[f64],
+    theta: &[f64],
+) -> (Vector3<f64>, Vector3<f64>) {
+    let (rot, origin) = base_pose(q);
+    let base = Placement {
+        rotation: rot,
+        origin,
+        axis: Vector3::zeros(),
+    };
+    let pl = placements_from(bodies, &q[7..], (rot, origin));
+    let (wb, vb) = (rot * v3([v[3], v[4], v[5]]), rot * v3([v[0], v[1], v[2]]));
+    let mut vel: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::with_capacity(bodies.len());
+    for (i, b) in bodies.iter().enumerate() {
+        let (wp, vp, op) = match b.parent {
+            Some(p) => (vel[p].0, vel[p].1, pl[p].origin),
+            None => (wb, vb, origin),
+        };
+        let vo = vp + wp.cross(&(pl[i].origin - op));
+        let r = rate(b, &v[6..]);
+        vel.push(match b.kind {
+            JointKind::Revolute => (wp + pl[i].axis * r, vo),
+            JointKind::Prismatic => (wp, vo + pl[i].axis * r),
+        });
+    }
+    let body = |p: &Placement, th: &[f64], i: usize, (w, vo): (Vector3<f64>, Vector3<f64>)| {
+        let (m, h, inertia) = world_inertial(p, th, i);
+        let lin = vo * m + w.cross(&h);
+        let ang = inertia * w + h.cross(&vo) + p.origin.cross(&lin);
+        (lin, ang)
+    };
+    let mut total = body(&base, theta, 0, (wb, vb));
+    for (i, p) in pl.iter().enumerate() {
+        let (l, k) = body(p, &theta[10..], i, vel[i]);
+        total = (total.0 + l, total.1 + k);
+    }
+    total
 }
 
 fn skew(v: Vector3<f64>) -> Matrix3<f64> {

@@ -3,6 +3,7 @@
 //!
 //! The controller runs once per step and its torque is held over the step (zero-order hold).
 
+pub mod floating;
 mod metrics;
 mod run;
 mod scenario;

@@ -16,6 +16,8 @@ use super::*;
 pub(super) struct Dispatch<'a> {
     pub(super) rt: &'a TokenStream,
     pub(super) dof: usize,
+    /// Entries of q: `dof` for an arm, NQ for a floating robot (whose other vectors have NV).
+    pub(super) nq: usize,
     pub(super) params: usize,
     pub(super) avx2: bool,
     pub(super) avx512: bool,
@@ -58,14 +60,16 @@ impl Dispatch<'_> {
         wide: bool,
     ) -> TokenStream {
         let rt = self.rt;
-        let (n, p) = (
+        let (n, nq, p) = (
             Literal::usize_unsuffixed(self.dof),
+            Literal::usize_unsuffixed(self.nq),
             Literal::usize_unsuffixed(self.params),
         );
         let name = format_ident!("{}", name);
         let names: Vec<_> = args.iter().map(|a| format_ident!("{}", a)).collect();
         let params = names.iter().map(|a| match a.to_string().as_str() {
             "theta" => quote!(#a: &[f64; #p]),
+            "q" => quote!(#a: &[f64; #nq]),
             _ => quote!(#a: &[f64; #n]),
         });
         let params = quote!(#(#params),*);

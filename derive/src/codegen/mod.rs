@@ -5,6 +5,7 @@
 mod batched;
 mod dispatch;
 mod emit;
+mod floating;
 mod schedule;
 mod solve;
 
@@ -54,6 +55,9 @@ pub fn robot_items(
     rt: &TokenStream,
     options: &Options,
 ) -> TokenStream {
+    if let Some(f) = &d.floating {
+        return floating::floating_items(model, d, f, ty, rt, options);
+    }
     let (n, p) = (
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
@@ -72,6 +76,7 @@ pub fn robot_items(
     let dispatch = Dispatch {
         rt,
         dof: d.dof,
+        nq: d.dof,
         params: d.params,
         avx2: options.variant(Variant::Avx2),
         avx512: options.variant(Variant::Avx512),

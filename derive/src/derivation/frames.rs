@@ -87,30 +87,7 @@ impl Derivation {
         let dof = self.dof;
         let mut cx = Ctx { g: &mut self.graph };
         let zero = cx.g.zero();
-        let mut cols = vec![[zero; 6]; dof];
-        let mut next = body;
-        // Each joint on the path to the root adds its motion to its coordinate's column; a
-        // mimic joint adds its multiplier times it.
-        while let Some(b) = next {
-            let body = &model.bodies[b];
-            let axis = joint_axis_world(&mut cx, model, &self.body_poses, b);
-            let (lin, ang) = match body.kind {
-                JointKind::Revolute => {
-                    let o_b = self.body_poses[b].1;
-                    let neg_o = o_b.map(|x| cx.g.neg(x));
-                    let r = cx.vadd(p_f, neg_o);
-                    (cx.cross(axis, r), axis)
-                }
-                JointKind::Prismatic => (axis, [zero; 3]),
-            };
-            let m = cx.c(body.multiplier);
-            let col = &mut cols[body.coordinate];
-            for (k, x) in lin.into_iter().chain(ang).enumerate() {
-                let mx = cx.g.mul(m, x);
-                col[k] = cx.g.add(col[k], mx);
-            }
-            next = body.parent;
-        }
+        let cols = joint_columns(&mut cx, model, &self.body_poses, body, p_f);
         let jacobian: Vec<Vec<Id>> = (0..6)
             .map(|k| cols.iter().map(|c| c[k]).collect())
             .collect();
@@ -136,6 +113,42 @@ impl Derivation {
             bias,
         }
     }
+}
+
+/// The joint columns (v then ω, world axes) of the Jacobian of point `p_f` fixed to `body`:
+/// each joint on the path to the root adds its motion to its coordinate's column; a mimic
+/// joint adds its multiplier times it.
+pub(super) fn joint_columns(
+    cx: &mut Ctx,
+    model: &Model,
+    body_poses: &[(M3, V3)],
+    body: Option<usize>,
+    p_f: V3,
+) -> Vec<[Id; 6]> {
+    let zero = cx.g.zero();
+    let mut cols = vec![[zero; 6]; model.dof()];
+    let mut next = body;
+    while let Some(b) = next {
+        let body = &model.bodies[b];
+        let axis = joint_axis_world(cx, model, body_poses, b);
+        let (lin, ang) = match body.kind {
+            JointKind::Revolute => {
+                let o_b = body_poses[b].1;
+                let neg_o = o_b.map(|x| cx.g.neg(x));
+                let r = cx.vadd(p_f, neg_o);
+                (cx.cross(axis, r), axis)
+            }
+            JointKind::Prismatic => (axis, [zero; 3]),
+        };
+        let m = cx.c(body.multiplier);
+        let col = &mut cols[body.coordinate];
+        for (k, x) in lin.into_iter().chain(ang).enumerate() {
+            let mx = cx.g.mul(m, x);
+            col[k] = cx.g.add(col[k], mx);
+        }
+        next = body.parent;
+    }
+    cols
 }
 
 /// Body `b`'s joint axis in world axes: R_parent R_origin k, which does not depend on the joint's

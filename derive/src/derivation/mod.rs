@@ -7,6 +7,7 @@
 
 mod composite;
 mod ctx;
+mod floating;
 mod frames;
 mod kinematics;
 mod newton_euler;
@@ -15,6 +16,7 @@ mod regressor;
 use crate::expr::{Graph, Id, Var};
 use crate::model::Model;
 use ctx::Ctx;
+pub use floating::{FloatingTerms, BASE_NQ, BASE_NV};
 pub use frames::{frame_targets, FrameRef, FrameTerms};
 
 type V3 = [Id; 3];
@@ -67,10 +69,17 @@ pub struct Derivation {
     /// The task-space terms of each frame of [`frame_targets`] (named frames, then bodies),
     /// `None` for one not asked for; empty until [`Derivation::add_frames`].
     pub frames: Vec<(String, Option<FrameTerms>)>,
+    /// A floating robot's further terms; `None` for a fixed base. With a floating base `dof`
+    /// is NV, the rows of τ, M, C, g and Y are v's entries, and the nominal and lane forms
+    /// are empty.
+    pub floating: Option<FloatingTerms>,
 }
 
 /// Derives every quantity of `model`, stage by stage on one graph.
 pub fn derive(model: &Model) -> Derivation {
+    if model.floating {
+        return floating::derive(model);
+    }
     let dof = model.dof();
     let p = model.param_count();
     let mut graph = Graph::new();
@@ -130,6 +139,7 @@ pub fn derive(model: &Model) -> Derivation {
         body_poses,
         frame_poses,
         frames: Vec::new(),
+        floating: None,
     }
 }
 

@@ -124,6 +124,9 @@ pub struct RobotSpec {
     pub warnings: Vec<String>,
     /// Every file read, the description first (for `rerun-if-changed`).
     pub sources: Vec<PathBuf>,
+    /// A floating base: the root link moves freely (TOML `floating = true`, or the reader's
+    /// option).
+    pub floating: bool,
 }
 
 impl RobotSpec {
@@ -138,6 +141,7 @@ impl RobotSpec {
             strict: false,
             warnings: Vec::new(),
             sources: vec![path.to_owned()],
+            floating: false,
         }
     }
 }
@@ -209,6 +213,20 @@ pub struct Model {
     pub warnings: Vec<String>,
     /// Every file read, the description first.
     pub sources: Vec<PathBuf>,
+    /// Whether the root link floats free: q = [x, y, z, qx, qy, qz, qw, joints] and
+    /// v = [v_base, ω_base, q̇] in base axes, and the root is a body with parameters of its own.
+    pub floating: bool,
+    /// The root link and the links fixed to it: the base body of a floating robot.
+    pub root: RootBody,
+}
+
+/// The root link with the links fixed to it merged in.
+#[derive(Clone, Debug)]
+pub struct RootBody {
+    /// The root link's name.
+    pub link: String,
+    /// Its standard inertial parameters, about the root frame's origin.
+    pub params: [f64; PARAMS_PER_BODY],
 }
 
 impl Model {
@@ -219,12 +237,21 @@ impl Model {
 
     /// Standard inertial parameters: 10 per moving body.
     pub fn param_count(&self) -> usize {
-        self.bodies.len() * PARAMS_PER_BODY
+        self.moving_links().count() * PARAMS_PER_BODY
+    }
+
+    /// The links with parameters in θ, with them: the base first if it floats, then the bodies.
+    pub fn moving_links(&self) -> impl Iterator<Item = (&str, &[f64; PARAMS_PER_BODY])> {
+        let base = self
+            .floating
+            .then_some((self.root.link.as_str(), &self.root.params));
+        base.into_iter()
+            .chain(self.bodies.iter().map(|b| (b.link.as_str(), &b.params)))
     }
 
     /// θ of the description, body by body.
     pub fn nominal_params(&self) -> Vec<f64> {
-        self.bodies.iter().flat_map(|b| b.params).collect()
+        self.moving_links().flat_map(|(_, p)| *p).collect()
     }
 
     /// The joint of each coordinate, in q order.
@@ -250,13 +277,8 @@ impl Model {
 
     /// `<link>.<suffix>` for each entry of θ.
     pub fn param_names(&self) -> Vec<String> {
-        self.bodies
-            .iter()
-            .flat_map(|b| {
-                PARAM_SUFFIXES
-                    .iter()
-                    .map(move |s| format!("{}.{s}", b.link))
-            })
+        self.moving_links()
+            .flat_map(|(link, _)| PARAM_SUFFIXES.iter().map(move |s| format!("{link}.{s}")))
             .collect()
     }
 }

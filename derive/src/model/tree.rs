@@ -410,6 +410,11 @@ impl RobotSpec {
             limits: coordinate_joints.iter().map(|j| j.limits.value).collect(),
             warnings,
             sources: self.sources.clone(),
+            floating: self.floating,
+            root: super::RootBody {
+                link: root_mass.link.clone(),
+                params: root_mass.params,
+            },
         })
     }
 

@@ -113,7 +113,23 @@ pub(super) fn check(spec: &RobotSpec, bodies: &[Merged], root: &Merged) -> Resul
         }
         s
     };
-    for b in bodies {
+    // A floating base moves: its inertia is checked as a body's, and it must have mass, or
+    // nothing resists its linear acceleration.
+    if spec.floating && !(root.params[0] > 0.0) {
+        let msg = format!(
+            "a floating base needs a mass > 0 (the root link and the links fixed to it have {})",
+            root.params[0]
+        );
+        return Err(Error::invalid(
+            &spec.path,
+            root.mass_at,
+            describe(root),
+            "mass",
+            msg,
+        ));
+    }
+    let base = spec.floating.then_some(root);
+    for b in bodies.iter().chain(base) {
         if let Some((field, message, warning)) = problem(spec, b, tol) {
             let item = describe(b);
             if !warning {
@@ -130,7 +146,7 @@ pub(super) fn check(spec: &RobotSpec, bodies: &[Merged], root: &Merged) -> Resul
             ));
         }
     }
-    if let Some((field, message, _)) = problem(spec, root, tol) {
+    if let Some((field, message, _)) = problem(spec, root, tol).filter(|_| !spec.floating) {
         warnings.push(format!(
             "{}: root {}, field `{field}`: ignored, since it never moves: {message}",
             place(root, field),

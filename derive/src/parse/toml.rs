@@ -21,6 +21,8 @@ struct File {
     urdf: Option<Spanned<String>>,
     /// Strict mode: inertias that break the triangle inequality are errors, not warnings.
     strict: Option<bool>,
+    /// A floating base: the root link moves freely (q gains the base pose, v its twist).
+    floating: Option<bool>,
     /// The older spelling: `check_triangle_inequality = true` is `strict = true`.
     check_triangle_inequality: Option<Spanned<bool>>,
     /// A DH table that gives the links and joints.
@@ -293,6 +295,7 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
     spec.joints = joints;
     spec.frames = frames;
     spec.strict = strict_mode(&file);
+    spec.floating = file.floating.unwrap_or(false);
     let loc = |offset: usize| Location::from_offset(source, offset);
     let item = format!("robot `{}`", spec.name.value);
     if let (Some(_), Some(u)) = (&file.dh, &file.urdf) {
@@ -322,6 +325,7 @@ pub fn parse_toml(path: &Path, source: &str) -> Result<RobotSpec> {
         let mut urdf = super::urdf::parse_urdf(&urdf_path, &text, spec.name.clone(), spec.gravity)?;
         urdf.frames = std::mem::take(&mut spec.frames);
         urdf.strict = spec.strict;
+        urdf.floating = spec.floating;
         urdf.sources.insert(0, path.to_owned());
         return Ok(urdf);
     }

@@ -1,0 +1,191 @@
+//! A floating robot's items: the unit type implementing `FloatingRobot<NQ, NV, P>`, its data as
+//! inherent constants, and every function of the floating set (the functions and frames of
+//! the options are an arm's; a floating robot always has the whole set).
+
+use super::*;
+use crate::derivation::FloatingTerms;
+
+/// The items of one floating robot (see [`robot_items`]).
+pub(super) fn floating_items(
+    model: &Model,
+    d: &Derivation,
+    f: &FloatingTerms,
+    ty: &proc_macro2::Ident,
+    rt: &TokenStream,
+    options: &Options,
+) -> TokenStream {
+    let (nq, nv, p) = (
+        Literal::usize_unsuffixed(f.nq),
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
+    let source = model
+        .source
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let doc = format!(
+        " `{}`: a floating base and {} joints (NQ = {}, NV = {}), {} inertial parameters, generated from `{source}`.",
+        model.name,
+        model.dof(),
+        f.nq,
+        d.dof,
+        d.params
+    );
+    let dispatch = Dispatch {
+        rt,
+        dof: d.dof,
+        nq: f.nq,
+        params: d.params,
+        avx2: options.variant(Variant::Avx2),
+        avx512: false,
+    };
+    let consts = constants(model, &source, rt);
+    let functions = functions(d, f, &dispatch);
+    quote! {
+        #[doc = #doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct #ty;
+
+        #[allow(unused_variables, clippy::all)]
+        impl #ty {
+            #consts
+            /// Entries of q: the base's 7, then the joints'.
+            pub const NQ: usize = #nq;
+            /// Entries of v: the base's 6, then the joints'.
+            pub const NV: usize = #nv;
+        }
+
+        #[allow(unused_variables, unused_parens, clippy::all)]
+        impl #rt::FloatingRobot<#nq, #nv, #p> for #ty {
+            fn name(&self) -> &'static str { Self::NAME }
+            fn joint_names(&self) -> &'static [&'static str] { &Self::JOINT_NAMES }
+            fn param_names(&self) -> &'static [&'static str] { &Self::PARAM_NAMES }
+            fn nominal_params(&self) -> [f64; #p] { Self::NOMINAL_PARAMS }
+            fn gravity_vector(&self) -> [f64; 3] { Self::GRAVITY }
+            fn bodies(&self) -> &'static [#rt::BodyInfo] { Self::BODIES }
+            fn frames(&self) -> &'static [#rt::FrameInfo] { Self::FRAMES }
+            #functions
+        }
+    }
+}
+
+/// The bodies of the floating set's functions.
+fn functions(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStream {
+    let rt = dispatch.rt;
+    let (nv, p) = (
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
+    let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
+    let vector = quote!([f64; #nv]);
+    let matrix = quote!([[f64; #nv]; #nv]);
+    let mut items = TokenStream::new();
+    let fns = [
+        (
+            "inverse_dynamics",
+            &["q", "qd", "qdd", "theta"][..],
+            vector.clone(),
+            body(&Out::vector(&d.tau)),
+        ),
+        (
+            "mass_matrix",
+            &["q", "theta"][..],
+            matrix.clone(),
+            body(&Out::matrix(&d.mass)),
+        ),
+        (
+            "coriolis_matrix",
+            &["q", "qd", "theta"][..],
+            matrix,
+            body(&Out::matrix(&d.coriolis)),
+        ),
+        (
+            "gravity",
+            &["q", "theta"][..],
+            vector.clone(),
+            body(&Out::vector(&d.gravity)),
+        ),
+        (
+            "regressor",
+            &["q", "qd", "qdd"][..],
+            quote!([[f64; #p]; #nv]),
+            body(&Out::matrix(&d.regressor)),
+        ),
+        (
+            "regressor_sl",
+            &["q", "qd", "v", "a"][..],
+            quote!([[f64; #p]; #nv]),
+            body(&Out::matrix(&d.regressor_sl)),
+        ),
+        (
+            "forward_dynamics",
+            &["q", "qd", "tau", "theta"][..],
+            vector,
+            solve::forward_dynamics_body(d, rt, solve::Form::Scalar),
+        ),
+    ];
+    for (name, args, ret, b) in fns {
+        items.extend(dispatch.function(name, args, ret, b));
+    }
+    items.extend(kinematics(d, f, dispatch));
+    items
+}
+
+/// The frame Jacobians, poses, centre of mass and centroidal momentum matrix.
+fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStream {
+    let rt = dispatch.rt;
+    let (nq, nv, p) = (
+        Literal::usize_unsuffixed(f.nq),
+        Literal::usize_unsuffixed(d.dof),
+        Literal::usize_unsuffixed(d.params),
+    );
+    let count = f.jacobians.len();
+    let arms = f.jacobians.iter().enumerate().map(|(i, (_, jac))| {
+        let i = Literal::usize_unsuffixed(i);
+        let b = function_body(&d.graph, &Out::matrix(jac), rt);
+        quote!(#i => { #b })
+    });
+    let poses = Out::Array(
+        f.body_poses
+            .iter()
+            .map(|(r, t)| Out::Pose(*r, *t))
+            .collect(),
+    );
+    let poses = function_body(&d.graph, &poses, rt);
+    let mut com = f.mass_moment.to_vec();
+    com.push(f.total_mass);
+    let com = function_body(&d.graph, &Out::vector(&com), rt);
+    let [lin, ang, corr] = &f.centroidal;
+    let parts = Out::Tuple(vec![
+        Out::matrix(lin),
+        Out::matrix(ang),
+        Out::matrix(corr),
+        Out::Scalar(f.total_mass),
+    ]);
+    let centroidal = function_body(&d.graph, &parts, rt);
+    quote! {
+        fn frame_jacobian(&self, frame: usize, q: &[f64; #nq]) -> [[f64; #nv]; 6] {
+            match frame {
+                #(#arms,)*
+                _ => panic!("frame index {} out of range: the robot has {} frames", frame, #count),
+            }
+        }
+        fn body_poses(&self, q: &[f64; #nq]) -> #rt::__private::Vec<#rt::Pose> {
+            let poses = { #poses };
+            poses.into_iter().collect()
+        }
+        fn center_of_mass(&self, q: &[f64; #nq], theta: &[f64; #p]) -> [f64; 3] {
+            let [x, y, z, m] = { #com };
+            [x / m, y / m, z / m]
+        }
+        fn centroidal_momentum_matrix(&self, q: &[f64; #nq], theta: &[f64; #p]) -> [[f64; #nv]; 6] {
+            let (lin, ang, corr, m) = { #centroidal };
+            let inv = 1.0 / m;
+            let angular = |i: usize| -> [f64; #nv] {
+                ::core::array::from_fn(|j| ang[i][j] - corr[i][j] * inv)
+            };
+            [lin[0], lin[1], lin[2], angular(0), angular(1), angular(2)]
+        }
+    }
+}

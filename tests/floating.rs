@@ -1,0 +1,306 @@
+//! The floating-base proofs, for every floating robot: the numeric Newton–Euler reference,
+//! τ = M a + C v + g = Y θ, the forward dynamics, Ṁ − 2C skew and the power balance by finite
+//! differences through `integrate`, the frame Jacobians, centre of mass and centroidal momentum
+//! against finite differences and the reference, and momentum conservation in zero gravity.
+
+use symdyn::dynamics::reference;
+use symdyn::floating::rotation;
+use symdyn::simulation::floating::rk4_step;
+use symdyn::FloatingRobot;
+
+use crate::common::{rng, vector};
+
+symdyn::robot!(Floating3r, "tests/robots/floating_3r.toml");
+
+/// A random state: a unit quaternion, joints within ±1.5, v and a within ±1.
+fn state<const NQ: usize, const NV: usize>(seed: u64) -> ([f64; NQ], [f64; NV], [f64; NV]) {
+    let mut r = rng(seed);
+    let mut q: [f64; NQ] = vector(&mut r, 1.5);
+    let n = q[3..7].iter().map(|x| x * x).sum::<f64>().sqrt();
+    for x in &mut q[3..7] {
+        *x /= n;
+    }
+    (q, vector(&mut r, 1.0), vector(&mut r, 1.0))
+}
+
+fn mat_vec<const R: usize, const C: usize>(m: &[[f64; C]; R], x: &[f64; C]) -> [f64; R] {
+    std::array::from_fn(|i| (0..C).map(|j| m[i][j] * x[j]).sum())
+}
+
+fn max_abs(x: impl IntoIterator<Item = f64>) -> f64 {
+    x.into_iter().fold(0.0, |a, b| a.max(b.abs()))
+}
+
+/// |a − b|∞ ≤ tol · max(1, |b|∞).
+fn close(a: &[f64], b: &[f64], tol: f64, what: &str) {
+    let scale = max_abs(b.iter().copied()).max(1.0);
+    let err = max_abs(a.iter().zip(b).map(|(x, y)| x - y));
+    assert!(
+        err <= tol * scale,
+        "{what}: error {err:e} at scale {scale:e}\n{a:?}\n{b:?}"
+    );
+}
+
+/// τ against the numeric reference, which shares no code with the derivation (world
+/// coordinates, nalgebra); 1e-11 relative: both are exact up to rounding of a few hundred
+/// operations.
+fn matches_reference<
+    R: FloatingRobot<NQ, NV, P>,
+    const NQ: usize,
+    const NV: usize,
+    const P: usize,
+>(
+    r: &R,
+) {
+    let theta = r.nominal_params();
+    for seed in 0..20 {
+        let (q, v, a) = state::<NQ, NV>(seed);
+        let tau = r.inverse_dynamics(&q, &v, &a, &theta);
+        let want = reference::rnea_floating(r.bodies(), r.gravity_vector(), &q, &v, &a, &theta);
+        close(&tau, &want, 1e-11, "τ against the reference");
+    }
+}
+
+/// τ = M a + C v + g = Y θ = Y_sl(q, v, v, a) θ, and the forward dynamics inverts τ.
+fn identities<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
+    r: &R,
+) {
+    let theta = r.nominal_params();
+    for seed in 100..120 {
+        let (q, v, a) = state::<NQ, NV>(seed);
+        let tau = r.inverse_dynamics(&q, &v, &a, &theta);
+        let (m, c, g) = (
+            r.mass_matrix(&q, &theta),
+            r.coriolis_matrix(&q, &v, &theta),
+            r.gravity(&q, &theta),
+        );
+        let (ma, cv) = (mat_vec(&m, &a), mat_vec(&c, &v));
+        let sum: Vec<f64> = (0..NV).map(|i| ma[i] + cv[i] + g[i]).collect();
+        close(&sum, &tau, 1e-12, "M a + C v + g = τ");
+        close(
+            &mat_vec(&r.regressor(&q, &v, &a), &theta),
+            &tau,
+            1e-12,
+            "Y θ = τ",
+        );
+        let sl = mat_vec(&r.regressor_sl(&q, &v, &v, &a), &theta);
+        close(&sl, &tau, 1e-12, "Y_sl(q, v, v, a) θ = τ");
+        // A reference velocity apart from v: M a + C(q, v) v_r + g.
+        let (_, vr, _) = state::<NQ, NV>(seed + 1000);
+        let cvr = mat_vec(&c, &vr);
+        let want: Vec<f64> = (0..NV).map(|i| ma[i] + cvr[i] + g[i]).collect();
+        close(
+            &mat_vec(&r.regressor_sl(&q, &v, &vr, &a), &theta),
+            &want,
+            1e-12,
+            "Y_sl",
+        );
+        let back = r.forward_dynamics(&q, &v, &tau, &theta);
+        close(&back, &a, 1e-9, "forward dynamics inverts τ");
+        for i in 0..NV {
+            for j in 0..NV {
+                assert_eq!(m[i][j], m[j][i], "M symmetric");
+            }
+        }
+    }
+}
+
+/// Ṁ − 2C is skew, with Ṁ by central differences along q ⊕ v t (error O(h²) ≈ 1e-10 of M's
+/// scale at h = 1e-5, and rounding ~1e-16 / h); the power balance dT/dt = vᵀ (τ − g) along a
+/// trajectory whose a is the forward dynamics of τ; and vᵀ g = dV/dt, V = −m g·c.
+fn finite_differences<
+    R: FloatingRobot<NQ, NV, P>,
+    const NQ: usize,
+    const NV: usize,
+    const P: usize,
+>(
+    r: &R,
+) {
+    let theta = r.nominal_params();
+    let h = 1e-5;
+    for seed in 200..210 {
+        let (q, v, tau) = state::<NQ, NV>(seed);
+        let (qp, qm) = (r.integrate(&q, &v, h), r.integrate(&q, &v, -h));
+        let (mp, mm) = (r.mass_matrix(&qp, &theta), r.mass_matrix(&qm, &theta));
+        let c = r.coriolis_matrix(&q, &v, &theta);
+        let scale = max_abs(r.mass_matrix(&q, &theta).concat()).max(1.0);
+        for i in 0..NV {
+            for j in 0..NV {
+                let s = |i: usize, j: usize| (mp[i][j] - mm[i][j]) / (2.0 * h) - 2.0 * c[i][j];
+                let sym = s(i, j) + s(j, i);
+                assert!(sym.abs() < 1e-6 * scale, "Ṁ − 2C skew: ({i}, {j}) {sym:e}");
+            }
+        }
+        // Power: T = ½ vᵀ M v at (q ⊕ ±v h, v ± a h).
+        let a = r.forward_dynamics(&q, &v, &tau, &theta);
+        let energy = |q: &[f64; NQ], v: &[f64; NV]| {
+            let mv = mat_vec(&r.mass_matrix(q, &theta), v);
+            0.5 * (0..NV).map(|i| v[i] * mv[i]).sum::<f64>()
+        };
+        let vp: [f64; NV] = std::array::from_fn(|i| v[i] + a[i] * h);
+        let vm: [f64; NV] = std::array::from_fn(|i| v[i] - a[i] * h);
+        let dt_energy = (energy(&qp, &vp) - energy(&qm, &vm)) / (2.0 * h);
+        let g = r.gravity(&q, &theta);
+        let power: f64 = (0..NV).map(|i| v[i] * (tau[i] - g[i])).sum();
+        let tol = 1e-6 * power.abs().max(1.0);
+        assert!(
+            (dt_energy - power).abs() < tol,
+            "dT/dt {dt_energy} vs vᵀ(τ − g) {power}"
+        );
+        // Gravity's power: vᵀ g = dV/dt with V = −m g · c.
+        let mass: f64 = theta.chunks(10).map(|b| b[0]).sum();
+        let grav = r.gravity_vector();
+        let potential = |q: &[f64; NQ]| {
+            let c = r.center_of_mass(q, &theta);
+            -mass * (0..3).map(|k| grav[k] * c[k]).sum::<f64>()
+        };
+        let dv = (potential(&qp) - potential(&qm)) / (2.0 * h);
+        let vg: f64 = (0..NV).map(|i| v[i] * g[i]).sum();
+        assert!(
+            (dv - vg).abs() < 1e-6 * vg.abs().max(1.0),
+            "dV/dt {dv} vs vᵀ g {vg}"
+        );
+    }
+}
+
+/// Each frame's J v against the finite difference of its world pose along q ⊕ v t, the
+/// centroidal momentum A_G v against the reference's momentum moved to the centre of mass,
+/// and its linear part against m ċ.
+fn kinematics<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
+    r: &R,
+) {
+    let theta = r.nominal_params();
+    let h = 1e-6;
+    let count = r.frames().len() + r.bodies().len();
+    for seed in 300..305 {
+        let (q, v, _) = state::<NQ, NV>(seed);
+        let (qp, qm) = (r.integrate(&q, &v, h), r.integrate(&q, &v, -h));
+        let (pp, pm) = (r.body_poses(&qp), r.body_poses(&qm));
+        for frame in (0..count).filter(|&f| f >= r.frames().len()) {
+            let b = frame - r.frames().len() + 1;
+            let jv = mat_vec(&r.frame_jacobian(frame, &q), &v);
+            let dp: Vec<f64> = (0..3)
+                .map(|k| (pp[b].translation[k] - pm[b].translation[k]) / (2.0 * h))
+                .collect();
+            close(&jv[..3], &dp, 1e-7, "J v linear = ṗ");
+            // ω from Ṙ Rᵀ, the skew part.
+            let (rp, rm, r0) = (pp[b].rotation, pm[b].rotation, r.body_poses(&q)[b].rotation);
+            let rdot = |i: usize, j: usize| (rp[i][j] - rm[i][j]) / (2.0 * h);
+            let w = |i: usize, j: usize| (0..3).map(|k| rdot(i, k) * r0[j][k]).sum::<f64>();
+            let omega = [w(2, 1), w(0, 2), w(1, 0)];
+            close(&jv[3..], &omega, 1e-7, "J v angular = ω");
+        }
+        let ag = mat_vec(&r.centroidal_momentum_matrix(&q, &theta), &v);
+        let (lin, ang0) = reference::momentum_floating(r.bodies(), &q, &v, &theta);
+        let c = r.center_of_mass(&q, &theta);
+        let c = symdyn::nalgebra::Vector3::from(c);
+        let ang = ang0 - c.cross(&lin);
+        let want = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
+        close(&ag, &want, 1e-11, "A_G v = h_G");
+        let mass: f64 = theta.chunks(10).map(|b| b[0]).sum();
+        let (cp, cm) = (r.center_of_mass(&qp, &theta), r.center_of_mass(&qm, &theta));
+        let mc: Vec<f64> = (0..3).map(|k| mass * (cp[k] - cm[k]) / (2.0 * h)).collect();
+        close(&ag[..3], &mc, 1e-7, "A_G's linear rows = m ċ");
+    }
+}
+
+/// In zero gravity with no wrench on the base, the momentum of the whole robot is conserved
+/// while PD joint torques swing the joints for 10 s (RK4, 1 ms). The reference's world
+/// momentum is the measure: to 1e-9 relative, the integrator's error (O(dt⁴)) is far below it.
+fn conserves_momentum<
+    R: FloatingRobot<NQ, NV, P>,
+    const NQ: usize,
+    const NV: usize,
+    const P: usize,
+>(
+    r: &R,
+) {
+    let theta = r.nominal_params();
+    let (mut q, mut v, _) = state::<NQ, NV>(400);
+    for x in &mut v {
+        *x *= 0.3;
+    }
+    let momentum = |q: &[f64; NQ], v: &[f64; NV]| {
+        let (l, k) = reference::momentum_floating(r.bodies(), q, v, &theta);
+        [l.x, l.y, l.z, k.x, k.y, k.z]
+    };
+    let h0 = momentum(&q, &v);
+    let scale = max_abs(h0);
+    let dt = 1e-3;
+    // PD gains of a 2 rad/s, 0.7-damped loop on each joint's own inertia, so that every robot
+    // moves at the same pace whatever its size.
+    let m0 = r.mass_matrix(&q, &theta);
+    let torque = |t: f64, q: &[f64; NQ], v: &[f64; NV]| -> [f64; NV] {
+        let g = r.gravity(q, &theta);
+        std::array::from_fn(|i| {
+            // Gravity is cancelled (the description's is not zero); the base gets nothing else.
+            let joint = if i >= 6 {
+                let target = 0.8 * (1.3 * t + i as f64).sin();
+                m0[i][i] * (4.0 * (target - q[i + 1]) - 2.8 * v[i])
+            } else {
+                0.0
+            };
+            joint + g[i]
+        })
+    };
+    let mut worst: f64 = 0.0;
+    for k in 0..10_000 {
+        let t = k as f64 * dt;
+        (q, v) = rk4_step(r, &q, &v, &theta, dt, |s, q, v| torque(t + s, q, v));
+        let h = momentum(&q, &v);
+        worst = worst.max(max_abs((0..6).map(|i| h[i] - h0[i])) / scale);
+    }
+    let moved = max_abs((6..NV).map(|i| v[i]));
+    assert!(moved > 0.1, "the joints moved: |q̇|∞ = {moved}");
+    assert!(worst < 1e-9, "momentum drifted by {worst:e} relative");
+    let r0 = rotation([q[3], q[4], q[5], q[6]]);
+    assert!(r0.iter().flatten().all(|x| x.is_finite()));
+}
+
+macro_rules! floating_tests {
+    ($module:ident, $ty:ty) => {
+        mod $module {
+            use super::*;
+            #[test]
+            fn matches_numeric_reference() {
+                matches_reference(&<$ty>::default());
+            }
+            #[test]
+            fn dynamics_identities() {
+                identities(&<$ty>::default());
+            }
+            #[test]
+            fn finite_differences_through_integrate() {
+                finite_differences(&<$ty>::default());
+            }
+            #[test]
+            fn frames_com_and_centroidal_momentum() {
+                kinematics(&<$ty>::default());
+            }
+            #[test]
+            fn momentum_is_conserved_in_zero_gravity() {
+                conserves_momentum(&<$ty>::default());
+            }
+        }
+    };
+}
+
+floating_tests!(floating_3r, Floating3r);
+
+/// A floating description's q and v layout, and that `integrate` and `difference` are inverse.
+#[test]
+fn integrate_and_difference_are_inverse() {
+    let r = Floating3r;
+    assert_eq!((Floating3r::NQ, Floating3r::NV), (11, 10));
+    assert_eq!(r.param_names()[0], "base.m");
+    let (q, v, _) = state::<11, 10>(7);
+    let q1 = r.integrate(&q, &v, 0.7);
+    let back = r.difference(&q, &q1);
+    let want: Vec<f64> = v.iter().map(|x| x * 0.7).collect();
+    close(
+        &back,
+        &want,
+        1e-12,
+        "difference(q, integrate(q, v, t)) = v t",
+    );
+}
