@@ -65,10 +65,18 @@ fn main() {
     let out = std::env::var_os("OUT_DIR")
         .map(PathBuf::from)
         .unwrap_or_default();
+    // Which of them float: parsing a description takes milliseconds (no derivation).
+    let floating: String = shipped
+        .iter()
+        .filter(|p| symdyn_derive::load(p).is_ok_and(|m| m.floating))
+        .map(|p| format!("{:?},", stem(p)))
+        .collect();
     let text = format!(
         "/// Every description shipped in `generated/robots/`, compiled in or not: its name (also\n\
          /// its cargo feature) and the path of its file where this crate was built.\n\
-         pub const SHIPPED: &[(&str, &str)] = &[{entries}];\n"
+         pub const SHIPPED: &[(&str, &str)] = &[{entries}];\n\
+         /// The shipped descriptions with a floating base (`FloatingRobot`), by name.\n\
+         pub const SHIPPED_FLOATING: &[&str] = &[{floating}];\n"
     );
     if let Err(e) = symdyn_derive::write_if_changed(&out.join("shipped.rs"), &text) {
         fail(&e.to_string());

@@ -65,7 +65,7 @@ pub mod prelude {
     };
 }
 pub use symdyn_generated as robots;
-pub use symdyn_generated::{for_each_robot, with_robot, ROBOT_NAMES};
+pub use symdyn_generated::{for_each_robot, with_robot, FLOATING_ROBOT_NAMES, ROBOT_NAMES};
 pub use symdyn_macros::robot;
 
 pub mod control;

@@ -163,6 +163,39 @@ fn finite_differences<
     }
 }
 
+/// Whether frame `f` has a generated Jacobian by default: every frame up to 8 joints, the named
+/// frames beyond.
+fn generated<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
+    r: &R,
+    f: usize,
+) -> bool {
+    NV - 6 <= 8 || f < r.frames().len()
+}
+
+type Pose3 = ([[f64; 3]; 3], [f64; 3]);
+
+/// World pose of frame `f` (named frames, then bodies) from the body poses.
+fn frame_pose<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
+    r: &R,
+    q: &[f64; NQ],
+    f: usize,
+) -> Pose3 {
+    let poses = r.body_poses(q);
+    let Some(named) = r.frames().get(f) else {
+        let p = poses[f - r.frames().len() + 1];
+        return (p.rotation, p.translation);
+    };
+    let b = poses[named.body.map_or(0, |b| b + 1)];
+    let (o, t) = (named.offset.rotation, named.offset.translation);
+    let rot = std::array::from_fn(|i| {
+        std::array::from_fn(|j| (0..3).map(|k| b.rotation[i][k] * o[k][j]).sum())
+    });
+    let tr = std::array::from_fn(|i| {
+        b.translation[i] + (0..3).map(|k| b.rotation[i][k] * t[k]).sum::<f64>()
+    });
+    (rot, tr)
+}
+
 /// Each frame's J v against the finite difference of its world pose along q ⊕ v t, the
 /// centroidal momentum A_G v against the reference's momentum moved to the centre of mass,
 /// and its linear part against m ċ.
@@ -175,18 +208,18 @@ fn kinematics<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, con
     for seed in 300..305 {
         let (q, v, _) = state::<NQ, NV>(seed);
         let (qp, qm) = (r.integrate(&q, &v, h), r.integrate(&q, &v, -h));
-        let (pp, pm) = (r.body_poses(&qp), r.body_poses(&qm));
-        for frame in (0..count).filter(|&f| f >= r.frames().len()) {
-            let b = frame - r.frames().len() + 1;
+        for frame in (0..count).filter(|&f| generated(r, f)) {
             let jv = mat_vec(&r.frame_jacobian(frame, &q), &v);
-            let dp: Vec<f64> = (0..3)
-                .map(|k| (pp[b].translation[k] - pm[b].translation[k]) / (2.0 * h))
-                .collect();
+            let (pp, pm, p0) = (
+                frame_pose(r, &qp, frame),
+                frame_pose(r, &qm, frame),
+                frame_pose(r, &q, frame),
+            );
+            let dp: Vec<f64> = (0..3).map(|k| (pp.1[k] - pm.1[k]) / (2.0 * h)).collect();
             close(&jv[..3], &dp, 1e-7, "J v linear = ṗ");
             // ω from Ṙ Rᵀ, the skew part.
-            let (rp, rm, r0) = (pp[b].rotation, pm[b].rotation, r.body_poses(&q)[b].rotation);
-            let rdot = |i: usize, j: usize| (rp[i][j] - rm[i][j]) / (2.0 * h);
-            let w = |i: usize, j: usize| (0..3).map(|k| rdot(i, k) * r0[j][k]).sum::<f64>();
+            let rdot = |i: usize, j: usize| (pp.0[i][j] - pm.0[i][j]) / (2.0 * h);
+            let w = |i: usize, j: usize| (0..3).map(|k| rdot(i, k) * p0.0[j][k]).sum::<f64>();
             let omega = [w(2, 1), w(0, 2), w(1, 0)];
             close(&jv[3..], &omega, 1e-7, "J v angular = ω");
         }
@@ -227,9 +260,13 @@ fn conserves_momentum<
     let h0 = momentum(&q, &v);
     let scale = max_abs(h0);
     let dt = 1e-3;
-    // PD gains of a 2 rad/s, 0.7-damped loop on each joint's own inertia, so that every robot
-    // moves at the same pace whatever its size.
-    let m0 = r.mass_matrix(&q, &theta);
+    // PD gains of a 2 rad/s, 0.7-damped loop on each joint's effective inertia 1/(M⁻¹)_ii (what
+    // the joint feels with the base and the other joints free), so that every robot moves at
+    // the same pace whatever its size, and no loop is stiffer than the step.
+    let m_inv = symdyn::spd_inverse(&r.mass_matrix(&q, &theta));
+    let m0: [[f64; NV]; NV] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| if i == j { 1.0 / m_inv[i][i] } else { 0.0 })
+    });
     let torque = |t: f64, q: &[f64; NQ], v: &[f64; NV]| -> [f64; NV] {
         let g = r.gravity(q, &theta);
         std::array::from_fn(|i| {
@@ -286,6 +323,9 @@ macro_rules! floating_tests {
 }
 
 floating_tests!(floating_3r, Floating3r);
+floating_tests!(solo12, symdyn_shipped::Solo12);
+floating_tests!(g1, symdyn_shipped::G1);
+floating_tests!(space_arm, symdyn_shipped::SpaceArm);
 
 /// A floating description's q and v layout, and that `integrate` and `difference` are inverse.
 #[test]
@@ -303,4 +343,81 @@ fn integrate_and_difference_are_inverse() {
         1e-12,
         "difference(q, integrate(q, v, t)) = v t",
     );
+}
+
+/// The paper's experiment in orbit: the adaptive laws recover after the capture where CTC does
+/// not, the base drifts, and the momentum is conserved within each phase (1e-9 relative, the
+/// integrator's error) while the capture adds the payload's.
+#[test]
+fn orbit_scenario() {
+    use symdyn::simulation::orbit::{run_orbit, OrbitScenario};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/orbit.toml");
+    let s = OrbitScenario::load(&path).expect("the shipped scenario loads");
+    let runs = run_orbit(&symdyn_shipped::SpaceArm, &s, &path).expect("it runs");
+    let by = |name: &str| {
+        &runs
+            .iter()
+            .find(|r| r.controller == name)
+            .expect(name)
+            .metrics
+    };
+    for r in &runs {
+        r.check().expect("no run diverges");
+        let m = &r.metrics;
+        assert!(
+            m.momentum_drift < 1e-9,
+            "{}: momentum drift {:e}",
+            r.controller,
+            m.momentum_drift
+        );
+        assert!(
+            m.base_drift > 0.05,
+            "{}: the base drifts ({} m)",
+            r.controller,
+            m.base_drift
+        );
+        assert!(
+            m.capture_momentum > 0.1,
+            "{}: the capture adds momentum",
+            r.controller
+        );
+        assert!(
+            m.rms_error_before < 1e-3,
+            "{}: tracks before the capture",
+            r.controller
+        );
+    }
+    let ctc = by("ctc").rms_error_after;
+    for adaptive in ["actc", "slotine-li"] {
+        let a = by(adaptive).rms_error_after;
+        assert!(
+            a < ctc / 3.0,
+            "{adaptive}: rms error after the capture {a} vs CTC's {ctc}"
+        );
+    }
+}
+
+/// A scenario with a wrong value names the file, the line and the field.
+#[test]
+fn orbit_scenario_errors_name_the_field() {
+    use symdyn::simulation::orbit::OrbitScenario;
+    let dir = std::env::temp_dir().join("symdyn-orbit-errors");
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/orbit.toml"),
+    )
+    .unwrap();
+    let cases = [
+        ("mass = 5.0\nframe", "mass = -1.0\nframe", "payload.mass"),
+        ("dt = 0.001", "dt = 0.0", "dt"),
+        ("duration = 10.0", "duration = 10.0\nspeed = 2.0", "speed"),
+    ];
+    for (from, to, field) in cases {
+        let path = dir.join(format!("{field}.toml"));
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let e = OrbitScenario::load(&path).expect_err(field).to_string();
+        assert!(e.contains(&*path.to_string_lossy()), "{e}");
+        assert!(e.contains(field), "{field}: {e}");
+        assert!(e.contains(':'), "{e}");
+    }
 }

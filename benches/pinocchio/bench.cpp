@@ -3,6 +3,7 @@
 // Built and run by run.sh; prints one JSON object per (robot, function).
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
@@ -43,5 +44,6 @@ int main(int argc, char** argv) {
     report("computeAllTerms", bench::time_ns(S, [&](int k) { computeAllTerms(model, data, q[k], v[k]); }));
     report("computeRNEADerivatives", bench::time_ns(S, [&](int k) { computeRNEADerivatives(model, data, q[k], v[k], a[k]); }));
     report("computeABADerivatives", bench::time_ns(S, [&](int k) { computeABADerivatives(model, data, q[k], v[k], a[k]); }));
+    report("ccrba", bench::time_ns(S, [&](int k) { ccrba(model, data, q[k], v[k]); }));
   }
 }

@@ -33,8 +33,9 @@ pairs = [
     ("g, x8 per state", "gravity_x8", "computeGeneralizedGravity"),
     ("Y, x8 per state", "regressor_x8", "computeJointTorqueRegressor"),
     ("forward dynamics, x8 per state", "forward_dynamics_x8", "aba"),
+    ("centroidal momentum matrix", "centroidal_momentum_matrix", "ccrba"),
 ]
-robots = ["planar_2r", "ur5", "panda"]
+robots = ["planar_2r", "ur5", "panda", "solo12", "g1"]
 baked = [("τ", "inverse_dynamics"), ("M", "mass_matrix"), ("g", "gravity")]
 print("| function | " + " | ".join(f"{r}: symdyn ns / Pinocchio ns (ratio)" for r in robots) + " |")
 print("|---" * (len(robots) + 1) + "|")

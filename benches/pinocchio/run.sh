@@ -17,6 +17,9 @@ cp "$r/double_pendulum_description/urdf/double_pendulum.urdf" "$here/robots/plan
 cp "$r/ur_description/urdf/ur5_robot.urdf" "$here/robots/ur5.urdf"
 # The Panda arm without its fingers, for both libraries: 7 joints.
 sed -e 's/type="prismatic"/type="fixed"/' "$r/panda_description/urdf/panda.urdf" > "$here/robots/panda.urdf"
+# The floating bases: the quadruped and the humanoid symdyn ships, on Pinocchio's free-flyer.
+cp "$r/solo_description/robots/solo12.urdf" "$here/robots/solo12.urdf"
+cp "$r/g1_description/urdf/g1_29dof_rev_1_0.urdf" "$here/robots/g1.urdf"
 
 prefix="$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix"
 build() {
@@ -47,9 +50,12 @@ if [ "${PEERS:-1}" != 0 ]; then
 fi
 
 args=()
-for robot in planar_2r ur5 panda; do
-    python3 -c 'import sys, pinocchio as pin; pin.buildModelFromUrdf(sys.argv[1]).saveToText(sys.argv[2])' \
-        "$here/robots/$robot.urdf" "$work/$robot.txt"
+for robot in planar_2r ur5 panda solo12 g1; do
+    python3 -c 'import sys, pinocchio as pin
+root = [pin.JointModelFreeFlyer()] if sys.argv[3] == "floating" else []
+pin.buildModelFromUrdf(sys.argv[1], *root).saveToText(sys.argv[2])' \
+        "$here/robots/$robot.urdf" "$work/$robot.txt" \
+        "$(case $robot in solo12|g1) echo floating ;; *) echo fixed ;; esac)"
     args+=("$robot" "$work/$robot.txt")
 done
 # RUNS=N alternates the three binaries N times (default 1), and compare.py keeps each minimum:

@@ -148,9 +148,7 @@ pub fn configuration_rate<const NQ: usize, const NV: usize>(
     for k in 0..4 {
         out[3 + k] = 0.5 * dq[k];
     }
-    for j in BASE_NQ..NQ {
-        out[j] = v[j - 1];
-    }
+    out[BASE_NQ..].copy_from_slice(&v[BASE_NV..]);
     out
 }
 

@@ -288,8 +288,18 @@ pub(crate) fn runtime_tokens(path: &str) -> Result<TokenStream> {
 /// `macros`, the `for_each_robot!` / `with_robot!` macros that make code generic over robots.
 fn index(models: &[Model], macros: bool) -> String {
     let files = models.iter().map(|m| format!("/{}.rs", m.name));
-    let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
+    let names: Vec<&str> = models
+        .iter()
+        .filter(|m| !m.floating)
+        .map(|m| m.name.as_str())
+        .collect();
     let count = Literal::usize_unsuffixed(names.len());
+    let floating: Vec<&str> = models
+        .iter()
+        .filter(|m| m.floating)
+        .map(|m| m.name.as_str())
+        .collect();
+    let floating_count = Literal::usize_unsuffixed(floating.len());
     let sizes = |m: &Model| {
         (
             Literal::usize_unsuffixed(m.dof()),
@@ -342,8 +352,12 @@ fn index(models: &[Model], macros: bool) -> String {
     format_file(quote! {
         #(include!(concat!(env!("OUT_DIR"), #files));)*
 
-        /// Names of every generated robot, in the order given to the builder.
+        /// Names of every generated fixed-base robot (`Robot<N, P>`), in the order given to the
+        /// builder.
         pub const ROBOT_NAMES: [&str; #count] = [#(#names),*];
+
+        /// Names of every generated floating-base robot (`FloatingRobot<NQ, NV, P>`).
+        pub const FLOATING_ROBOT_NAMES: [&str; #floating_count] = [#(#floating),*];
 
         #macros
     })

@@ -193,7 +193,8 @@ pub fn generate(model: &Model, runtime_path: &str, options: &Options) -> Result<
 #[cfg(feature = "codegen")]
 fn derive_for(model: &Model, options: &Options) -> Result<Derivation> {
     let mut d = derive(model);
-    if options.has(Function::FrameJacobian) {
+    // A floating robot always has its frame Jacobians (of the frames picked, or the default).
+    if options.has(Function::FrameJacobian) || model.floating {
         d.add_frames(model, options.frames())
             .map_err(|e| Error::invalid(&model.source, None, "frames(..)", "frame", e))?;
     }

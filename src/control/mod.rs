@@ -6,6 +6,7 @@
 
 mod adaptive;
 mod estimate;
+pub mod floating;
 mod task_space;
 
 pub use adaptive::{Actc, ActcCraig, AdaptationSign, SlotineLi};

@@ -125,6 +125,13 @@ impl<const N: usize, const P: usize> Interpreted<N, P> {
     /// Derives `model` and flattens its functions; the model must have `N` joints and `P`
     /// parameters.
     pub fn new(model: &Model) -> Result<Self> {
+        if model.floating {
+            return Err(Error::Description(format!(
+                "{}: a floating base is not interpreted; generate `{}` with `symdyn::robot!(.., floating)` or the build API",
+                model.source.display(),
+                model.name
+            )));
+        }
         if model.dof() != N || model.param_count() != P {
             return Err(Error::Description(format!(
                 "{}: {} joints and {} parameters, not {N} and {P}",

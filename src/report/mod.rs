@@ -6,6 +6,7 @@ mod figures;
 pub mod heatmap;
 mod html;
 mod markdown;
+pub mod orbit;
 pub mod plots;
 
 use std::fmt::Write as _;

@@ -5,6 +5,7 @@
 
 pub mod floating;
 mod metrics;
+pub mod orbit;
 mod run;
 mod scenario;
 pub mod sweep;

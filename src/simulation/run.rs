@@ -64,6 +64,9 @@ pub fn resolve_robot(name: &str) -> std::result::Result<RobotSource, String> {
     if crate::ROBOT_NAMES.contains(&name) {
         return Ok(RobotSource::Generated);
     }
+    if crate::robots::SHIPPED_FLOATING.contains(&name) {
+        return Err(floating_message(name));
+    }
     let shipped = crate::robots::SHIPPED.iter().find(|(n, _)| *n == name);
     match shipped {
         Some((_, path)) if cfg!(feature = "interpreted") && std::path::Path::new(path).is_file() => {
@@ -74,9 +77,21 @@ pub fn resolve_robot(name: &str) -> std::result::Result<RobotSource, String> {
         )),
         None => Err(format!(
             "no generated robot `{name}`; the robots are {} (or give a .toml or .urdf description file)",
-            crate::robots::SHIPPED.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+            crate::robots::SHIPPED
+                .iter()
+                .map(|(n, _)| *n)
+                .filter(|n| !crate::robots::SHIPPED_FLOATING.contains(n))
+                .collect::<Vec<_>>()
+                .join(", ")
         )),
     }
+}
+
+/// Why a floating robot cannot run where a fixed base is needed, and where it can.
+fn floating_message(name: &str) -> String {
+    format!(
+        "robot `{name}` has a floating base: the joint-space scenarios, identification and sweeps take fixed-base robots; a floating robot runs through `FloatingRobot` and `symdyn orbit`"
+    )
 }
 
 /// Loads a description file as a model, with the generator's error as the message; its
@@ -85,6 +100,13 @@ pub fn resolve_robot(name: &str) -> std::result::Result<RobotSource, String> {
 pub fn load_description(path: &std::path::Path, strict: bool) -> Result<symdyn_derive::Model> {
     let model =
         symdyn_derive::load_with(path, strict).map_err(|e| Error::Description(e.to_string()))?;
+    if model.floating {
+        let at = path.display();
+        return Err(Error::Description(format!(
+            "{at}: {}",
+            floating_message(&model.name)
+        )));
+    }
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use symdyn_derive::__private::{derive, eval, Id};
-use symdyn_derive::{load_with, sig4, Model};
+use symdyn_derive::{load_as, sig4, Model, Reading};
 use symdyn_derive_cli::{format_code, stats};
 
 #[derive(Parser)]
@@ -18,6 +18,9 @@ struct Cli {
     /// Strict mode: inertias that break the triangle inequality are errors, not warnings.
     #[arg(long, global = true)]
     strict: bool,
+    /// A floating base: the root link moves freely (as `floating = true` in a TOML).
+    #[arg(long, global = true)]
+    floating: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -115,8 +118,8 @@ fn vector(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, String> {
 }
 
 /// Loads a description and prints its warnings on stderr.
-fn load(file: &Path, strict: bool) -> Result<Model, String> {
-    let model = load_with(file, strict).map_err(|e| e.to_string())?;
+fn load(file: &Path, reading: Reading) -> Result<Model, String> {
+    let model = load_as(file, reading).map_err(|e| e.to_string())?;
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }
@@ -286,8 +289,22 @@ fn eval_cmd(
     Ok(())
 }
 
+/// The commands that work on joint space alone refuse a floating robot by name.
+fn fixed_base(model: Model, command: &str) -> Result<Model, String> {
+    if model.floating {
+        return Err(format!(
+            "`{command}` is for fixed-base robots; `{}` has a floating base (emit, stats and dump take it)",
+            model.name
+        ));
+    }
+    Ok(model)
+}
+
 fn run(cli: Cli) -> Result<(), String> {
-    let strict = cli.strict;
+    let strict = Reading {
+        strict: cli.strict,
+        floating: cli.floating,
+    };
     match cli.command {
         Command::Emit {
             file,
@@ -319,7 +336,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Dump { file } => print!("{}", dump(&load(&file, strict)?)),
         Command::Stats { file, json } => stats_cmd(&load(&file, strict)?, json)?,
-        Command::Base { file, json } => base_cmd(&load(&file, strict)?, json)?,
+        Command::Base { file, json } => base_cmd(&fixed_base(load(&file, strict)?, "base")?, json)?,
         Command::Eval {
             file,
             q,
@@ -331,7 +348,8 @@ fn run(cli: Cli) -> Result<(), String> {
             json,
         } => {
             let va = v.zip(a);
-            eval_cmd(load(&file, strict)?, q, qd, qdd, va, gravity, json)?
+            let model = fixed_base(load(&file, strict)?, "eval")?;
+            eval_cmd(model, q, qd, qdd, va, gravity, json)?
         }
     }
     Ok(())

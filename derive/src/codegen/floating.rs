@@ -141,10 +141,19 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
         Literal::usize_unsuffixed(d.params),
     );
     let count = f.jacobians.len();
-    let arms = f.jacobians.iter().enumerate().map(|(i, (_, jac))| {
+    let arms = f.jacobians.iter().enumerate().map(|(i, (name, jac))| {
         let i = Literal::usize_unsuffixed(i);
-        let b = function_body(&d.graph, &Out::matrix(jac), rt);
-        quote!(#i => { #b })
+        match jac {
+            Some(jac) => {
+                let b = function_body(&d.graph, &Out::matrix(jac), rt);
+                quote!(#i => { #b })
+            }
+            None => {
+                let msg =
+                    format!("frame `{name}` has no generated Jacobian: name it in `frames(..)`");
+                quote!(#i => panic!(#msg))
+            }
+        }
     });
     let poses = Out::Array(
         f.body_poses

@@ -37,8 +37,9 @@ pub struct FloatingTerms {
     /// World pose of the base, then of every body.
     pub body_poses: Vec<(M3, V3)>,
     /// The 6 × NV Jacobian (rows v then ω in world axes, at the frame's origin: Pinocchio's
-    /// LOCAL_WORLD_ALIGNED) of every frame of [`super::frame_targets`].
-    pub jacobians: Vec<(String, Vec<Vec<Id>>)>,
+    /// LOCAL_WORLD_ALIGNED) of every frame of [`super::frame_targets`], `None` for one not
+    /// asked for; empty until [`Derivation::add_frames`].
+    pub jacobians: Vec<(String, Option<Vec<Vec<Id>>>)>,
 }
 
 /// The inputs of the pass besides q: the velocity v (`Qd`), the velocity u that C multiplies
@@ -88,7 +89,7 @@ pub fn derive(model: &Model) -> Derivation {
     let bias = graph.substitute(&tau, |v| matches!(v, Var::Qdd(_)).then_some(zero));
     let mut cx = Ctx { g: &mut graph };
     let (relative, frame_relative) = kinematics::poses(&mut cx, model, &transforms);
-    let terms = floating_terms(&mut cx, model, &rotation, &relative, &frame_relative, &mass);
+    let terms = floating_terms(&mut cx, model, &rotation, &relative, &mass);
     Derivation {
         graph,
         dof: nv,
@@ -338,14 +339,13 @@ fn columns(graph: &mut Graph, rows: &[Id], n: usize, x: fn(u16) -> Var) -> Vec<V
     out
 }
 
-/// The world pose of the base, and the centre of mass, centroidal momentum matrix, body poses
-/// and frame Jacobians that follow from the base-relative poses.
+/// The world pose of the base, and the centre of mass, centroidal momentum matrix and body
+/// poses that follow from the base-relative poses.
 fn floating_terms(
     cx: &mut Ctx,
     model: &Model,
     rot: &M3,
     relative: &[(M3, V3)],
-    frame_relative: &[(M3, V3)],
     mass: &[Vec<Id>],
 ) -> FloatingTerms {
     let nv = model.dof() + BASE_NV;
@@ -383,7 +383,7 @@ fn floating_terms(
     let ang = rows(cx, &mass[3..6]);
     // [h]× M_lin, column by column, then rotated.
     let hx: Vec<Vec<Id>> = {
-        let mut out = vec![Vec::with_capacity(nv); 3];
+        let mut out: Vec<Vec<Id>> = (0..3).map(|_| Vec::with_capacity(nv)).collect();
         for j in 0..nv {
             let col = [mass[0][j], mass[1][j], mass[2][j]];
             let c = cx.cross(h, col);
@@ -396,24 +396,40 @@ fn floating_terms(
     let corr = rows(cx, &hx);
     let mut body_poses = vec![base];
     body_poses.extend(relative.iter().map(|&p| cx.compose(base, p)));
-    let jacobians = super::frame_targets(model)
-        .into_iter()
-        .map(|(frame, name)| {
-            let (body, p_f) = match frame {
-                super::FrameRef::Named(i) => (model.frames[i].body, frame_relative[i].1),
-                super::FrameRef::Body(b) => (Some(b), relative[b].1),
-            };
-            (name, frame_jacobian(cx, model, relative, base, body, p_f))
-        })
-        .collect();
     FloatingTerms {
         nq: model.dof() + BASE_NQ,
         mass_moment,
         total_mass: total,
         centroidal: [lin, ang, corr],
         body_poses,
-        jacobians,
+        jacobians: Vec::new(),
     }
+}
+
+/// The Jacobians of the frames `wanted` picks (see [`Derivation::add_frames`]).
+pub(super) fn add_jacobians(
+    d: &mut Derivation,
+    model: &Model,
+    wanted: &dyn Fn(&str, bool) -> bool,
+) {
+    let Some(f) = d.floating.as_mut() else {
+        return;
+    };
+    let mut cx = Ctx { g: &mut d.graph };
+    let base = f.body_poses[0];
+    f.jacobians = super::frame_targets(model)
+        .into_iter()
+        .map(|(frame, name)| {
+            let (body, p_f) = match frame {
+                super::FrameRef::Named(i) => (model.frames[i].body, d.frame_poses[i].1),
+                super::FrameRef::Body(b) => (Some(b), d.body_poses[b].1),
+            };
+            let named = matches!(frame, super::FrameRef::Named(_));
+            let jac = wanted(&name, named)
+                .then(|| frame_jacobian(&mut cx, model, &d.body_poses, base, body, p_f));
+            (name, jac)
+        })
+        .collect();
 }
 
 /// The world-aligned Jacobian of a point `p_f` (base axes) fixed to `body`: the base's columns

@@ -63,6 +63,16 @@ impl Derivation {
                 ));
             }
         }
+        let default_all =
+            self.dof - self.floating.as_ref().map_or(0, |_| super::BASE_NV) <= ALL_FRAMES_UP_TO;
+        if self.floating.is_some() {
+            let wanted = |name: &str, named: bool| match picked {
+                Some(names) => names.iter().any(|n| n == name),
+                None => default_all || named,
+            };
+            super::floating::add_jacobians(self, model, &wanted);
+            return Ok(());
+        }
         self.frames = targets
             .into_iter()
             .map(|(frame, name)| {

@@ -20,6 +20,10 @@ struct Cli {
     /// warnings.
     #[arg(long, global = true)]
     strict: bool,
+    /// For description files: the root link floats free (as `floating = true` in a TOML);
+    /// `describe` takes it, the joint-space commands refuse it.
+    #[arg(long, global = true)]
+    floating: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -76,6 +80,26 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// List the shipped robots, and which of them this build compiles.
     Robots,
+    /// The paper's experiment in orbit: the free-floating space manipulator `space_arm` tracks
+    /// a joint path with CTC, ACTC and Slotine–Li and captures a payload while its base drifts;
+    /// writes CSV, metrics and figures to a folder.
+    Orbit {
+        #[arg(long, default_value = "scenarios/orbit.toml")]
+        scenario: PathBuf,
+        #[arg(long, default_value = "out/orbit")]
+        out: PathBuf,
+        /// Print the metrics as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Derive a description file and print what it gives: joints, bodies, base, sizes, the
+    /// derivation time and the size of the generated Rust.
+    Describe {
+        file: PathBuf,
+        /// One JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Runs `$body` with `$d` the robot named by `$robot` (a generated robot or a description file,
@@ -108,6 +132,7 @@ macro_rules! with_any_robot {
 }
 
 mod commands;
+mod floating;
 mod sweep;
 mod sweep_maps;
 
@@ -189,6 +214,15 @@ fn metrics_table(m: &symdyn::simulation::Metrics, joints: &[String], prismatic: 
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
+    let joint_space = !matches!(
+        cli.command,
+        Command::Describe { .. } | Command::Robots | Command::Orbit { .. }
+    );
+    if cli.floating && joint_space {
+        anyhow::bail!(
+            "--floating: this command takes fixed-base robots; `describe` reads a floating description, `orbit` runs one"
+        );
+    }
     match cli.command {
         Command::Simulate {
             scenario,
@@ -248,10 +282,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             for (name, _) in symdyn::robots::SHIPPED {
                 if symdyn::ROBOT_NAMES.contains(name) {
                     println!("{name}");
+                } else if symdyn::robots::SHIPPED_FLOATING.contains(name) {
+                    let built = symdyn::FLOATING_ROBOT_NAMES.contains(name);
+                    let how = if built {
+                        "compiled"
+                    } else {
+                        "feature `{name}` compiles it"
+                    };
+                    println!("{name} (floating base; {})", how.replace("{name}", name));
                 } else {
                     println!("{name} (interpreted; feature `{name}` compiles it)");
                 }
             }
+        }
+        Command::Orbit {
+            scenario,
+            out,
+            json,
+        } => floating::orbit(&scenario, &out, json)?,
+        Command::Describe { file, json } => {
+            floating::describe(&file, cli.strict, cli.floating, json)?
         }
     }
     Ok(())

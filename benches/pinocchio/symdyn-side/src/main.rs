@@ -126,6 +126,62 @@ where
     }
 }
 
+/// The floating robots (`FloatingRobot`), as Pinocchio times them on its free-flyer: q with a
+/// unit quaternion, v and a uniform in [−2, 2).
+mod floating {
+    include!(concat!(env!("OUT_DIR"), "/solo12.rs"));
+    include!(concat!(env!("OUT_DIR"), "/g1.rs"));
+}
+
+fn bench_floating<R, const NQ: usize, const NV: usize, const P: usize>()
+where
+    R: Default + FloatingRobot<NQ, NV, P>,
+{
+    let r = R::default();
+    let mut q = states::<NQ>(1);
+    for x in &mut q {
+        let n = x[3..7].iter().map(|c| c * c).sum::<f64>().sqrt();
+        x[3..7].iter_mut().for_each(|c| *c /= n);
+    }
+    let (v, a) = (states::<NV>(2), states::<NV>(3));
+    let t = r.nominal_params();
+    let report = |f: &str, ns: f64| {
+        println!(
+            "{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}",
+            r.name()
+        )
+    };
+    let want = |f: &str| only().is_none_or(|o| o == format!("{}:{f}", r.name()));
+    let cases: [(&str, &dyn Fn(usize)); 7] = [
+        ("inverse_dynamics", &|k| {
+            black_box(&r.inverse_dynamics(&q[k], &v[k], &a[k], &t));
+        }),
+        ("mass_matrix", &|k| {
+            black_box(&r.mass_matrix(&q[k], &t));
+        }),
+        ("forward_dynamics", &|k| {
+            black_box(&r.forward_dynamics(&q[k], &v[k], &a[k], &t));
+        }),
+        ("coriolis_matrix", &|k| {
+            black_box(&r.coriolis_matrix(&q[k], &v[k], &t));
+        }),
+        ("gravity", &|k| {
+            black_box(&r.gravity(&q[k], &t));
+        }),
+        ("regressor", &|k| {
+            black_box(&r.regressor(&q[k], &v[k], &a[k]));
+        }),
+        ("centroidal_momentum_matrix", &|k| {
+            black_box(&r.centroidal_momentum_matrix(&q[k], &t));
+        }),
+    ];
+    for (name, f) in cases {
+        if want(name) {
+            report(name, time_ns(f));
+        }
+    }
+}
+
 /// The batched forms, where the build has them (variant `x8`).
 #[cfg(x8)]
 fn bench_x8<R: Batched<N, P> + Default, const N: usize, const P: usize>() {
@@ -229,6 +285,8 @@ fn main() {
     bench::<robots::Planar2r, 2, 20>();
     bench::<robots::Ur5, 6, 60>();
     bench::<robots::Panda, 7, 70>();
+    bench_floating::<floating::Solo12, 19, 18, 130>();
+    bench_floating::<floating::G1, 36, 35, 300>();
     #[cfg(x8)]
     {
         bench_x8::<robots::Planar2r, 2, 20>();
