@@ -290,6 +290,13 @@ fn robot_names_resolve_to_compiled_robots_or_a_clear_error() {
         let resolved = resolve_robot(name);
         if symdyn::ROBOT_NAMES.contains(name) {
             assert!(matches!(resolved, Ok(RobotSource::Generated)), "{name}");
+        } else if symdyn::robots::SHIPPED_FLOATING.contains(name) {
+            // A floating robot is no arm: the error says where it runs instead.
+            let e = resolved.err().unwrap_or_default();
+            assert!(
+                e.contains("floating base") && e.contains(name),
+                "{name}: {e}"
+            );
         } else {
             assert!(
                 matches!(&resolved, Ok(RobotSource::File(p)) if p == Path::new(path)),
@@ -304,7 +311,7 @@ fn robot_names_resolve_to_compiled_robots_or_a_clear_error() {
     );
     let e = resolve_robot("ur6").err().unwrap();
     assert!(
-        e.contains("`ur6`") && e.contains("ur5") && e.contains("panda"),
+        e.contains("`ur6`") && e.contains("ur5") && e.contains("panda") && !e.contains("g1"),
         "{e}"
     );
 }

@@ -19,8 +19,89 @@ pub(super) fn mass_matrix(
     let theta: Vec<Id> = (0..model.param_count())
         .map(|k| graph.var(Var::Theta(k as u16)))
         .collect();
-    let mass_body = body_mass_matrix(&mut Ctx { g: graph }, model, transforms, q, &theta);
+    let mut cx = Ctx { g: graph };
+    let (mc, hc, ic) = composite_bodies(&mut cx, model, transforms, q, &theta);
+    let mass_body = body_mass_matrix(&mut cx, model, transforms, (&mc, &hc, &ic), None);
     project_matrix(graph, model, &mass_body)
+}
+
+/// A floating robot's M, NV × NV: the base block is the spatial inertia of the whole robot
+/// about the base origin ([m E, −[h]×; [h]×, I], linear first), the base–joint blocks each
+/// joint's unit-acceleration wrench on its composite body carried up to the base, and the joint
+/// block the arm's. θ starts with the base's ten parameters.
+pub(super) fn floating_mass_matrix(
+    graph: &mut Graph,
+    model: &Model,
+    transforms: &[(M3, V3)],
+    q: &[Id],
+) -> Vec<Vec<Id>> {
+    let theta: Vec<Id> = (0..model.param_count())
+        .map(|k| graph.var(Var::Theta(k as u16)))
+        .collect();
+    let (base, bodies) = theta.split_at(PARAMS_PER_BODY);
+    let mut cx = Ctx { g: graph };
+    let (mc, hc, ic) = composite_bodies(&mut cx, model, transforms, q, bodies);
+    let t = |k: usize| base[k];
+    let mut total: Composite = (
+        t(0),
+        [t(1), t(2), t(3)],
+        [[t(4), t(5), t(7)], [t(5), t(6), t(8)], [t(7), t(8), t(9)]],
+    );
+    for (c, body) in model.bodies.iter().enumerate() {
+        if body.parent.is_none() {
+            add_child(
+                &mut cx,
+                body,
+                q[c],
+                &transforms[c],
+                (mc[c], hc[c], ic[c]),
+                &mut total,
+            );
+        }
+    }
+    let mut to_base = Vec::with_capacity(model.bodies.len());
+    let joints = body_mass_matrix(
+        &mut cx,
+        model,
+        transforms,
+        (&mc, &hc, &ic),
+        Some(&mut to_base),
+    );
+    let joints = project_matrix(cx.g, model, &joints);
+    // Base columns per coordinate: the bodies' wrenches projected as the joint forces are.
+    let base_cols: Vec<Vec<Id>> = (0..6)
+        .map(|k| {
+            let row: Vec<Id> = to_base.iter().map(|w: &[Id; 6]| w[k]).collect();
+            super::newton_euler::project(cx.g, model, &row)
+        })
+        .collect();
+    let (m, h, i) = total;
+    let zero = cx.g.zero();
+    let neg = |cx: &mut Ctx, x: Id| cx.g.neg(x);
+    let (hx, hy, hz) = (h[0], h[1], h[2]);
+    let (nx, ny, nz) = (neg(&mut cx, hx), neg(&mut cx, hy), neg(&mut cx, hz));
+    // [h]× = [[0, −hz, hy], [hz, 0, −hx], [−hy, hx, 0]].
+    let block: [[Id; 6]; 6] = [
+        [m, zero, zero, zero, hz, ny],
+        [zero, m, zero, nz, zero, hx],
+        [zero, zero, m, hy, nx, zero],
+        [zero, nz, hy, i[0][0], i[0][1], i[0][2]],
+        [hz, zero, nx, i[1][0], i[1][1], i[1][2]],
+        [ny, hx, zero, i[2][0], i[2][1], i[2][2]],
+    ];
+    let n = model.dof();
+    let mut out = vec![vec![zero; n + 6]; n + 6];
+    for a in 0..6 {
+        out[a][..6].copy_from_slice(&block[a]);
+        for j in 0..n {
+            out[a][6 + j] = base_cols[a][j];
+            out[6 + j][a] = base_cols[a][j];
+        }
+    }
+    for i in 0..n {
+        out[6 + i][6..].copy_from_slice(&joints[i]);
+    }
+    out
 }
 
 /// Composite parameters (mass, first moment, inertia about the body origin) of every subtree,
@@ -47,57 +128,83 @@ fn composite_bodies(
         let Some(p) = model.bodies[c].parent else {
             continue;
         };
-        let (r, pos) = transforms[c];
-        // First moment about the child origin, in the parent frame, and the rotated inertia.
-        let hr = cx.mat_vec(&r, hc[c]);
-        let irot = rotate_inertia(cx, &model.bodies[c], q[c], &r, &ic[c]);
-        // Shift from the child origin (at pos) to the parent origin:
-        // I_O = I − m [p]×[p]× − [p]×[h]× − [h]×[p]×, h the first moment about the child origin.
-        let m = mc[c];
-        let mp = cx.scale(pos, m);
-        let h_total = cx.vadd(hr, mp);
-        let shift = |cx: &mut Ctx, a: usize, b: usize| -> Id {
-            // (−[p]×[p]× m − [p]×[h]× − [h]×[p]×)_ab = m(p·p δ − p_a p_b) + (p·h δ − p_a h_b) + (h·p δ − h_a p_b)
-            // = δ_ab (2 p·h + m p·p) − (p_a (h_b + m p_b) + h_a p_b), with h + m p = h_total.
-            let t1 = cx.g.mul(pos[a], h_total[b]);
-            let t2 = cx.g.mul(hr[a], pos[b]);
-            let off = cx.g.add(t1, t2);
-            if a == b {
-                let ph = cx.dot(pos, hr);
-                let pht = cx.dot(pos, h_total);
-                let d = cx.g.add(ph, pht);
-                cx.g.sub(d, off)
-            } else {
-                cx.g.neg(off)
-            }
-        };
-        for a in 0..3 {
-            for b in a..3 {
-                let sft = shift(cx, a, b);
-                let v = cx.g.add(irot[a][b], sft);
-                let v = cx.g.add(ic[p][a][b], v);
-                ic[p][a][b] = v;
-                ic[p][b][a] = v;
-            }
-        }
-        mc[p] = cx.g.add(mc[p], m);
-        hc[p] = cx.vadd(hc[p], h_total);
+        let child = (mc[c], hc[c], ic[c]);
+        let mut parent = (mc[p], hc[p], ic[p]);
+        add_child(
+            cx,
+            &model.bodies[c],
+            q[c],
+            &transforms[c],
+            child,
+            &mut parent,
+        );
+        (mc[p], hc[p], ic[p]) = parent;
     }
     (mc, hc, ic)
 }
 
+/// A composite body (mass, first moment, inertia): body axes, about the body origin.
+pub(super) type Composite = (Id, V3, M3);
+
+/// Adds the composite `child` of body `body` (joint value `q`, transform `(r, pos)` in its
+/// parent) to its parent's composite.
+pub(super) fn add_child(
+    cx: &mut Ctx,
+    body: &crate::model::Body,
+    q: Id,
+    (r, pos): &(M3, V3),
+    (m, hc, ic): Composite,
+    parent: &mut Composite,
+) {
+    let (r, pos) = (*r, *pos);
+    // First moment about the child origin, in the parent frame, and the rotated inertia.
+    let hr = cx.mat_vec(&r, hc);
+    let irot = rotate_inertia(cx, body, q, &r, &ic);
+    // Shift from the child origin (at pos) to the parent origin:
+    // I_O = I − m [p]×[p]× − [p]×[h]× − [h]×[p]×, h the first moment about the child origin.
+    let mp = cx.scale(pos, m);
+    let h_total = cx.vadd(hr, mp);
+    let shift = |cx: &mut Ctx, a: usize, b: usize| -> Id {
+        // (−[p]×[p]× m − [p]×[h]× − [h]×[p]×)_ab = m(p·p δ − p_a p_b) + (p·h δ − p_a h_b) + (h·p δ − h_a p_b)
+        // = δ_ab (2 p·h + m p·p) − (p_a (h_b + m p_b) + h_a p_b), with h + m p = h_total.
+        let t1 = cx.g.mul(pos[a], h_total[b]);
+        let t2 = cx.g.mul(hr[a], pos[b]);
+        let off = cx.g.add(t1, t2);
+        if a == b {
+            let ph = cx.dot(pos, hr);
+            let pht = cx.dot(pos, h_total);
+            let d = cx.g.add(ph, pht);
+            cx.g.sub(d, off)
+        } else {
+            cx.g.neg(off)
+        }
+    };
+    for a in 0..3 {
+        for b in a..3 {
+            let sft = shift(cx, a, b);
+            let v = cx.g.add(irot[a][b], sft);
+            let v = cx.g.add(parent.2[a][b], v);
+            parent.2[a][b] = v;
+            parent.2[b][a] = v;
+        }
+    }
+    parent.0 = cx.g.add(parent.0, m);
+    parent.1 = cx.vadd(parent.1, h_total);
+}
+
 /// The mass matrix of the body joints: column i is joint i's unit-acceleration wrench on its
-/// composite body, carried up to every ancestor joint.
+/// composite body, carried up to every ancestor joint; with `to_base`, on to the root link as
+/// well (the wrench in its axes about its origin, force first, one per body).
+#[allow(clippy::type_complexity)]
 fn body_mass_matrix(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
-    q: &[Id],
-    theta: &[Id],
+    (mc, hc, ic): (&[Id], &[V3], &[M3]),
+    mut to_base: Option<&mut Vec<[Id; 6]>>,
 ) -> Vec<Vec<Id>> {
     let n = model.bodies.len();
     let zero = cx.g.zero();
-    let (mc, hc, ic) = composite_bodies(cx, model, transforms, q, theta);
     let mut mass = vec![vec![zero; n]; n];
     for i in 0..n {
         let body = &model.bodies[i];
@@ -116,12 +223,21 @@ fn body_mass_matrix(
             };
             mass[i][j] = v;
             mass[j][i] = v;
-            let Some(p) = bj.parent else { break };
+            let parent = bj.parent;
+            if parent.is_none() && to_base.is_none() {
+                break;
+            }
             let (r, pos) = transforms[j];
             f = cx.mat_vec(&r, f);
             let rn = cx.mat_vec(&r, nm);
             let pf = cx.cross(pos, f);
             nm = cx.vadd(rn, pf);
+            let Some(p) = parent else {
+                if let Some(out) = to_base.as_deref_mut() {
+                    out.push([f[0], f[1], f[2], nm[0], nm[1], nm[2]]);
+                }
+                break;
+            };
             j = p;
         }
     }

@@ -82,7 +82,7 @@ pub fn derive(model: &Model) -> Derivation {
     let gravity = graph.substitute(&tau, |v| {
         matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
     });
-    let mass = mass_matrix(&mut graph, &tau, nv);
+    let mass = super::composite::floating_mass_matrix(&mut graph, model, &transforms, &q);
     let coriolis = columns(&mut graph, &m_c_g, nv, Var::V);
     let regressor = regressor::theta_jacobian(&mut graph, &tau, p, |_| true);
     let regressor_sl = regressor::theta_jacobian(&mut graph, &m_c_g, p, |_| true);
@@ -314,17 +314,6 @@ fn rnea(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3, inputs: &Inputs)
         .chain(base_force.1)
         .chain(joints)
         .collect()
-}
-
-/// M from τ's q̈-gradient, its upper triangle mirrored so that it is symmetric to the bit.
-fn mass_matrix(graph: &mut Graph, tau: &[Id], nv: usize) -> Vec<Vec<Id>> {
-    let mut m = columns(graph, tau, nv, Var::Qdd);
-    for i in 0..nv {
-        for j in 0..i {
-            m[i][j] = m[j][i];
-        }
-    }
-    m
 }
 
 /// ∂rows_i/∂x_j for j < n, as a matrix.
