@@ -122,7 +122,7 @@ fn functions(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStr
             "forward_dynamics",
             &["q", "qd", "tau", "theta"][..],
             vector,
-            solve::forward_dynamics_body(d, rt, solve::Form::Scalar),
+            solve::sparse_forward_dynamics_body(d, rt),
         ),
     ];
     for (name, args, ret, b) in fns {

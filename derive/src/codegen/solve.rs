@@ -257,3 +257,85 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
         (#dq, #dqd, #inv)
     }
 }
+
+/// The body of a floating robot's `forward_dynamics`: M's lower triangle and h from one graph
+/// pass, then M = Lᵀ D L factorised from the last coordinate to the first and the solve, both
+/// skipping M's structural zeros. In the tree's order (parents first, the base's six first)
+/// eliminating from the leaves creates no fill-in: row k couples only k's ancestors, which are
+/// coupled among themselves (Featherstone's LTDL, RBDA §6.5). A humanoid's M is mostly zeros
+/// between its limbs, and the dense LDLᵀ from the base down would fill them all.
+pub fn sparse_forward_dynamics_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let n = d.dof;
+    let mut ids = Vec::new();
+    let mut names = Vec::new();
+    // h[i][j], j ≤ i: the current name of the working entry, None where it is zero.
+    let mut h: Vec<Vec<Option<Ident>>> = vec![vec![None; n]; n];
+    for i in 0..n {
+        for j in 0..=i {
+            if !d.graph.is_zero(d.mass[i][j]) {
+                ids.push(d.mass[i][j]);
+                names.push(m(i, j));
+                h[i][j] = Some(m(i, j));
+            }
+        }
+    }
+    ids.extend(&d.bias);
+    names.extend((0..n).map(|i| format_ident!("h_{}", i)));
+    let values = arith_body(&d.graph, &Out::vector(&ids), rt, Lanes::One);
+    let mut out = quote!(let [#(#names),*] = { #values };);
+    // l[k][i] (i < k): L's entries, None where zero.
+    let mut l: Vec<Vec<Option<Ident>>> = vec![vec![None; n]; n];
+    for k in (0..n).rev() {
+        let hkk = h[k][k].clone().expect("M's diagonal is not zero");
+        let dk = dinv(k);
+        out.extend(quote!(let #dk = 1.0 / #hkk;));
+        let row: Vec<(usize, Ident)> = (0..k)
+            .filter_map(|i| h[k][i].clone().map(|x| (i, x)))
+            .collect();
+        for &(i, ref hki) in &row {
+            // H_ij −= H_ki H_kj / H_kk for j ≤ i: with a = H_ki / H_kk, H_ij −= a H_kj.
+            let a = format_ident!("a_{}_{}", k, i);
+            out.extend(quote!(let #a = #hki * #dk;));
+            for (j, hkj) in row.iter().filter(|(j, _)| *j <= i) {
+                let name = format_ident!("w_{}_{}_{}", k, i, j);
+                let value = match &h[i][*j] {
+                    Some(prev) => quote!(#prev - #a * #hkj),
+                    None => quote!(-(#a * #hkj)),
+                };
+                out.extend(quote!(let #name = #value;));
+                h[i][*j] = Some(name);
+            }
+            l[k][i] = Some(a);
+        }
+    }
+    // Lᵀ y = τ − h from the last entry up, D z = y, L x = z from the first down.
+    for i in (0..n).rev() {
+        let (yi, bi) = (format_ident!("y_{}", i), format_ident!("h_{}", i));
+        let terms: Vec<TokenStream> = (i + 1..n)
+            .filter_map(|k| l[k][i].as_ref().map(|lki| (k, lki)))
+            .map(|(k, lki)| {
+                let yk = format_ident!("y_{}", k);
+                quote!(#lki * #yk)
+            })
+            .collect();
+        let r = minus_sum(quote!(tau[#i] - #bi), terms);
+        out.extend(quote!(let #yi = #r;));
+    }
+    for i in 0..n {
+        let (xi, yi, di) = (format_ident!("x_{}", i), format_ident!("y_{}", i), dinv(i));
+        let terms: Vec<TokenStream> = (0..i)
+            .filter_map(|j| l[i][j].as_ref().map(|lij| (j, lij)))
+            .map(|(j, lij)| {
+                let xj = format_ident!("x_{}", j);
+                quote!(#lij * #xj)
+            })
+            .collect();
+        let x = minus_sum(quote!(#yi * #di), terms);
+        out.extend(quote!(let #xi = #x;));
+    }
+    let xs = (0..n).map(|i| format_ident!("x_{}", i));
+    quote! {
+        #out
+        [#(#xs),*]
+    }
+}

@@ -68,11 +68,7 @@ pub fn derive(model: &Model) -> Derivation {
     let q = kinematics::body_values(&mut cx, model, |c| Var::Q(c + BASE_NQ as u16), true);
     let transforms = kinematics::joint_transforms(&mut cx, model, &q);
     let rotation = base_rotation(&mut cx);
-    let tau_inputs = Inputs {
-        bilinear: false,
-        a: Var::Qdd,
-    };
-    let tau = rnea(&mut cx, model, &transforms, &rotation, &tau_inputs);
+    let tau = classical_tau(&mut cx, model, &transforms, &rotation);
     let bilinear = Inputs {
         bilinear: true,
         a: Var::A,
@@ -230,6 +226,37 @@ fn body_force(cx: &mut Ctx, th: &[Id], v: Sv, w: Sv, acc: Sv) -> Sv {
     let vw = motion_cross(cx, v, w);
     let ivw = inertia_times(cx, th, vw);
     sv_add(cx, f, ivw)
+}
+
+/// τ by the arms' Newton–Euler passes (classical accelerations, the wrench in parameter-times-
+/// coefficient form: about half the operations of the spatial pass), from the base's motion:
+/// ω, ω̇ and the classical acceleration a_lin + ω × v_lin − Rᵀ g of its origin, in base axes.
+fn classical_tau(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3) -> Vec<Id> {
+    let n = model.bodies.len();
+    let qd = kinematics::body_values(cx, model, |c| Var::Qd(c + BASE_NV as u16), false);
+    let qdd = kinematics::body_values(cx, model, |c| Var::Qdd(c + BASE_NV as u16), false);
+    let var3 =
+        |cx: &mut Ctx, f: fn(u16) -> Var, first: u16| [0, 1, 2].map(|i| cx.g.var(f(first + i)));
+    let (v, w) = (var3(cx, Var::Qd, 0), var3(cx, Var::Qd, 3));
+    let (a, wd) = (var3(cx, Var::Qdd, 0), var3(cx, Var::Qdd, 3));
+    let g = cx.vconst(model.gravity);
+    let g_base = cx.mat_t_vec(rot, g);
+    let minus_g = g_base.map(|x| cx.g.neg(x));
+    let w_x_v = cx.cross(w, v);
+    let t = cx.vadd(a, w_x_v);
+    let acc0 = cx.vadd(t, minus_g);
+    let motion = kinematics::forward_pass_from(cx, model, tf, &qd, &qdd, Some((w, wd, acc0)));
+    let (force, moment, _) = newton_euler::body_wrenches_from(cx, n, &motion, PARAMS_PER_BODY);
+    let base = kinematics::Motion {
+        omega: vec![w],
+        omega_dot: vec![wd],
+        acc: vec![acc0],
+    };
+    let (bf, bm, _) = newton_euler::body_wrenches_from(cx, 1, &base, 0);
+    let mut root = (bf[0], bm[0]);
+    let tau_body = newton_euler::backward_pass_into(cx, model, tf, force, moment, Some(&mut root));
+    let joints = newton_euler::project(cx.g, model, &tau_body);
+    root.0.into_iter().chain(root.1).chain(joints).collect()
 }
 
 /// M a + C(q, v) u + g for the `inputs`' variables: [base wrench (6); joint forces (n)].

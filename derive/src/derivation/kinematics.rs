@@ -77,17 +77,33 @@ pub(super) fn forward_pass(
     qd: &[Id],
     qdd: &[Id],
 ) -> Motion {
+    forward_pass_from(cx, model, transforms, qd, qdd, None)
+}
+
+/// [`forward_pass`] from a moving root: its (ω, ω̇, acceleration of its origin, gravity
+/// included) in its own axes; `None` is a fixed root under gravity.
+pub(super) fn forward_pass_from(
+    cx: &mut Ctx,
+    model: &Model,
+    transforms: &[(M3, V3)],
+    qd: &[Id],
+    qdd: &[Id],
+    root: Option<(V3, V3, V3)>,
+) -> Motion {
     let n = model.bodies.len();
     let zero = cx.g.zero();
     let z3 = [zero; 3];
-    let base_acc = cx.vconst(model.gravity.map(|x| -x));
+    let (w0, wd0, base_acc) = match root {
+        Some(r) => r,
+        None => (z3, z3, cx.vconst(model.gravity.map(|x| -x))),
+    };
     let mut omega = vec![z3; n];
     let mut omega_dot = vec![z3; n];
     let mut acc = vec![z3; n];
     for (i, body) in model.bodies.iter().enumerate() {
         let (w_p, wd_p, a_p) = match body.parent {
             Some(pi) => (omega[pi], omega_dot[pi], acc[pi]),
-            None => (z3, z3, base_acc),
+            None => (w0, wd0, base_acc),
         };
         let (r, pos) = transforms[i];
         let k = cx.vconst(body.axis);

@@ -14,6 +14,17 @@ pub(super) fn body_wrenches(
     n: usize,
     motion: &Motion,
 ) -> (Vec<V3>, Vec<V3>, Vec<[V3; 6]>) {
+    body_wrenches_from(cx, n, motion, 0)
+}
+
+/// [`body_wrenches`] with body i's parameters at θ[first + 10 i ..].
+#[allow(clippy::type_complexity)]
+pub(super) fn body_wrenches_from(
+    cx: &mut Ctx,
+    n: usize,
+    motion: &Motion,
+    first: usize,
+) -> (Vec<V3>, Vec<V3>, Vec<[V3; 6]>) {
     let var = |cx: &mut Ctx, f: fn(u16) -> Var, i: usize| cx.g.var(f(i as u16));
     let z3 = [cx.g.zero(); 3];
     let mut force = vec![z3; n];
@@ -21,7 +32,7 @@ pub(super) fn body_wrenches(
     let mut inertia_coeffs: Vec<[V3; 6]> = Vec::with_capacity(n);
     for i in 0..n {
         let th: Vec<Id> = (0..PARAMS_PER_BODY)
-            .map(|k| var(cx, Var::Theta, i * PARAMS_PER_BODY + k))
+            .map(|k| var(cx, Var::Theta, first + i * PARAMS_PER_BODY + k))
             .collect();
         let m = th[0];
         let h = [th[1], th[2], th[3]];
@@ -90,8 +101,21 @@ pub(super) fn backward_pass(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
+    force: Vec<V3>,
+    moment: Vec<V3>,
+) -> Vec<Id> {
+    backward_pass_into(cx, model, transforms, force, moment, None)
+}
+
+/// [`backward_pass`] that also adds what the root's children push into `root` (force, moment
+/// about its origin, its axes).
+pub(super) fn backward_pass_into(
+    cx: &mut Ctx,
+    model: &Model,
+    transforms: &[(M3, V3)],
     mut force: Vec<V3>,
     mut moment: Vec<V3>,
+    mut root: Option<&mut (V3, V3)>,
 ) -> Vec<Id> {
     let n = model.bodies.len();
     let zero = cx.g.zero();
@@ -103,15 +127,21 @@ pub(super) fn backward_pass(
             JointKind::Revolute => cx.dot(k, moment[i]),
             JointKind::Prismatic => cx.dot(k, force[i]),
         };
-        if let Some(pi) = body.parent {
-            let (r, pos) = transforms[i];
-            let f = cx.mat_vec(&r, force[i]);
-            let nm = cx.mat_vec(&r, moment[i]);
-            let p_x_f = cx.cross(pos, f);
-            let nm = cx.vadd(nm, p_x_f);
-            force[pi] = cx.vadd(force[pi], f);
-            moment[pi] = cx.vadd(moment[pi], nm);
+        if body.parent.is_none() && root.is_none() {
+            continue;
         }
+        let (r, pos) = transforms[i];
+        let f = cx.mat_vec(&r, force[i]);
+        let nm = cx.mat_vec(&r, moment[i]);
+        let p_x_f = cx.cross(pos, f);
+        let nm = cx.vadd(nm, p_x_f);
+        let (fp, np) = match (body.parent, root.as_deref_mut()) {
+            (Some(pi), _) => (&mut force[pi], &mut moment[pi]),
+            (None, Some((rf, rn))) => (rf, rn),
+            (None, None) => continue,
+        };
+        *fp = cx.vadd(*fp, f);
+        *np = cx.vadd(*np, nm);
     }
     tau_body
 }
