@@ -76,6 +76,10 @@ fn base_regressor_times_beta_is_tau() {
     };
     for f in files {
         let m = load(&f).unwrap();
+        // Base parameters are a fixed base's (a floating robot has none generated).
+        if m.floating {
+            continue;
+        }
         let d = derive(&m);
         let n = m.dof();
         for _ in 0..5 {

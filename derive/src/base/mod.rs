@@ -178,7 +178,8 @@ fn add_to_parent(model: &Model, j: usize, m: &Moved, lin: &mut [Lin]) {
 }
 
 /// The base parameters of `model` from its derivation: the rules from the leaves to the root,
-/// then the rank test on the columns they leave.
+/// then the rank test on the columns they leave. For a fixed base: the rules assume a root
+/// that does not move (the `symdyn-derive base` command refuses a floating robot).
 pub fn base_parameters(model: &Model, d: &Derivation) -> BaseParameters {
     let p = model.param_count();
     let mut lin: Vec<Lin> = (0..p)
