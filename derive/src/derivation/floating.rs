@@ -31,8 +31,8 @@ pub struct FloatingTerms {
     /// Σ m over the base and every body.
     pub total_mass: Id,
     /// The centroidal momentum matrix's parts, 3 × NV each: R M_lin, R M_ang and
-    /// R [h]× M_lin (h the base-axes first moment of the whole robot about the base origin),
-    /// so that A_G = [R M_lin; R M_ang − R [h]× M_lin / m].
+    /// R \[h\]× M_lin (h the base-axes first moment of the whole robot about the base origin),
+    /// so that A_G = \[R M_lin; R M_ang − R \[h\]× M_lin / m\].
     pub centroidal: [Vec<Vec<Id>>; 3],
     /// World pose of the base, then of every body.
     pub body_poses: Vec<(M3, V3)>,
