@@ -11,6 +11,9 @@ use symdyn::FloatingRobot;
 use crate::common::{rng, vector};
 
 symdyn::robot!(Floating3r, "tests/robots/floating_3r.toml");
+// A fixed-base URDF freed by the macro's `floating` (its root link, massless, carries the
+// column fixed to it).
+symdyn::robot!(FloatingRrbot, "generated/robots/rrbot.urdf", floating);
 
 /// A random state: a unit quaternion, joints within ±1.5, v and a within ±1.
 fn state<const NQ: usize, const NV: usize>(seed: u64) -> ([f64; NQ], [f64; NV], [f64; NV]) {
@@ -323,6 +326,7 @@ macro_rules! floating_tests {
 }
 
 floating_tests!(floating_3r, Floating3r);
+floating_tests!(rrbot_by_the_macro, FloatingRrbot);
 floating_tests!(solo12, symdyn_shipped::Solo12);
 floating_tests!(g1, symdyn_shipped::G1);
 floating_tests!(space_arm, symdyn_shipped::SpaceArm);
@@ -420,4 +424,28 @@ fn orbit_scenario_errors_name_the_field() {
         assert!(e.contains(field), "{field}: {e}");
         assert!(e.contains(':'), "{e}");
     }
+}
+
+/// A root link's inertia never matters on a fixed base (a warning), but a floating base moves:
+/// the same non-physical inertia is an error naming the file, the line and the field.
+#[test]
+fn a_floating_base_is_checked_as_a_body() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/robots/gripper.urdf");
+    let fixed = symdyn_derive::load(&path).expect("a fixed base only warns");
+    assert!(
+        fixed.warnings.iter().any(|w| w.contains("never moves")),
+        "{:?}",
+        fixed.warnings
+    );
+    let reading = symdyn_derive::Reading {
+        strict: false,
+        floating: true,
+    };
+    let e = symdyn_derive::load_as(&path, reading)
+        .expect_err("a floating base is a body")
+        .to_string();
+    assert!(
+        e.contains("gripper.urdf:8") && e.contains("`inertia`") && e.contains("base"),
+        "{e}"
+    );
 }
