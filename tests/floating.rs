@@ -398,6 +398,35 @@ fn orbit_scenario() {
             a < ctc / 3.0,
             "{adaptive}: rms error after the capture {a} vs CTC's {ctc}"
         );
+    } // The outputs: every sample of every run in the CSV, the metrics of each controller.
+    #[cfg(feature = "report")]
+    {
+        let dir = std::env::temp_dir().join("symdyn-orbit-report");
+        symdyn::report::orbit::write_orbit(&dir, &runs, s.payload.time).unwrap();
+        for f in [
+            "report.md",
+            "orbit_tracking.png",
+            "orbit_estimate.png",
+            "orbit_base.png",
+        ] {
+            assert!(dir.join(f).is_file(), "{f}");
+        }
+        let csv = std::fs::read_to_string(dir.join("orbit.csv")).unwrap();
+        let samples: usize = runs.iter().map(|r| r.t.len()).sum();
+        assert_eq!(csv.lines().count(), 1 + samples);
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap())
+                .unwrap();
+        for r in &runs {
+            let got = json[&r.controller]["rms_error_after"].as_f64().unwrap();
+            // JSON's decimal keeps 15 digits at least.
+            let want = r.metrics.rms_error_after;
+            assert!(
+                (got - want).abs() <= 1e-14 * want,
+                "{}: {got} vs {want}",
+                r.controller
+            );
+        }
     }
 }
 

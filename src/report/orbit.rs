@@ -1,5 +1,5 @@
-//! The orbit experiment's outputs: `orbit.csv`, `metrics.json`, and the tracking, base-drift
-//! and momentum figures (PNG and SVG), into one folder.
+//! The orbit experiment's outputs: `orbit.csv`, `metrics.json`, `report.md` and the tracking,
+//! estimate, base-drift and momentum figures (PNG and SVG), into one folder.
 
 use std::path::Path;
 
@@ -34,7 +34,41 @@ pub fn write_orbit(dir: &Path, runs: &[OrbitRun], capture: f64) -> Result<()> {
         let path = dir.join(stem);
         write(&fig, &path).map_err(|e| out_err(&path, e))?;
     }
-    Ok(())
+    let md = dir.join("report.md");
+    std::fs::write(&md, markdown(runs, capture)).map_err(|e| out_err(&md, e))
+}
+
+/// `report.md`: the metrics table and the figures.
+fn markdown(runs: &[OrbitRun], capture: f64) -> String {
+    let robot = runs.first().map_or("", |r| r.robot.as_str());
+    let mut out = format!(
+        "# {robot} in orbit\n\nThe arm tracks its joint path and captures the payload at t = {capture} s; \
+         nothing acts on the base. Errors are |e| over the joints.\n\n\
+         | controller | rms error before | rms error after | max error after | final error | base drift | base rotation | momentum drift | momentum added by the capture |\n\
+         |---|---|---|---|---|---|---|---|---|\n"
+    );
+    for r in runs {
+        let m = &r.metrics;
+        let deg = |x: f64| format!("{}°", crate::sig4(x.to_degrees()));
+        out += &format!(
+            "| {} | {} | {} | {} | {} | {} mm | {} | {} | {} |\n",
+            r.controller,
+            deg(m.rms_error_before),
+            deg(m.rms_error_after),
+            deg(m.max_error_after),
+            deg(m.final_error),
+            crate::sig4(1e3 * m.base_drift),
+            deg(m.base_rotation),
+            crate::sig4(m.momentum_drift),
+            crate::sig4(m.capture_momentum)
+        );
+        if let Some(why) = &r.diverged {
+            out += &format!("\n{} diverged: {why}\n", r.controller);
+        }
+    }
+    out += "\n![tracking](orbit_tracking.png)\n\n![estimate](orbit_estimate.png)\n\n\
+            ![base](orbit_base.png)\n\n![momentum](orbit_momentum.png)\n";
+    out
 }
 
 fn write_csv(path: &Path, runs: &[OrbitRun]) -> Result<()> {
@@ -146,8 +180,24 @@ fn figures(runs: &[OrbitRun], capture: f64) -> Vec<(&'static str, Figure)> {
         ],
         size: (900, 700),
     };
+    let adaptive: Vec<OrbitRun> = runs
+        .iter()
+        .filter(|r| r.mass_estimate.iter().any(|m| m.is_finite()))
+        .cloned()
+        .collect();
+    let estimate = Figure {
+        title: "The adaptive laws' estimate of the payload link's mass".into(),
+        panels: vec![panel(
+            &adaptive,
+            ("Estimated mass", "m̂ (kg)"),
+            capture,
+            &|r, k| r.mass_estimate[k],
+        )],
+        size: (900, 400),
+    };
     vec![
         ("orbit_tracking", tracking),
+        ("orbit_estimate", estimate),
         ("orbit_base", base),
         ("orbit_momentum", momentum),
     ]

@@ -66,7 +66,7 @@ pub fn orbit(scenario: &Path, out: &Path, json: bool) -> anyhow::Result<()> {
         );
     }
     println!(
-        "wrote orbit.csv, metrics.json and the figures to {}",
+        "wrote orbit.csv, metrics.json, report.md and the figures to {}",
         out.display()
     );
     for r in &runs {
