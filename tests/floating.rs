@@ -453,6 +453,23 @@ fn orbit_scenario_errors_name_the_field() {
         assert!(e.contains(field), "{field}: {e}");
         assert!(e.contains(':'), "{e}");
     }
+    // A frame the robot does not have: found when the run starts, still with its line.
+    let path = dir.join("frame.toml");
+    std::fs::write(
+        &path,
+        good.replacen("frame = \"ee\"", "frame = \"hand\"", 1),
+    )
+    .unwrap();
+    let s = OrbitScenario::load(&path).unwrap();
+    let e = symdyn::simulation::orbit::run_orbit(&symdyn_shipped::SpaceArm, &s, &path)
+        .expect_err("no frame `hand`")
+        .to_string();
+    let line = good.lines().position(|l| l.starts_with("frame =")).unwrap() + 1;
+    let at = format!("{}:{line}: field `payload.frame`", path.display());
+    assert!(
+        e.contains(&at) && e.contains("`hand`") && e.contains("ee"),
+        "{e}"
+    );
 }
 
 /// A root link's inertia never matters on a fixed base (a warning), but a floating base moves:

@@ -151,18 +151,10 @@ impl OrbitScenario {
 
     fn check(&self, path: &Path, text: &str) -> Result<()> {
         // The line of a field's key, for the message.
-        let line = |field: &str| {
-            let key = field.rsplit('.').next().unwrap_or(field);
-            text.lines().position(|l| {
-                l.trim_start()
-                    .strip_prefix(key)
-                    .is_some_and(|r| r.trim_start().starts_with('='))
-            })
-        };
         let bad = |field: &str, message: String| {
             Err(Error::Scenario {
                 path: path.to_owned(),
-                line: line(field).map(|l| l + 1),
+                line: field_line(text, field),
                 field: field.into(),
                 message,
             })
@@ -230,6 +222,18 @@ impl OrbitScenario {
                 .collect(),
         }
     }
+}
+
+/// The line (from 1) where a field's key is written, for messages: the first `key =` of the
+/// last segment of its path.
+fn field_line(text: &str, field: &str) -> Option<usize> {
+    let key = field.rsplit('.').next().unwrap_or(field);
+    let at = text.lines().position(|l| {
+        l.trim_start()
+            .strip_prefix(key)
+            .is_some_and(|r| r.trim_start().starts_with('='))
+    });
+    at.map(|l| l + 1)
 }
 
 /// One controller's run: samples every step, and its metrics.
@@ -356,9 +360,10 @@ pub fn run_orbit<R, const NQ: usize, const NV: usize, const P: usize>(
 where
     R: FloatingRobot<NQ, NV, P>,
 {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
     let bad = |field: &str, message: String| Error::Scenario {
         path: path.to_owned(),
-        line: None,
+        line: field_line(&text, field),
         field: field.into(),
         message,
     };
