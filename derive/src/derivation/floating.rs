@@ -1,11 +1,13 @@
 //! The floating base, as Pinocchio's free-flyer: the root link is a body of its own, with
 //! q = [x, y, z, qx, qy, qz, qw, joints] and v = [v_base, ω_base, q̇] in base axes.
 //!
-//! One spatial Newton–Euler pass in body frames, bilinear in two velocities, gives everything:
-//! M a + C(q, v) u + g. With u = v it is τ, whose first six entries are the wrench on the base
-//! (linear first). Its u-gradient is a C for which Ṁ − 2C is skew: per body the force is
-//! I (J a + J̇ u) + B(v_i) J u with B(v) = v×* I + I v×, skew, and B(v) v = v×* I v
-//! (Echeandia and Wensing, "Numerical methods to compute the Coriolis matrix", 2021).
+//! τ comes from the arms' Newton–Euler passes started from the base's motion (its first six
+//! entries are the wrench on the base, force first), M from the composite bodies carried on to
+//! the base. A spatial Newton–Euler pass in body frames, bilinear in two velocities, gives
+//! M a + C(q, v) u + g: its u-gradient is a C for which Ṁ − 2C is skew, since per body the force
+//! is I (J a + J̇ u) + B(v_i) J u with B(v) = v×* I + I v×, skew, and B(v) v = v×* I v
+//! (Echeandia and Wensing, "Numerical methods to compute the Coriolis matrix", 2021); its
+//! θ-gradient is Y_sl.
 
 use super::ctx::Ctx;
 use super::{kinematics, newton_euler, regressor, Derivation, M3, V3};
@@ -42,38 +44,16 @@ pub struct FloatingTerms {
     pub jacobians: Vec<(String, Option<Vec<Vec<Id>>>)>,
 }
 
-/// The inputs of the pass besides q: the velocity v (`Qd`), the velocity u that C multiplies
-/// and the acceleration a. τ is u = v, a = `Qdd`; M a + C u + g is u = `V`, a = `A`.
-struct Inputs {
-    /// u is `V` rather than v itself.
-    bilinear: bool,
-    a: fn(u16) -> Var,
-}
-
-impl Inputs {
-    fn u(&self) -> fn(u16) -> Var {
-        if self.bilinear {
-            Var::V
-        } else {
-            Var::Qd
-        }
-    }
-}
-
 /// Derives the floating-base dynamics of `model` (`model.floating`).
 pub fn derive(model: &Model) -> Derivation {
-    let (n, nv, p) = (model.dof(), model.dof() + BASE_NV, model.param_count());
+    let (nv, p) = (model.dof() + BASE_NV, model.param_count());
     let mut graph = Graph::new();
     let mut cx = Ctx { g: &mut graph };
     let q = kinematics::body_values(&mut cx, model, |c| Var::Q(c + BASE_NQ as u16), true);
     let transforms = kinematics::joint_transforms(&mut cx, model, &q);
     let rotation = base_rotation(&mut cx);
     let tau = classical_tau(&mut cx, model, &transforms, &rotation);
-    let bilinear = Inputs {
-        bilinear: true,
-        a: Var::A,
-    };
-    let m_c_g = rnea(&mut cx, model, &transforms, &rotation, &bilinear);
+    let m_c_g = bilinear_rnea(&mut cx, model, &transforms, &rotation);
     let zero = graph.zero();
     let gravity = graph.substitute(&tau, |v| {
         matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
@@ -108,15 +88,6 @@ pub fn derive(model: &Model) -> Derivation {
         frame_poses: frame_relative,
         frames: Vec::new(),
         floating: Some(terms),
-    }
-    .with_joints(n)
-}
-
-impl Derivation {
-    /// Checks the sizes a floating derivation must have (a bug here is the generator's).
-    fn with_joints(self, n: usize) -> Self {
-        debug_assert_eq!(self.tau.len(), n + BASE_NV);
-        self
     }
 }
 
@@ -214,15 +185,12 @@ fn params(cx: &mut Ctx, body: Option<usize>) -> Vec<Id> {
         .collect()
 }
 
-/// The body force I acc + v ×* (I w) + I (v × w); with w = v the last term is zero.
+/// The body force I acc + v ×* (I w) + I (v × w), B(v) w with B(v) = v×* I + I v×.
 fn body_force(cx: &mut Ctx, th: &[Id], v: Sv, w: Sv, acc: Sv) -> Sv {
     let ia = inertia_times(cx, th, acc);
     let iw = inertia_times(cx, th, w);
     let gyro = force_cross(cx, v, iw);
     let f = sv_add(cx, ia, gyro);
-    if v == w {
-        return f;
-    }
     let vw = motion_cross(cx, v, w);
     let ivw = inertia_times(cx, th, vw);
     sv_add(cx, f, ivw)
@@ -259,14 +227,14 @@ fn classical_tau(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3) -> Vec<
     root.0.into_iter().chain(root.1).chain(joints).collect()
 }
 
-/// M a + C(q, v) u + g for the `inputs`' variables: [base wrench (6); joint forces (n)].
-fn rnea(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3, inputs: &Inputs) -> Vec<Id> {
+/// M a + C(q, v) u + g with v = `Qd`, u = `V`, a = `A`: [base wrench (6); joint forces (n)].
+fn bilinear_rnea(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3) -> Vec<Id> {
     let n = model.bodies.len();
     let base = |cx: &mut Ctx, f: fn(u16) -> Var| -> Sv {
         let [a, b, c, d, e, g] = [0, 1, 2, 3, 4, 5].map(|i| cx.g.var(f(i)));
         ([a, b, c], [d, e, g])
     };
-    let (v0, w0, a0) = (base(cx, Var::Qd), base(cx, inputs.u()), base(cx, inputs.a));
+    let (v0, w0, a0) = (base(cx, Var::Qd), base(cx, Var::V), base(cx, Var::A));
     // Gravity is an upward acceleration of the base: a − Rᵀ g in base axes.
     let g = cx.vconst(model.gravity);
     let g_base = cx.mat_t_vec(rot, g);
@@ -283,11 +251,7 @@ fn rnea(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3, inputs: &Inputs)
             })
             .collect()
     };
-    let (jv, ju, ja) = (
-        rates(cx, Var::Qd),
-        rates(cx, inputs.u()),
-        rates(cx, inputs.a),
-    );
+    let (jv, ju, ja) = (rates(cx, Var::Qd), rates(cx, Var::V), rates(cx, Var::A));
     let mut motion: Vec<(Sv, Sv, Sv)> = Vec::with_capacity(n);
     let mut force: Vec<Sv> = Vec::with_capacity(n);
     for (i, body) in model.bodies.iter().enumerate() {
@@ -302,12 +266,8 @@ fn rnea(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3, inputs: &Inputs)
         );
         let sv = joint_motion(cx, body.kind, body.axis, jv[i]);
         let v = sv_add(cx, xv, sv);
-        let w = if !inputs.bilinear {
-            v
-        } else {
-            let su = joint_motion(cx, body.kind, body.axis, ju[i]);
-            sv_add(cx, xw, su)
-        };
+        let su = joint_motion(cx, body.kind, body.axis, ju[i]);
+        let w = sv_add(cx, xw, su);
         let sa = joint_motion(cx, body.kind, body.axis, ja[i]);
         let coupling = motion_cross(cx, w, sv);
         let t = sv_add(cx, xa, sa);
