@@ -65,8 +65,25 @@ pub fn free_base_acceleration<R, const NQ: usize, const NV: usize, const P: usiz
 where
     R: FloatingRobot<NQ, NV, P>,
 {
-    let m = robot.mass_matrix(q, theta);
-    let h = robot.inverse_dynamics(q, v, &[0.0; NV], theta);
+    let (m, h) = (robot.mass_matrix(q, theta), bias(robot, q, v, theta));
+    free_base(&m, &h, qdd)
+}
+
+/// h = C v + g: τ at a = 0.
+fn bias<R, const NQ: usize, const NV: usize, const P: usize>(
+    robot: &R,
+    q: &[f64; NQ],
+    v: &[f64; NV],
+    theta: &[f64; P],
+) -> [f64; NV]
+where
+    R: FloatingRobot<NQ, NV, P>,
+{
+    robot.inverse_dynamics(q, v, &[0.0; NV], theta)
+}
+
+/// [a_b; q̈] with M_bb a_b = −(M_bj q̈ + h_b) (see [`free_base_acceleration`]).
+fn free_base<const NV: usize>(m: &[[f64; NV]; NV], h: &[f64; NV], qdd: &[f64]) -> [f64; NV] {
     let r: [f64; 6] = std::array::from_fn(|i| {
         -(h[i]
             + (0..qdd.len())
@@ -123,6 +140,24 @@ impl<const P: usize> Estimate<P> {
     }
 }
 
+/// q̈* = q̈_d + K_d ė + K_p e.
+fn computed_acceleration(
+    t: &JointTarget,
+    e: &[f64],
+    ed: &[f64],
+    kp: &[f64],
+    kd: &[f64],
+) -> Vec<f64> {
+    (0..e.len())
+        .map(|i| t.qdd[i] + kd[i] * ed[i] + kp[i] * e[i])
+        .collect()
+}
+
+/// s = ė + Λ e.
+fn filtered_error(e: &[f64], ed: &[f64], lambda: &[f64]) -> Vec<f64> {
+    (0..e.len()).map(|i| ed[i] + lambda[i] * e[i]).collect()
+}
+
 /// Computed-torque control with a fixed model θ̂: q̈* = q̈_d + K_d ė + K_p e, the base's
 /// acceleration from the model, τ = the joint rows of τ(q, v, [a_b; q̈*]; θ̂).
 pub struct FloatingCtc<R, const P: usize> {
@@ -154,12 +189,17 @@ where
         _: f64,
     ) -> [f64; NV] {
         let (e, ed) = errors(q, v, t);
-        let qdd: Vec<f64> = (0..e.len())
-            .map(|i| t.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i])
-            .collect();
-        let a = free_base_acceleration(&self.robot, q, v, &qdd, &self.theta);
-        let mut tau = self.robot.inverse_dynamics(q, v, &a, &self.theta);
-        tau[..BASE_NV].fill(0.0);
+        let qdd = computed_acceleration(t, &e, &ed, &self.kp, &self.kd);
+        // M and h give both the base's acceleration and the joints' rows of M a + h.
+        let (m, h) = (
+            self.robot.mass_matrix(q, &self.theta),
+            bias(&self.robot, q, v, &self.theta),
+        );
+        let a = free_base(&m, &h, &qdd);
+        let mut tau = [0.0; NV];
+        for i in BASE_NV..NV {
+            tau[i] = h[i] + (0..NV).map(|k| m[i][k] * a[k]).sum::<f64>();
+        }
         tau
     }
 }
@@ -197,11 +237,8 @@ where
         dt: f64,
     ) -> [f64; NV] {
         let (e, ed) = errors(q, v, t);
-        let n = e.len();
-        let qdd: Vec<f64> = (0..n)
-            .map(|i| t.qdd[i] + self.kd[i] * ed[i] + self.kp[i] * e[i])
-            .collect();
-        let s: Vec<f64> = (0..n).map(|i| ed[i] + self.lambda[i] * e[i]).collect();
+        let qdd = computed_acceleration(t, &e, &ed, &self.kp, &self.kd);
+        let s = filtered_error(&e, &ed, &self.lambda);
         let a = free_base_acceleration(&self.robot, q, v, &qdd, &self.estimate.theta);
         let y = self.robot.regressor(q, v, &a);
         self.estimate.step(&y, &s, dt)
@@ -263,7 +300,7 @@ where
             v_r[i + BASE_NV] = t.qd[i] + self.lambda[i] * e[i];
             a_r[i + BASE_NV] = t.qdd[i] + self.lambda[i] * ed[i];
         }
-        let s: Vec<f64> = (0..n).map(|i| ed[i] + self.lambda[i] * e[i]).collect();
+        let s = filtered_error(&e, &ed, &self.lambda);
         let y = self.robot.regressor_sl(q, v, &v_r, &a_r);
         let mut tau = self.estimate.step(&y, &s, dt);
         for i in 0..n {

@@ -19,11 +19,7 @@ pub(super) fn floating_items(
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
-    let source = model
-        .source
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let source = source_name(model);
     let doc = format!(
         " `{}`: a floating base and {} joints (NQ = {}, NV = {}), {} inertial parameters, generated from `{source}`.",
         model.name,

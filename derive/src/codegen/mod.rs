@@ -62,11 +62,7 @@ pub fn robot_items(
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
-    let source = model
-        .source
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let source = source_name(model);
     let names: Vec<&str> = options.functions().iter().map(|f| f.name()).collect();
     let doc = format!(
         " `{}`: {n} joints, {p} inertial parameters, generated from `{source}` with `{}`.",
@@ -110,6 +106,15 @@ pub fn robot_items(
 
         #(#traits)*
     }
+}
+
+/// The description's file name, for `SOURCE` and the type's doc.
+fn source_name(model: &Model) -> String {
+    model
+        .source
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// The functions of the type itself: the pose arrays and the nominal forms.
