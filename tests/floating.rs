@@ -297,6 +297,47 @@ fn conserves_momentum<
     assert!(r0.iter().flatten().all(|x| x.is_finite()));
 }
 
+/// The AVX2 and the portable variants agree on τ, M and the forward dynamics. Where a robot has
+/// isomorphic limbs (Solo 12's legs, the G1's legs and arms) these compute them in four lanes,
+/// in one AVX register or two SSE2 ones, products fused or not: each must be the graph's value
+/// to rounding (1e-12 relative; the forward dynamics solves with M, 1e-10), and the portable τ
+/// must match the reference as the AVX2 one does.
+fn variants_agree<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
+    r: &R,
+) {
+    let _only = crate::common::switch_variants();
+    let theta = r.nominal_params();
+    let run = || -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        (0..8)
+            .map(|seed| {
+                let (q, v, a) = state::<NQ, NV>(seed);
+                let tau = r.inverse_dynamics(&q, &v, &a, &theta).to_vec();
+                let m = r
+                    .mass_matrix(&q, &theta)
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .collect();
+                let fd = r.forward_dynamics(&q, &v, &tau.clone().try_into().unwrap(), &theta);
+                (tau, m, fd.to_vec())
+            })
+            .collect()
+    };
+    let fast = run();
+    symdyn::allow_avx2(false);
+    let portable = run();
+    let (q, v, a) = state::<NQ, NV>(3);
+    let tau = r.inverse_dynamics(&q, &v, &a, &theta);
+    symdyn::allow_avx2(true);
+    let want = reference::rnea_floating(r.bodies(), r.gravity_vector(), &q, &v, &a, &theta);
+    close(&tau, &want, 1e-11, "portable τ against the reference");
+    for ((t1, m1, f1), (t2, m2, f2)) in fast.iter().zip(&portable) {
+        close(t2, t1, 1e-12, "portable τ against AVX2");
+        close(m2, m1, 1e-12, "portable M against AVX2");
+        close(f2, f1, 1e-10, "portable forward dynamics against AVX2");
+    }
+}
+
 macro_rules! floating_tests {
     ($module:ident, $ty:ty) => {
         mod $module {
@@ -316,6 +357,10 @@ macro_rules! floating_tests {
             #[test]
             fn frames_com_and_centroidal_momentum() {
                 kinematics(&<$ty>::default());
+            }
+            #[test]
+            fn variants_agree_on_tau_m_and_forward_dynamics() {
+                variants_agree(&<$ty>::default());
             }
             #[test]
             fn momentum_is_conserved_in_zero_gravity() {

@@ -7,14 +7,18 @@
 //! because in bodies of several thousand operations LLVM's SLP vectoriser gave up on plain
 //! arrays and computed most lanes one by one (measured: the Panda's ∂τ ran 1.8 µs, not faster
 //! than one scalar pass per direction).
+//!
+//! The same four lanes carry the isomorphic limbs of a floating robot (a quadruped's four legs,
+//! a humanoid's two arms): one body computes their values lane by lane, so there lanes also
+//! multiply each other.
 
 use core::ops::{Add, Mul, Neg, Sub};
 
 use crate::fused::{Arith, MulAdd, Split};
 use crate::x8::Lanes;
 
-/// A value of four lanes with the arithmetic of tangents: sums, differences, negation and
-/// products with f64 (tangents are linear in the seeds, so never with each other).
+/// A value of four lanes: sums, differences, negation, and products with f64 and lane by lane
+/// (tangents are linear in the seeds and never multiply each other; limbs in lanes do).
 ///
 /// A tangent type is also its variant's [`Arith`]: [`Avx4`] fuses a·b + c, the portable ones do
 /// not.
@@ -24,8 +28,10 @@ pub trait Tangent:
     + Sub<Output = Self>
     + Neg<Output = Self>
     + Mul<f64, Output = Self>
+    + Mul<Output = Self>
     + Arith
     + MulAdd<f64, Self, Output = Self>
+    + MulAdd<Self, Self, Output = Self>
 {
     /// The seeds e_0 .. e_3.
     ///
@@ -37,6 +43,11 @@ pub trait Tangent:
     /// # Safety
     /// As for [`units`](Self::units).
     unsafe fn splat(x: f64) -> Self;
+    /// The lanes of `a`.
+    ///
+    /// # Safety
+    /// As for [`units`](Self::units).
+    unsafe fn from_array(a: [f64; 4]) -> Self;
     /// The four lanes.
     fn to_array(self) -> [f64; 4];
 }
@@ -50,6 +61,11 @@ impl Tangent for Lanes<4> {
     #[inline(always)]
     unsafe fn splat(x: f64) -> Self {
         Lanes::from(x)
+    }
+
+    #[inline(always)]
+    unsafe fn from_array(a: [f64; 4]) -> Self {
+        Lanes::new(a)
     }
 
     #[inline(always)]
@@ -141,6 +157,7 @@ mod sse {
     }
     lanewise!(Add, add, _mm_add_pd);
     lanewise!(Sub, sub, _mm_sub_pd);
+    lanewise!(Mul, mul, _mm_mul_pd);
 
     impl Neg for Sse4 {
         type Output = Self;
@@ -187,6 +204,21 @@ mod sse {
         }
     }
 
+    impl MulAdd<Sse4, Sse4> for Sse4 {
+        type Output = Sse4;
+        /// Lane by lane (never on a hot path: the portable variants split).
+        #[inline(always)]
+        fn fused(self, b: Sse4, c: Sse4) -> Sse4 {
+            let (x, y, z) = (self.to_array(), b.to_array(), c.to_array());
+            let r: [f64; 4] = core::array::from_fn(|i| crate::fused::fma(x[i], y[i], z[i]));
+            unsafe { Sse4(_mm_loadu_pd(r.as_ptr()), _mm_loadu_pd(r[2..].as_ptr())) }
+        }
+        #[inline(always)]
+        fn split(self, b: Sse4, c: Sse4) -> Sse4 {
+            self * b + c
+        }
+    }
+
     impl super::Tangent for Sse4 {
         #[inline(always)]
         unsafe fn units() -> [Self; 4] {
@@ -199,6 +231,11 @@ mod sse {
         #[inline(always)]
         unsafe fn splat(x: f64) -> Self {
             unsafe { Sse4(_mm_set1_pd(x), _mm_set1_pd(x)) }
+        }
+
+        #[inline(always)]
+        unsafe fn from_array(a: [f64; 4]) -> Self {
+            unsafe { Sse4(_mm_loadu_pd(a.as_ptr()), _mm_loadu_pd(a[2..].as_ptr())) }
         }
 
         #[inline(always)]
@@ -259,6 +296,14 @@ mod avx {
         }
     }
 
+    impl Mul for Avx4 {
+        type Output = Self;
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            unsafe { Avx4(_mm256_mul_pd(self.0, o.0)) }
+        }
+    }
+
     impl Mul<f64> for Avx4 {
         type Output = Self;
         #[inline(always)]
@@ -286,6 +331,18 @@ mod avx {
         }
     }
 
+    impl MulAdd<Avx4, Avx4> for Avx4 {
+        type Output = Avx4;
+        #[inline(always)]
+        fn fused(self, b: Avx4, c: Avx4) -> Avx4 {
+            unsafe { Avx4(_mm256_fmadd_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn split(self, b: Avx4, c: Avx4) -> Avx4 {
+            self * b + c
+        }
+    }
+
     impl super::Tangent for Avx4 {
         #[inline(always)]
         unsafe fn units() -> [Self; 4] {
@@ -296,6 +353,11 @@ mod avx {
         #[inline(always)]
         unsafe fn splat(x: f64) -> Self {
             unsafe { Avx4(_mm256_set1_pd(x)) }
+        }
+
+        #[inline(always)]
+        unsafe fn from_array(a: [f64; 4]) -> Self {
+            unsafe { Avx4(_mm256_loadu_pd(a.as_ptr())) }
         }
 
         #[inline(always)]

@@ -37,7 +37,7 @@ pub(super) fn floating_items(
         avx512: false,
     };
     let consts = constants(model, &source, rt);
-    let functions = functions(d, f, &dispatch);
+    let functions = functions(model, d, f, &dispatch);
     quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -67,13 +67,25 @@ pub(super) fn floating_items(
 }
 
 /// The bodies of the floating set's functions.
-fn functions(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStream {
+fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStream {
     let rt = dispatch.rt;
     let (nv, p) = (
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
     let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
+    // The isomorphic limbs (legs, arms) four lanes at a time where the functions' cost is.
+    let first = crate::derivation::BASE_NV;
+    let families = lanes::limb_families(model, first);
+    let pushed = |k: usize| lanes::pushed_seeds(model, first, &families, &f.pushed[k]);
+    let in_lanes = |out: &Out, seeds: Vec<Vec<Id>>| schedule::lanes_body(&d.graph, out, rt, &seeds);
+    let mut mass_seeds = lanes::matrix_seeds(&families, &d.mass);
+    mass_seeds.extend(lanes::pushed_seeds(model, first, &families, &f.added));
+    let mut fd_seeds = mass_seeds.clone();
+    fd_seeds.extend(lanes::vector_seeds(&families, &d.bias));
+    fd_seeds.extend(pushed(1));
+    let mut tau_seeds = lanes::vector_seeds(&families, &d.tau);
+    tau_seeds.extend(pushed(0));
     let vector = quote!([f64; #nv]);
     let matrix = quote!([[f64; #nv]; #nv]);
     let mut items = TokenStream::new();
@@ -82,13 +94,13 @@ fn functions(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStr
             "inverse_dynamics",
             &["q", "qd", "qdd", "theta"][..],
             vector.clone(),
-            body(&Out::vector(&d.tau)),
+            in_lanes(&Out::vector(&d.tau), tau_seeds),
         ),
         (
             "mass_matrix",
             &["q", "theta"][..],
             matrix.clone(),
-            body(&Out::matrix(&d.mass)),
+            in_lanes(&Out::matrix(&d.mass), mass_seeds),
         ),
         (
             "coriolis_matrix",
@@ -118,7 +130,7 @@ fn functions(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStr
             "forward_dynamics",
             &["q", "qd", "tau", "theta"][..],
             vector,
-            solve::sparse_forward_dynamics_body(d, rt),
+            solve::sparse_forward_dynamics_body(d, rt, &fd_seeds),
         ),
     ];
     for (name, args, ret, b) in fns {

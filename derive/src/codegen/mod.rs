@@ -6,6 +6,7 @@ mod batched;
 mod dispatch;
 mod emit;
 mod floating;
+mod lanes;
 mod schedule;
 mod solve;
 

@@ -264,7 +264,11 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
 /// eliminating from the leaves creates no fill-in: row k couples only k's ancestors, which are
 /// coupled among themselves (Featherstone's LTDL, RBDA §6.5). A humanoid's M is mostly zeros
 /// between its limbs, and the dense LDLᵀ from the base down would fill them all.
-pub fn sparse_forward_dynamics_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
+pub fn sparse_forward_dynamics_body(
+    d: &Derivation,
+    rt: &TokenStream,
+    seeds: &[Vec<crate::expr::Id>],
+) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
     let mut names = Vec::new();
@@ -281,7 +285,7 @@ pub fn sparse_forward_dynamics_body(d: &Derivation, rt: &TokenStream) -> TokenSt
     }
     ids.extend(&d.bias);
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
-    let values = arith_body(&d.graph, &Out::vector(&ids), rt, Lanes::One);
+    let values = super::schedule::lanes_body(&d.graph, &Out::vector(&ids), rt, seeds);
     let mut out = quote!(let [#(#names),*] = { #values };);
     // l[k][i] (i < k): L's entries, None where zero.
     let mut l: Vec<Vec<Option<Ident>>> = vec![vec![None; n]; n];

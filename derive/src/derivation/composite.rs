@@ -34,7 +34,7 @@ pub(super) fn floating_mass_matrix(
     model: &Model,
     transforms: &[(M3, V3)],
     q: &[Id],
-) -> Vec<Vec<Id>> {
+) -> (Vec<Vec<Id>>, Vec<[Id; 9]>) {
     let theta: Vec<Id> = (0..model.param_count())
         .map(|k| graph.var(Var::Theta(k as u16)))
         .collect();
@@ -47,9 +47,11 @@ pub(super) fn floating_mass_matrix(
         [t(1), t(2), t(3)],
         [[t(4), t(5), t(7)], [t(5), t(6), t(8)], [t(7), t(8), t(9)]],
     );
+    let zero = cx.g.zero();
+    let mut added = vec![[zero; 9]; model.bodies.len()];
     for (c, body) in model.bodies.iter().enumerate() {
         if body.parent.is_none() {
-            add_child(
+            added[c] = add_child(
                 &mut cx,
                 body,
                 q[c],
@@ -101,7 +103,7 @@ pub(super) fn floating_mass_matrix(
     for i in 0..n {
         out[6 + i][6..].copy_from_slice(&joints[i]);
     }
-    out
+    (out, added)
 }
 
 /// Composite parameters (mass, first moment, inertia about the body origin) of every subtree,
@@ -130,7 +132,7 @@ fn composite_bodies(
         };
         let child = (mc[c], hc[c], ic[c]);
         let mut parent = (mc[p], hc[p], ic[p]);
-        add_child(
+        let _ = add_child(
             cx,
             &model.bodies[c],
             q[c],
@@ -147,7 +149,8 @@ fn composite_bodies(
 pub(super) type Composite = (Id, V3, M3);
 
 /// Adds the composite `child` of body `body` (joint value `q`, transform `(r, pos)` in its
-/// parent) to its parent's composite.
+/// parent) to its parent's composite, and returns what it adds: the first moment, then the
+/// inertia's upper triangle (xx, xy, xz, yy, yz, zz), in the parent's axes about its origin.
 pub(super) fn add_child(
     cx: &mut Ctx,
     body: &crate::model::Body,
@@ -155,8 +158,11 @@ pub(super) fn add_child(
     (r, pos): &(M3, V3),
     (m, hc, ic): Composite,
     parent: &mut Composite,
-) {
+) -> [Id; 9] {
     let (r, pos) = (*r, *pos);
+    let zero = cx.g.zero();
+    let mut added = [zero; 9];
+    let mut k = 3;
     // First moment about the child origin, in the parent frame, and the rotated inertia.
     let hr = cx.mat_vec(&r, hc);
     let irot = rotate_inertia(cx, body, q, &r, &ic);
@@ -183,6 +189,8 @@ pub(super) fn add_child(
         for b in a..3 {
             let sft = shift(cx, a, b);
             let v = cx.g.add(irot[a][b], sft);
+            added[k] = v;
+            k += 1;
             let v = cx.g.add(parent.2[a][b], v);
             parent.2[a][b] = v;
             parent.2[b][a] = v;
@@ -190,6 +198,8 @@ pub(super) fn add_child(
     }
     parent.0 = cx.g.add(parent.0, m);
     parent.1 = cx.vadd(parent.1, h_total);
+    added[..3].copy_from_slice(&h_total);
+    added
 }
 
 /// The mass matrix of the body joints: column i is joint i's unit-acceleration wrench on its

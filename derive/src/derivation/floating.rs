@@ -42,6 +42,14 @@ pub struct FloatingTerms {
     /// LOCAL_WORLD_ALIGNED) of every frame of [`super::frame_targets`], `None` for one not
     /// asked for; empty until [`Derivation::add_frames`].
     pub jacobians: Vec<(String, Option<Vec<Vec<Id>>>)>,
+    /// What each body pushes into its parent in τ, then in the bias τ(q, v, 0): force, then
+    /// moment about the parent's origin, in the parent's axes. The code generator computes a
+    /// family of isomorphic limbs' pushes in lanes, as it does their joints' terms.
+    pub pushed: [Vec<[Id; 6]>; 2],
+    /// What each child of the base adds to the whole robot's composite inertia in M's base
+    /// block (first moment, then the inertia's upper triangle; zeros for the other bodies),
+    /// which isomorphic limbs also compute in lanes.
+    pub added: Vec<[Id; 9]>,
 }
 
 /// Derives the floating-base dynamics of `model` (`model.floating`).
@@ -52,20 +60,25 @@ pub fn derive(model: &Model) -> Derivation {
     let q = kinematics::body_values(&mut cx, model, |c| Var::Q(c + BASE_NQ as u16), true);
     let transforms = kinematics::joint_transforms(&mut cx, model, &q);
     let rotation = base_rotation(&mut cx);
-    let tau = classical_tau(&mut cx, model, &transforms, &rotation);
+    let (tau, pushed) = classical_tau(&mut cx, model, &transforms, &rotation);
     let m_c_g = bilinear_rnea(&mut cx, model, &transforms, &rotation);
     let zero = graph.zero();
     let gravity = graph.substitute(&tau, |v| {
         matches!(v, Var::Qd(_) | Var::Qdd(_)).then_some(zero)
     });
-    let mass = super::composite::floating_mass_matrix(&mut graph, model, &transforms, &q);
+    let (mass, added) = super::composite::floating_mass_matrix(&mut graph, model, &transforms, &q);
     let coriolis = columns(&mut graph, &m_c_g, nv, Var::V);
     let regressor = regressor::theta_jacobian(&mut graph, &tau, p, |_| true);
     let regressor_sl = regressor::theta_jacobian(&mut graph, &m_c_g, p, |_| true);
     let bias = graph.substitute(&tau, |v| matches!(v, Var::Qdd(_)).then_some(zero));
+    let flat: Vec<Id> = pushed.iter().flatten().copied().collect();
+    let flat_bias = graph.substitute(&flat, |v| matches!(v, Var::Qdd(_)).then_some(zero));
     let mut cx = Ctx { g: &mut graph };
     let (relative, frame_relative) = kinematics::poses(&mut cx, model, &transforms);
-    let terms = floating_terms(&mut cx, model, &rotation, &relative, &mass);
+    let mut terms = floating_terms(&mut cx, model, &rotation, &relative, &mass);
+    let six = |v: &[Id]| v.chunks(6).map(|c| std::array::from_fn(|i| c[i])).collect();
+    terms.pushed = [six(&flat), six(&flat_bias)];
+    terms.added = added;
     Derivation {
         graph,
         dof: nv,
@@ -199,7 +212,12 @@ fn body_force(cx: &mut Ctx, th: &[Id], v: Sv, w: Sv, acc: Sv) -> Sv {
 /// τ by the arms' Newton–Euler passes (classical accelerations, the wrench in parameter-times-
 /// coefficient form: about half the operations of the spatial pass), from the base's motion:
 /// ω, ω̇ and the classical acceleration a_lin + ω × v_lin − Rᵀ g of its origin, in base axes.
-fn classical_tau(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3) -> Vec<Id> {
+fn classical_tau(
+    cx: &mut Ctx,
+    model: &Model,
+    tf: &[(M3, V3)],
+    rot: &M3,
+) -> (Vec<Id>, Vec<[Id; 6]>) {
     let n = model.bodies.len();
     let qd = kinematics::body_values(cx, model, |c| Var::Qd(c + BASE_NV as u16), false);
     let qdd = kinematics::body_values(cx, model, |c| Var::Qdd(c + BASE_NV as u16), false);
@@ -222,9 +240,13 @@ fn classical_tau(cx: &mut Ctx, model: &Model, tf: &[(M3, V3)], rot: &M3) -> Vec<
     };
     let (bf, bm, _) = newton_euler::body_wrenches_from(cx, 1, &base, 0);
     let mut root = (bf[0], bm[0]);
-    let tau_body = newton_euler::backward_pass_into(cx, model, tf, force, moment, Some(&mut root));
+    let (tau_body, pushed) =
+        newton_euler::backward_pass_into(cx, model, tf, force, moment, Some(&mut root));
     let joints = newton_euler::project(cx.g, model, &tau_body);
-    root.0.into_iter().chain(root.1).chain(joints).collect()
+    (
+        root.0.into_iter().chain(root.1).chain(joints).collect(),
+        pushed,
+    )
 }
 
 /// M a + C(q, v) u + g with v = `Qd`, u = `V`, a = `A`: [base wrench (6); joint forces (n)].
@@ -379,6 +401,8 @@ fn floating_terms(
         centroidal: [lin, ang, corr],
         body_poses,
         jacobians: Vec::new(),
+        pushed: [Vec::new(), Vec::new()],
+        added: Vec::new(),
     }
 }
 

@@ -104,11 +104,12 @@ pub(super) fn backward_pass(
     force: Vec<V3>,
     moment: Vec<V3>,
 ) -> Vec<Id> {
-    backward_pass_into(cx, model, transforms, force, moment, None)
+    backward_pass_into(cx, model, transforms, force, moment, None).0
 }
 
 /// [`backward_pass`] that also adds what the root's children push into `root` (force, moment
-/// about its origin, its axes).
+/// about its origin, its axes), and returns what each body pushes into its parent (force, then
+/// moment about the parent's origin, in its axes; zeros where nothing is pushed).
 pub(super) fn backward_pass_into(
     cx: &mut Ctx,
     model: &Model,
@@ -116,10 +117,11 @@ pub(super) fn backward_pass_into(
     mut force: Vec<V3>,
     mut moment: Vec<V3>,
     mut root: Option<&mut (V3, V3)>,
-) -> Vec<Id> {
+) -> (Vec<Id>, Vec<[Id; 6]>) {
     let n = model.bodies.len();
     let zero = cx.g.zero();
     let mut tau_body = vec![zero; n];
+    let mut pushed = vec![[zero; 6]; n];
     for i in (0..n).rev() {
         let body = &model.bodies[i];
         let k = cx.vconst(body.axis);
@@ -135,6 +137,7 @@ pub(super) fn backward_pass_into(
         let nm = cx.mat_vec(&r, moment[i]);
         let p_x_f = cx.cross(pos, f);
         let nm = cx.vadd(nm, p_x_f);
+        pushed[i] = [f[0], f[1], f[2], nm[0], nm[1], nm[2]];
         let (fp, np) = match (body.parent, root.as_deref_mut()) {
             (Some(pi), _) => (&mut force[pi], &mut moment[pi]),
             (None, Some((rf, rn))) => (rf, rn),
@@ -143,7 +146,7 @@ pub(super) fn backward_pass_into(
         *fp = cx.vadd(*fp, f);
         *np = cx.vadd(*np, nm);
     }
-    tau_body
+    (tau_body, pushed)
 }
 
 /// Jᵀ x for a per-body vector x: each coordinate collects its bodies' entries times their

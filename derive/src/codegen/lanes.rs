@@ -1,0 +1,418 @@
+//! Isomorphic limbs in SIMD lanes: a quadruped's four legs, or a humanoid's two legs and two
+//! arms, have the same joints in the same order, so each of their expressions is one expression
+//! with a different constant or input per limb. Found here by matching the graph limb against
+//! limb, and computed four lanes at a time in the variant's tangent type.
+//!
+//! Matching is structural and falls back per node: where the limbs' expressions differ (a zero
+//! offset in one leg only, say), the lanes are computed one by one as scalars and packed, so the
+//! lane program always computes exactly the graph's values.
+
+use std::collections::HashMap;
+
+use crate::expr::{Graph, Id, Node, Var};
+use crate::model::Model;
+
+/// Lanes of one vector value: up to four limbs, padded by repeating the first.
+pub(super) const WIDTH: usize = 4;
+
+/// For each family of isomorphic limbs (at most four, children of one body or of the root),
+/// each limb's velocity coordinates (v indices, the base's six first), in matching order.
+pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Vec<Vec<usize>>> {
+    let n = model.bodies.len();
+    if model.bodies.iter().any(|b| b.is_mimic()) {
+        return Vec::new(); // a shared coordinate would be in two lanes
+    }
+    let children = |p: Option<usize>| -> Vec<usize> {
+        (0..n).filter(|&b| model.bodies[b].parent == p).collect()
+    };
+    let mut signature = vec![String::new(); n];
+    for b in (0..n).rev() {
+        let body = &model.bodies[b];
+        let axis = body.axis.map(|a| (a.abs() * 1e6).round() as i64);
+        let kids: Vec<&str> = children(Some(b))
+            .iter()
+            .map(|&c| signature[c].as_str())
+            .collect();
+        signature[b] = format!("{:?}{axis:?}[{}]", body.kind, kids.join(","));
+    }
+    let limb = |root: usize| -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![root];
+        while let Some(b) = stack.pop() {
+            out.push(first_coordinate + model.bodies[b].coordinate);
+            stack.extend(children(Some(b)).into_iter().rev());
+        }
+        out
+    };
+    let mut covered = vec![false; n];
+    let mut families = Vec::new();
+    let parents = std::iter::once(None).chain((0..n).map(Some));
+    for p in parents {
+        if p.is_some_and(|b| covered[b]) {
+            continue;
+        }
+        let kids = children(p);
+        let mut by_shape: Vec<(String, Vec<usize>)> = Vec::new();
+        for c in kids {
+            match by_shape.iter_mut().find(|(s, _)| *s == signature[c]) {
+                Some((_, v)) => v.push(c),
+                None => by_shape.push((signature[c].clone(), vec![c])),
+            }
+        }
+        for (_, same) in by_shape.into_iter().filter(|(_, v)| v.len() > 1) {
+            for chunk in same.chunks(WIDTH).filter(|c| c.len() > 1) {
+                let lanes: Vec<Vec<usize>> = chunk.iter().map(|&r| limb(r)).collect();
+                for l in &lanes {
+                    for &v in l {
+                        let b = model
+                            .bodies
+                            .iter()
+                            .position(|x| first_coordinate + x.coordinate == v);
+                        covered[b.expect("a coordinate of a body")] = true;
+                    }
+                }
+                families.push(lanes);
+            }
+        }
+    }
+    families
+}
+
+/// The seed groups of a vector output: entry i of every limb of a family, together.
+pub(super) fn vector_seeds(families: &[Vec<Vec<usize>>], v: &[Id]) -> Vec<Vec<Id>> {
+    let mut seeds = Vec::new();
+    for f in families {
+        for i in 0..f[0].len() {
+            seeds.push(f.iter().map(|limb| v[limb[i]]).collect());
+        }
+    }
+    seeds
+}
+
+/// The seed groups of what each family's limbs push into their parent (`pushed`, per body).
+pub(super) fn pushed_seeds<const K: usize>(
+    model: &Model,
+    first_coordinate: usize,
+    families: &[Vec<Vec<usize>>],
+    pushed: &[[Id; K]],
+) -> Vec<Vec<Id>> {
+    let body_of = |v: usize| {
+        model
+            .bodies
+            .iter()
+            .position(|b| first_coordinate + b.coordinate == v)
+            .expect("a coordinate of a body")
+    };
+    let mut seeds = Vec::new();
+    for f in families {
+        for c in 0..K {
+            seeds.push(f.iter().map(|limb| pushed[body_of(limb[0])][c]).collect());
+        }
+    }
+    seeds
+}
+
+/// The seed groups of a square matrix output: the limbs' blocks, and their rows and columns
+/// against every coordinate outside the family (the base's and their ancestors').
+pub(super) fn matrix_seeds(families: &[Vec<Vec<usize>>], m: &[Vec<Id>]) -> Vec<Vec<Id>> {
+    let mut seeds = Vec::new();
+    for f in families {
+        let inside: Vec<usize> = f.iter().flatten().copied().collect();
+        let len = f[0].len();
+        for i in 0..len {
+            for j in 0..len {
+                seeds.push(f.iter().map(|limb| m[limb[i]][limb[j]]).collect());
+            }
+            for c in (0..m.len()).filter(|c| !inside.contains(c)) {
+                seeds.push(f.iter().map(|limb| m[c][limb[i]]).collect());
+                seeds.push(f.iter().map(|limb| m[limb[i]][c]).collect());
+            }
+        }
+    }
+    seeds
+}
+
+/// An operand of a lane operation.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Operand {
+    /// The value of another lane group.
+    Group(usize),
+    /// One scalar node in every lane.
+    Shared(Id),
+    /// A constant per lane.
+    Const([f64; WIDTH]),
+    /// An input per lane.
+    Var([Var; WIDTH]),
+    /// sin (`true`) or cos of a joint coordinate per lane.
+    Trig(bool, [u16; WIDTH]),
+    /// Scalar nodes that did not match, one per lane.
+    Pack([Id; WIDTH]),
+    /// An operand times ±1 per lane (the graph keeps signs outside, so mirrored limbs differ
+    /// in them).
+    Signed(Box<Operand>, [f64; WIDTH]),
+}
+
+/// One lane operation.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Op {
+    Add(Operand, Operand),
+    Mul(Operand, Operand),
+    Neg(Operand),
+}
+
+/// A vector value: the nodes it holds per lane (`lanes` of them real), and how it is computed.
+#[derive(Clone, Debug)]
+pub(super) struct Group {
+    pub members: [Id; WIDTH],
+    pub lanes: usize,
+    pub op: Op,
+}
+
+/// The lane groups of one function, operands before users.
+pub(super) struct Plan {
+    pub groups: Vec<Group>,
+    /// The group and lane that computes each node, if one does.
+    pub owner: Vec<Option<(usize, usize)>>,
+}
+
+struct Matcher<'g> {
+    graph: &'g Graph,
+    memo: HashMap<[Id; WIDTH], Operand>,
+    groups: Vec<Group>,
+    lanes: usize,
+}
+
+/// The shape of a node for pairing commutative operands: its kind, and its operands' kinds.
+fn shape(graph: &Graph, id: Id) -> (u8, u8, u8) {
+    let kind = |id: Id| match graph.node(id) {
+        Node::Const(_) => 1,
+        Node::Var(_) => 2,
+        Node::Sin(_) => 3,
+        Node::Cos(_) => 4,
+        Node::Neg(x) => 10 + kind_plain(graph, x),
+        Node::Add(..) => 5,
+        Node::Mul(..) => 6,
+    };
+    let ops: Vec<Id> = graph.operands(id).collect();
+    let k = |i: usize| ops.get(i).map_or(0, |&o| kind(o));
+    (kind(id), k(0).min(k(1)), k(0).max(k(1)))
+}
+
+fn kind_plain(graph: &Graph, id: Id) -> u8 {
+    match graph.node(id) {
+        Node::Const(_) => 1,
+        Node::Var(_) => 2,
+        Node::Sin(_) => 3,
+        Node::Cos(_) => 4,
+        Node::Neg(_) => 7,
+        Node::Add(..) => 5,
+        Node::Mul(..) => 6,
+    }
+}
+
+impl Matcher<'_> {
+    fn group(&mut self, members: [Id; WIDTH], op: Op) -> Operand {
+        self.groups.push(Group {
+            members,
+            lanes: self.lanes,
+            op,
+        });
+        Operand::Group(self.groups.len() - 1)
+    }
+
+    fn operands(&self, id: Id) -> (Id, Id) {
+        match self.graph.node(id) {
+            Node::Add(a, b) | Node::Mul(a, b) => (a, b),
+            _ => unreachable!("a binary node"),
+        }
+    }
+
+    fn matched(&mut self, ids: [Id; WIDTH]) -> Operand {
+        if let Some(r) = self.memo.get(&ids) {
+            return r.clone();
+        }
+        let r = self.match_new(ids);
+        self.memo.insert(ids, r.clone());
+        r
+    }
+
+    fn match_new(&mut self, ids: [Id; WIDTH]) -> Operand {
+        let g = self.graph;
+        if ids.iter().all(|&x| x == ids[0]) {
+            return Operand::Shared(ids[0]);
+        }
+        let nodes = ids.map(|x| g.node(x));
+        if let Some(c) = all(&nodes, |n| match n {
+            Node::Const(b) => Some(f64::from_bits(*b)),
+            _ => None,
+        }) {
+            return Operand::Const(c);
+        }
+        let negated = nodes.map(|n| matches!(n, Node::Neg(_)));
+        if negated.iter().any(|&n| n) {
+            let inner = ids.map(|x| match g.node(x) {
+                Node::Neg(y) => y,
+                _ => x,
+            });
+            let r = self.matched(inner);
+            if negated.iter().all(|&n| n) {
+                return match r {
+                    Operand::Const(c) => Operand::Const(c.map(|x| -x)),
+                    r => self.group(ids, Op::Neg(r)),
+                };
+            }
+            let signs = negated.map(|n| if n { -1.0 } else { 1.0 });
+            return match r {
+                Operand::Const(c) => Operand::Const(std::array::from_fn(|l| c[l] * signs[l])),
+                r => Operand::Signed(Box::new(r), signs),
+            };
+        }
+        if let Some(v) = all(&nodes, |n| match n {
+            Node::Var(v) if !matches!(v, Var::Dir(_)) => Some(*v),
+            _ => None,
+        }) {
+            return Operand::Var(v);
+        }
+        let trig = |sin: bool| {
+            all(&nodes, |n| match (n, sin) {
+                (Node::Sin(x), true) | (Node::Cos(x), false) => match g.node(*x) {
+                    Node::Var(Var::Q(j)) => Some(j),
+                    _ => None,
+                },
+                _ => None,
+            })
+        };
+        if let Some(j) = trig(true) {
+            return Operand::Trig(true, j);
+        }
+        if let Some(j) = trig(false) {
+            return Operand::Trig(false, j);
+        }
+        let add = nodes.iter().all(|n| matches!(n, Node::Add(..)));
+        let mul = nodes.iter().all(|n| matches!(n, Node::Mul(..)));
+        if !(add || mul) {
+            return Operand::Pack(ids);
+        }
+        // Pairs each lane's operands with the first lane's by shape (the graph orders
+        // commutative operands by id, which mirrored limbs need not share).
+        let (a0, b0) = self.operands(ids[0]);
+        let (s_a, s_b) = (shape(g, a0), shape(g, b0));
+        let mut a = [a0; WIDTH];
+        let mut b = [b0; WIDTH];
+        for l in 0..WIDTH {
+            let (x, y) = self.operands(ids[l]);
+            let swap = shape(g, x) != s_a && shape(g, y) == s_a && shape(g, x) == s_b;
+            (a[l], b[l]) = if swap { (y, x) } else { (x, y) };
+        }
+        let (oa, ob) = (self.matched(a), self.matched(b));
+        let op = if add {
+            Op::Add(oa, ob)
+        } else {
+            Op::Mul(oa, ob)
+        };
+        self.group(ids, op)
+    }
+}
+
+/// `f` of every lane's node when it gives a value for each.
+fn all<T: Copy>(nodes: &[Node; WIDTH], f: impl Fn(&Node) -> Option<T>) -> Option<[T; WIDTH]> {
+    let first = f(&nodes[0])?;
+    let mut out = [first; WIDTH];
+    for (o, n) in out.iter_mut().zip(nodes).skip(1) {
+        *o = f(n)?;
+    }
+    Some(out)
+}
+
+/// The lane groups that compute `seeds` (each a group of 2 to 4 corresponding nodes).
+pub(super) fn plan(graph: &Graph, seeds: &[Vec<Id>]) -> Plan {
+    let mut m = Matcher {
+        graph,
+        memo: HashMap::new(),
+        groups: Vec::new(),
+        lanes: WIDTH,
+    };
+    for seed in seeds {
+        let lanes = seed.len();
+        assert!((2..=WIDTH).contains(&lanes), "a seed of {lanes} lanes");
+        m.lanes = lanes;
+        let ids: [Id; WIDTH] = std::array::from_fn(|l| seed[if l < lanes { l } else { 0 }]);
+        m.matched(ids);
+    }
+    let mut owner = vec![None; graph.len()];
+    for (k, g) in m.groups.iter().enumerate() {
+        for l in 0..g.lanes {
+            owner[g.members[l].index()].get_or_insert((k, l));
+        }
+    }
+    Plan {
+        groups: m.groups,
+        owner,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn families(file: &str) -> Vec<Vec<Vec<usize>>> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../generated/robots")
+            .join(file);
+        let reading = crate::Reading {
+            strict: false,
+            floating: true,
+        };
+        let model = crate::load_as(&path, reading).expect("a shipped robot");
+        limb_families(&model, 6)
+    }
+
+    #[test]
+    fn a_quadruped_has_four_legs_in_lanes() {
+        // Solo 12: four legs of HAA, HFE, KFE off the base, in v order.
+        let legs: Vec<Vec<usize>> = (0..4)
+            .map(|l| (0..3).map(|j| 6 + 3 * l + j).collect())
+            .collect();
+        assert_eq!(families("solo12.toml"), vec![legs]);
+    }
+
+    #[test]
+    fn a_humanoid_pairs_its_legs_and_its_arms() {
+        // The G1: the legs (6 joints each) off the pelvis, the arms (7 each) off the torso; the
+        // waist's three joints are in no family.
+        let f = families("g1.toml");
+        assert_eq!(f.len(), 2, "{f:?}");
+        assert_eq!(f[0], vec![(6..12).collect::<Vec<_>>(), (12..18).collect()]);
+        assert_eq!(f[1], vec![(21..28).collect::<Vec<_>>(), (28..35).collect()]);
+    }
+
+    #[test]
+    fn mirrored_limbs_match_with_signs_and_shared_values() {
+        // x·c + s and (−x)·c' + s in two lanes: one product group over a signed operand...
+        let mut g = Graph::new();
+        let x = g.var(Var::Q(0));
+        let y = g.var(Var::Q(1));
+        let s = g.var(Var::Theta(0));
+        let (c1, c2) = (g.constant(0.5), g.constant(0.25));
+        let ny = g.neg(y);
+        let (p1, p2) = (g.mul(x, c1), g.mul(ny, c2));
+        let (a1, a2) = (g.add(p1, s), g.add(p2, s));
+        let plan = plan(&g, &[vec![a1, a2]]);
+        let root = plan.owner[a1.index()].expect("the sums are a group").0;
+        assert_eq!(plan.owner[a2.index()], Some((root, 1)));
+        let Op::Add(a, b) = &plan.groups[root].op else {
+            panic!("a sum")
+        };
+        // ...and θ₀ shared by both lanes.
+        assert!(
+            [a, b].contains(&&Operand::Shared(s)),
+            "{:?}",
+            plan.groups[root].op
+        );
+        // The lane that differs only in a sign is a signed product, not two scalars.
+        assert!(plan.groups.iter().all(|g| !matches!(
+            &g.op,
+            Op::Add(Operand::Pack(_), _) | Op::Add(_, Operand::Pack(_))
+        )));
+    }
+}
