@@ -356,12 +356,13 @@ fn flat_index(shape: &[usize], path: &[usize]) -> usize {
     })
 }
 
-/// The zero leaves' runs, written through `out_ptr`; checks that the leaves cover the array
-/// exactly once.
+/// The zero leaves' runs, written through `out_ptr` (to `[f64; 8]` leaves, or with `scalar`
+/// to f64 ones); checks that the leaves cover the array exactly once.
 fn zero_runs(
     graph: &Graph,
     shape: &[usize],
     leaves: &std::collections::BTreeMap<usize, Vec<Leaf>>,
+    scalar: bool,
 ) -> Vec<TokenStream> {
     let total: usize = shape.iter().product();
     let (mut zero, mut written) = (vec![false; total], vec![0u32; total]);
@@ -385,8 +386,12 @@ fn zero_runs(
             continue;
         }
         let (at, len) = (Literal::usize_unsuffixed(k), Literal::usize_unsuffixed(run));
-        // SAFETY: [k, k + run) lies in the array; [[f64; 8]; run] has [f64; 8]'s alignment.
-        runs.push(quote!(unsafe { out_ptr.add(#at).cast::<[[f64; 8]; #len]>().write([[0.0f64; 8]; #len]) };));
+        // SAFETY: [k, k + run) lies in the array; [[f64; 8]; run] has [f64; 8]'s alignment
+        // ([f64; run] f64's).
+        runs.push(match scalar {
+            false => quote!(unsafe { out_ptr.add(#at).cast::<[[f64; 8]; #len]>().write([[0.0f64; 8]; #len]) };),
+            true => quote!(unsafe { out_ptr.add(#at).cast::<[f64; #len]>().write([0.0f64; #len]) };),
+        });
         k += run;
     }
     runs
@@ -464,7 +469,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
     };
     if let (true, Some(leaves)) = (into, early.as_ref()) {
         let shape = shape_of(out);
-        s.lets.extend(zero_runs(graph, &shape, leaves));
+        s.lets.extend(zero_runs(graph, &shape, leaves, false));
         s.into = Some(shape);
     } else if let Some(leaves) = early.as_ref() {
         let zeros = zeros(out, lanes);
@@ -591,11 +596,37 @@ pub(super) fn lanes_body(
         zmm: false,
         into: None,
     };
+    // Each entry of the output is written once, the structural zeros in runs, into an
+    // uninitialised array: zeroing it first took 15 % of Solo 12's M (a third zeros: 210 →
+    // 189 ns). Where over 40 % are zeros one `memset` is faster (the G1's M, 49 %: 978 ns
+    // zeroed first, 1015 written once).
+    let lets_before = s.lets.len();
     let early = early_leaves(out);
-    if early.is_some() {
-        let zeros = zeros(out, Lanes::One);
-        s.lets.push(quote!(let mut out = #zeros;));
-    }
+    let zero = Node::Const(0.0f64.to_bits());
+    let many_zeros = |leaves: &std::collections::BTreeMap<usize, Vec<Leaf>>| {
+        let count = |z: bool| -> usize {
+            leaves
+                .iter()
+                .filter(|(&k, _)| (graph.node(Id::from_index(k)) == zero) == z)
+                .map(|(_, p)| p.len())
+                .sum()
+        };
+        let zeros = count(true);
+        5 * zeros > 2 * (zeros + count(false))
+    };
+    let written_once = early.as_ref().filter(|l| !many_zeros(l)).map(|leaves| {
+        let shape = shape_of(out);
+        let ty = shape.iter().rev().fold(quote!(f64), |inner, &n| {
+            let n = Literal::usize_unsuffixed(n);
+            quote!([#inner; #n])
+        });
+        s.lets
+            .push(quote!(let mut out = ::core::mem::MaybeUninit::<#ty>::uninit();));
+        s.lets
+            .push(quote!(let out_ptr = out.as_mut_ptr().cast::<f64>();));
+        s.lets.extend(zero_runs(graph, &shape, leaves, true));
+        s.into = Some(shape);
+    });
     let items = lanes.schedule(graph, &plan, &order);
     for item in items {
         match item {
@@ -656,7 +687,19 @@ pub(super) fn lanes_body(
             }
         }
     }
-    s.finish(out, Lanes::One, early.is_some())
+    if early.is_some() && written_once.is_none() {
+        let zeros = zeros(out, Lanes::One);
+        s.lets.insert(lets_before, quote!(let mut out = #zeros;));
+    }
+    let body = s.finish(out, Lanes::One, early.is_some());
+    match written_once {
+        // SAFETY: the statements wrote every entry once (`zero_runs` checked the leaves).
+        Some(()) => quote! {
+            #body
+            unsafe { out.assume_init() }
+        },
+        None => body,
+    }
 }
 
 /// One statement of a lane body: a scalar node, or a lane group.
