@@ -79,6 +79,7 @@ fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispat
     let families = lanes::limb_families(model, first);
     let pushed = |k: usize| lanes::pushed_seeds(model, first, &families, &f.pushed[k]);
     let in_lanes = |out: &Out, seeds: Vec<Vec<Id>>| schedule::lanes_body(&d.graph, out, rt, &seeds);
+
     let mut mass_seeds = lanes::matrix_seeds(&families, &d.mass);
     mass_seeds.extend(lanes::pushed_seeds(model, first, &families, &f.added));
     let mut fd_seeds = mass_seeds.clone();

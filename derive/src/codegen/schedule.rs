@@ -723,6 +723,9 @@ struct LaneUses {
     live: Vec<bool>,
     /// Whether a group takes a joint angle's sine or cosine.
     trig: bool,
+    /// The lanes gathered so far (inputs, constants, sines and signs per lane), by what they
+    /// gather: each is bound once, as `gK`, where first used.
+    gathers: std::cell::RefCell<HashMap<String, Ident>>,
 }
 
 fn operand_scalars(o: &super::lanes::Operand, acc: &mut Vec<Id>) {
@@ -847,6 +850,7 @@ impl LaneUses {
             inline,
             live,
             trig,
+            gathers: Default::default(),
         }
     }
 
@@ -1004,6 +1008,19 @@ impl LaneUses {
             }
         };
         let array = |es: Vec<TokenStream>| quote!(unsafe { <T as #rt::__private::Tangent>::from_array([#(#es),*]) });
+        // Gathers of inputs, constants and sines are bound once each.
+        let gather = |s: &mut Schedule, es: Vec<TokenStream>| {
+            let value = array(es);
+            let mut cache = self.gathers.borrow_mut();
+            let key = value.to_string();
+            if let Some(name) = cache.get(&key) {
+                return quote!(#name);
+            }
+            let name = format_ident!("g{}", cache.len());
+            s.lets.push(quote!(let #name: T = #value;));
+            cache.insert(key, name.clone());
+            quote!(#name)
+        };
         match o {
             O::Group(j) if self.inline[*j] => {
                 let e = self.render(s, plan, *j);
@@ -1018,9 +1035,9 @@ impl LaneUses {
                 (quote!((#e)), false)
             }
             O::Const(c) if c.iter().all(|&x| x == c[0]) => (lit(c[0]), false),
-            O::Const(c) => (array(c.iter().map(|&x| lit(x)).collect()), true),
+            O::Const(c) => (gather(s, c.iter().map(|&x| lit(x)).collect()), true),
             O::Var(vs) => (
-                array(vs.iter().map(|&v| super::emit::render_var(v)).collect()),
+                gather(s, vs.iter().map(|&v| super::emit::render_var(v)).collect()),
                 true,
             ),
             O::Trig(sin, js) => {
@@ -1033,7 +1050,7 @@ impl LaneUses {
                     let j = Literal::usize_unsuffixed(j as usize);
                     quote!(#arr[#j])
                 });
-                (array(es.collect()), true)
+                (gather(s, es.collect()), true)
             }
             O::Pack(ids) => {
                 let es = ids.iter().map(|&id| {
@@ -1049,7 +1066,7 @@ impl LaneUses {
                 } else {
                     quote!(unsafe { <T as #rt::__private::Tangent>::splat(#e) })
                 };
-                let sg = array(signs.iter().map(|&x| lit(x)).collect());
+                let sg = gather(s, signs.iter().map(|&x| lit(x)).collect());
                 (quote!((#e * #sg)), true)
             }
         }
