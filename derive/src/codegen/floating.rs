@@ -107,13 +107,19 @@ fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispat
             "coriolis_matrix",
             &["q", "qd", "theta"][..],
             matrix,
-            body(&Out::matrix(&d.coriolis)),
+            in_lanes(
+                &Out::matrix(&d.coriolis),
+                lanes::matrix_seeds(&families, &d.coriolis),
+            ),
         ),
         (
             "gravity",
             &["q", "theta"][..],
             vector.clone(),
-            body(&Out::vector(&d.gravity)),
+            in_lanes(
+                &Out::vector(&d.gravity),
+                lanes::vector_seeds(&families, &d.gravity),
+            ),
         ),
         (
             "regressor",

@@ -33,6 +33,11 @@ pub(in crate::codegen) fn lanes_body(
         .for_each(|&r| root[strip_neg(graph, r).index()] = true);
     let fusable = fusable_products(graph);
     let lanes = LaneUses::new(graph, &plan, &roots, &fusable);
+    let Some(items) = lanes.schedule(graph, &plan, &order) else {
+        // The seeds paired a node with one that depends on it, so a lane would wait for
+        // another lane of its own group (the G1's C): this function keeps its scalar code.
+        return arith_body(graph, out, rt, Lanes::One);
+    };
     // A scalar a group reads is bound once, not rendered in every group that reads it.
     for &id in &lanes.scalar_reads {
         uses[id.index()] += 2;
@@ -87,7 +92,6 @@ pub(in crate::codegen) fn lanes_body(
         s.lets.extend(zero_runs(graph, &shape, leaves, true));
         s.into = Some(shape);
     });
-    let items = lanes.schedule(graph, &plan, &order);
     for item in items {
         match item {
             Item::Scalar(id) => {
@@ -342,8 +346,9 @@ impl LaneUses {
     }
 
     /// The statements in an order that respects every dependency, as close to id order as the
-    /// groups allow (a group at its last lane's id): Kahn's algorithm on a min-heap.
-    fn schedule(&self, graph: &Graph, plan: &lanes::Plan, order: &[Id]) -> Vec<Item> {
+    /// groups allow (a group at its last lane's id): Kahn's algorithm on a min-heap. None if
+    /// the dependencies have a cycle.
+    fn schedule(&self, graph: &Graph, plan: &lanes::Plan, order: &[Id]) -> Option<Vec<Item>> {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
         let mut items: Vec<Item> = order
@@ -400,8 +405,7 @@ impl LaneUses {
                 }
             }
         }
-        assert_eq!(out.len(), items.len(), "the lane program has a cycle");
-        out
+        (out.len() == items.len()).then_some(out)
     }
 
     /// The value of group `k` as an expression of type `T`.
