@@ -541,3 +541,27 @@ impl LaneUses {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lanes [a, b] with b = a·q₁ would need a to compute b and b's group to give a: no
+    /// order exists, and the body is the scalar one.
+    #[test]
+    fn a_lane_that_needs_another_lane_falls_back_to_scalar_code() {
+        let mut g = Graph::new();
+        let (q0, q1, t0) = (g.var(Var::Q(0)), g.var(Var::Q(1)), g.var(Var::Theta(0)));
+        let a = g.mul(q0, t0);
+        let b = g.mul(a, q1);
+        let out = Out::vector(&[a, b]);
+        let rt = quote!(::symdyn);
+        let scalar = arith_body(&g, &out, &rt, Lanes::One).to_string();
+        assert_eq!(lanes_body(&g, &out, &rt, &[vec![a, b]]).to_string(), scalar);
+        // Independent lanes do become a group.
+        let c = g.mul(q1, t0);
+        let out = Out::vector(&[a, c]);
+        let lanes = lanes_body(&g, &out, &rt, &[vec![a, c]]).to_string();
+        assert!(lanes.contains("let v0 : T"), "{lanes}");
+    }
+}
