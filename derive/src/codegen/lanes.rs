@@ -113,7 +113,7 @@ pub(super) fn pushed_seeds<const K: usize>(
 }
 
 /// The seed groups of a square matrix output: the limbs' blocks, and their rows and columns
-/// against every coordinate outside the family (the base's and their ancestors').
+/// against every coordinate outside the family (the base's, the ancestors' and other limbs').
 pub(super) fn matrix_seeds(families: &[Vec<Vec<usize>>], m: &[Vec<Id>]) -> Vec<Vec<Id>> {
     let mut seeds = Vec::new();
     for f in families {
@@ -184,14 +184,10 @@ struct Matcher<'g> {
 
 /// The shape of a node for pairing commutative operands: its kind, and its operands' kinds.
 fn shape(graph: &Graph, id: Id) -> (u8, u8, u8) {
+    // A negation is told apart by what it negates.
     let kind = |id: Id| match graph.node(id) {
-        Node::Const(_) => 1,
-        Node::Var(_) => 2,
-        Node::Sin(_) => 3,
-        Node::Cos(_) => 4,
         Node::Neg(x) => 10 + kind_plain(graph, x),
-        Node::Add(..) => 5,
-        Node::Mul(..) => 6,
+        _ => kind_plain(graph, id),
     };
     let ops: Vec<Id> = graph.operands(id).collect();
     let k = |i: usize| ops.get(i).map_or(0, |&o| kind(o));

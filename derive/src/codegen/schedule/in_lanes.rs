@@ -223,6 +223,8 @@ impl LaneUses {
     fn new(graph: &Graph, plan: &lanes::Plan, roots: &[Id], fusable: &[bool]) -> Self {
         use lanes::{Op, Operand as O};
         let n = graph.len();
+        let mut is_root = vec![false; n];
+        roots.iter().for_each(|r| is_root[r.index()] = true);
         let ng = plan.groups.len();
         // A group is live once a root or a scalar the function computes is one of its members,
         // or a live group reads it; a scalar is computed once a root or a live group reads it.
@@ -288,7 +290,7 @@ impl LaneUses {
             let fused = (0..g.lanes).all(|l| fusable[g.members[l].index()]);
             let extracted_any = (0..g.lanes).any(|l| {
                 let m = g.members[l].index();
-                extracted[m] || roots.iter().any(|r| r.index() == m)
+                extracted[m] || is_root[m]
             });
             inline[k] =
                 matches!(g.op, Op::Mul(..)) && fused && group_uses[k] == 1 && !extracted_any;
@@ -529,11 +531,9 @@ impl LaneUses {
                 (array(es.collect()), true)
             }
             O::Signed(x, signs) => {
-                let (e, v) = self.operand(s, plan, x);
-                let e = if v {
-                    e
-                } else {
-                    quote!(unsafe { <T as #rt::__private::Tangent>::splat(#e) })
+                let e = match self.operand(s, plan, x) {
+                    (e, true) => e,
+                    (e, false) => quote!(unsafe { <T as #rt::__private::Tangent>::splat(#e) }),
                 };
                 let sg = gather(s, signs.iter().map(|&x| lit(x)).collect());
                 (quote!((#e * #sg)), true)
