@@ -15,75 +15,122 @@ use crate::model::Model;
 /// Lanes of one vector value: up to four limbs, padded by repeating the first.
 pub(super) const WIDTH: usize = 4;
 
-/// For each family of isomorphic limbs (at most four, children of one body or of the root),
-/// each limb's velocity coordinates (v indices, the base's six first), in matching order.
-pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Vec<Vec<usize>>> {
+/// Isomorphic limbs computed together: each lane's velocity coordinates (v indices, the
+/// base's six first) in matching order, and each lane's ancestor coordinates from the root,
+/// cut to the length all lanes have.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Family {
+    pub lanes: Vec<Vec<usize>>,
+    pub ancestors: Vec<Vec<usize>>,
+}
+
+/// The families of isomorphic limbs: up to four chains (paths of bodies whose inner bodies
+/// have one child each) with the same joints (kind, and axis up to sign), in lanes. Chains may
+/// hang from different bodies (a humanoid's fingers, say), but no chain of a family is an
+/// ancestor of another (a lane would wait on a lane of its own group); and none at all with a
+/// mimic joint (a shared coordinate would be in two lanes).
+///
+/// Chains that share only their first joints were tried too: the G1's legs and arms four wide
+/// over their hip/shoulder and knee/elbow joints, the ankles and wrists in pairs. It took τ
+/// from 4516 instructions to 4955, as the legs' tilted hip frames leave their expressions a
+/// different shape from the arms', so that a quarter of the lanes' values were packed one by
+/// one.
+pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Family> {
     let n = model.bodies.len();
     if model.bodies.iter().any(|b| b.is_mimic()) {
-        return Vec::new(); // a shared coordinate would be in two lanes
+        return Vec::new();
     }
     let children = |p: Option<usize>| -> Vec<usize> {
         (0..n).filter(|&b| model.bodies[b].parent == p).collect()
     };
-    let mut signature = vec![String::new(); n];
-    for b in (0..n).rev() {
-        let body = &model.bodies[b];
-        let axis = body.axis.map(|a| (a.abs() * 1e6).round() as i64);
-        let kids: Vec<&str> = children(Some(b))
+    let signature = |chain: &[usize]| -> Vec<String> {
+        chain
             .iter()
-            .map(|&c| signature[c].as_str())
-            .collect();
-        signature[b] = format!("{:?}{axis:?}[{}]", body.kind, kids.join(","));
-    }
-    let limb = |root: usize| -> Vec<usize> {
-        let mut out = Vec::new();
-        let mut stack = vec![root];
-        while let Some(b) = stack.pop() {
-            out.push(first_coordinate + model.bodies[b].coordinate);
-            stack.extend(children(Some(b)).into_iter().rev());
-        }
-        out
+            .map(|&b| {
+                let body = &model.bodies[b];
+                let axis = body.axis.map(|a| (a.abs() * 1e6).round() as i64);
+                format!("{:?}{axis:?}", body.kind)
+            })
+            .collect()
     };
-    let mut covered = vec![false; n];
-    let mut families = Vec::new();
-    let parents = std::iter::once(None).chain((0..n).map(Some));
-    for p in parents {
-        if p.is_some_and(|b| covered[b]) {
-            continue;
+    // Chains start at the root's children and at the children of branching bodies.
+    let starts = (0..n).filter(|&b| match model.bodies[b].parent {
+        None => true,
+        Some(p) => children(Some(p)).len() > 1,
+    });
+    let mut by_shape: Vec<(Vec<String>, Vec<Vec<usize>>)> = Vec::new();
+    for start in starts {
+        let mut chain = vec![start];
+        while let [only] = children(chain.last().copied())[..] {
+            chain.push(only);
         }
-        let kids = children(p);
-        let mut by_shape: Vec<(String, Vec<usize>)> = Vec::new();
-        for c in kids {
-            match by_shape.iter_mut().find(|(s, _)| *s == signature[c]) {
-                Some((_, v)) => v.push(c),
-                None => by_shape.push((signature[c].clone(), vec![c])),
-            }
-        }
-        for (_, same) in by_shape.into_iter().filter(|(_, v)| v.len() > 1) {
-            for chunk in same.chunks(WIDTH).filter(|c| c.len() > 1) {
-                let lanes: Vec<Vec<usize>> = chunk.iter().map(|&r| limb(r)).collect();
-                for l in &lanes {
-                    for &v in l {
-                        let b = model
-                            .bodies
-                            .iter()
-                            .position(|x| first_coordinate + x.coordinate == v);
-                        covered[b.expect("a coordinate of a body")] = true;
-                    }
-                }
-                families.push(lanes);
-            }
+        let shape = signature(&chain);
+        match by_shape.iter_mut().find(|(s, _)| *s == shape) {
+            Some((_, chains)) => chains.push(chain),
+            None => by_shape.push((shape, vec![chain])),
         }
     }
+    let ancestor = |a: usize, mut b: usize| -> bool {
+        while let Some(p) = model.bodies[b].parent {
+            if p == a {
+                return true;
+            }
+            b = p;
+        }
+        false
+    };
+    let coordinate = |b: usize| first_coordinate + model.bodies[b].coordinate;
+    let mut families = Vec::new();
+    for (_, mut chains) in by_shape {
+        while chains.len() > 1 {
+            let mut lanes = vec![chains.remove(0)];
+            let mut i = 0;
+            while i < chains.len() && lanes.len() < WIDTH {
+                let independent = lanes
+                    .iter()
+                    .all(|l| !ancestor(l[0], chains[i][0]) && !ancestor(chains[i][0], l[0]));
+                if independent {
+                    lanes.push(chains.remove(i));
+                } else {
+                    i += 1;
+                }
+            }
+            if lanes.len() < 2 {
+                continue;
+            }
+            // Each lane's ancestors from the root: the base's coordinates, then its bodies'.
+            let ancestors: Vec<Vec<usize>> = lanes
+                .iter()
+                .map(|l| {
+                    let mut up = Vec::new();
+                    let mut b = l[0];
+                    while let Some(p) = model.bodies[b].parent {
+                        up.push(coordinate(p));
+                        b = p;
+                    }
+                    (0..first_coordinate).chain(up.into_iter().rev()).collect()
+                })
+                .collect();
+            let depth = ancestors.iter().map(Vec::len).min().unwrap_or(0);
+            families.push(Family {
+                lanes: lanes
+                    .iter()
+                    .map(|l| l.iter().map(|&b| coordinate(b)).collect())
+                    .collect(),
+                ancestors: ancestors.into_iter().map(|a| a[..depth].to_vec()).collect(),
+            });
+        }
+    }
+    families.sort_by_key(|f| f.lanes[0][0]);
     families
 }
 
 /// The seed groups of a vector output: entry i of every limb of a family, together.
-pub(super) fn vector_seeds(families: &[Vec<Vec<usize>>], v: &[Id]) -> Vec<Vec<Id>> {
+pub(super) fn vector_seeds(families: &[Family], v: &[Id]) -> Vec<Vec<Id>> {
     let mut seeds = Vec::new();
     for f in families {
-        for i in 0..f[0].len() {
-            seeds.push(f.iter().map(|limb| v[limb[i]]).collect());
+        for i in 0..f.lanes[0].len() {
+            seeds.push(f.lanes.iter().map(|limb| v[limb[i]]).collect());
         }
     }
     seeds
@@ -93,7 +140,7 @@ pub(super) fn vector_seeds(families: &[Vec<Vec<usize>>], v: &[Id]) -> Vec<Vec<Id
 pub(super) fn pushed_seeds<const K: usize>(
     model: &Model,
     first_coordinate: usize,
-    families: &[Vec<Vec<usize>>],
+    families: &[Family],
     pushed: &[[Id; K]],
 ) -> Vec<Vec<Id>> {
     let body_of = |v: usize| {
@@ -106,26 +153,27 @@ pub(super) fn pushed_seeds<const K: usize>(
     let mut seeds = Vec::new();
     for f in families {
         for c in 0..K {
-            seeds.push(f.iter().map(|limb| pushed[body_of(limb[0])][c]).collect());
+            seeds.push(f.lanes.iter().map(|limb| pushed[body_of(limb[0])][c]).collect());
         }
     }
     seeds
 }
 
 /// The seed groups of a square matrix output: the limbs' blocks, and their rows and columns
-/// against every coordinate outside the family (the base's, the ancestors' and other limbs').
-pub(super) fn matrix_seeds(families: &[Vec<Vec<usize>>], m: &[Vec<Id>]) -> Vec<Vec<Id>> {
+/// against each lane's ancestors, paired by depth from the root (in a tree the other entries
+/// of a limb's rows are zeros).
+pub(super) fn matrix_seeds(families: &[Family], m: &[Vec<Id>]) -> Vec<Vec<Id>> {
     let mut seeds = Vec::new();
     for f in families {
-        let inside: Vec<usize> = f.iter().flatten().copied().collect();
-        let len = f[0].len();
+        let len = f.lanes[0].len();
         for i in 0..len {
             for j in 0..len {
-                seeds.push(f.iter().map(|limb| m[limb[i]][limb[j]]).collect());
+                seeds.push(f.lanes.iter().map(|limb| m[limb[i]][limb[j]]).collect());
             }
-            for c in (0..m.len()).filter(|c| !inside.contains(c)) {
-                seeds.push(f.iter().map(|limb| m[c][limb[i]]).collect());
-                seeds.push(f.iter().map(|limb| m[limb[i]][c]).collect());
+            for d in 0..f.ancestors[0].len() {
+                let lanes = || f.lanes.iter().zip(&f.ancestors);
+                seeds.push(lanes().map(|(limb, up)| m[up[d]][limb[i]]).collect());
+                seeds.push(lanes().map(|(limb, up)| m[limb[i]][up[d]]).collect());
             }
         }
     }
@@ -173,6 +221,53 @@ pub(super) struct Plan {
     pub groups: Vec<Group>,
     /// The group and lane that computes each node, if one does.
     pub owner: Vec<Option<(usize, usize)>>,
+    /// Groups given back to scalar code ([`Plan::dissolve`]).
+    dissolved: Vec<bool>,
+}
+
+impl Plan {
+    /// Gives groups `ks` back to scalar code: their members are computed one by one, and the
+    /// groups that read them take them packed. For groups on a dependency cycle (lanes that
+    /// matched nodes of different stages): a scalar member depends only on what it reads, so
+    /// the cycle through the group is gone.
+    pub(super) fn dissolve(&mut self, ks: &[usize]) {
+        for &k in ks {
+            self.dissolved[k] = true;
+        }
+        let members: Vec<[Id; WIDTH]> = self.groups.iter().map(|g| g.members).collect();
+        let dissolved = &self.dissolved;
+        let unpack = |o: &mut Operand| {
+            fn go(o: &mut Operand, dissolved: &[bool], members: &[[Id; WIDTH]]) {
+                match o {
+                    Operand::Group(k) if dissolved[*k] => *o = Operand::Pack(members[*k]),
+                    Operand::Signed(x, _) => go(x, dissolved, members),
+                    _ => {}
+                }
+            }
+            go(o, dissolved, &members)
+        };
+        for g in &mut self.groups {
+            match &mut g.op {
+                Op::Add(a, b) | Op::Mul(a, b) => {
+                    unpack(a);
+                    unpack(b);
+                }
+                Op::Neg(a) => unpack(a),
+            }
+        }
+        self.owner = owners(&self.groups, &self.dissolved, self.owner.len());
+    }
+}
+
+/// The first group (not dissolved) and lane that computes each node.
+fn owners(groups: &[Group], dissolved: &[bool], nodes: usize) -> Vec<Option<(usize, usize)>> {
+    let mut owner = vec![None; nodes];
+    for (k, g) in groups.iter().enumerate().filter(|(k, _)| !dissolved[*k]) {
+        for l in 0..g.lanes {
+            owner[g.members[l].index()].get_or_insert((k, l));
+        }
+    }
+    owner
 }
 
 struct Matcher<'g> {
@@ -180,6 +275,11 @@ struct Matcher<'g> {
     memo: HashMap<[Id; WIDTH], Operand>,
     groups: Vec<Group>,
     lanes: usize,
+    /// Nodes some group computes already.
+    owned: Vec<bool>,
+    /// The seed tuples (padded as matched), and the nodes in any of them.
+    seed_tuples: std::collections::HashSet<[Id; WIDTH]>,
+    in_seed: Vec<bool>,
 }
 
 /// The shape of a node for pairing commutative operands: its kind, and its operands' kinds.
@@ -208,6 +308,9 @@ fn kind_plain(graph: &Graph, id: Id) -> u8 {
 
 impl Matcher<'_> {
     fn group(&mut self, members: [Id; WIDTH], op: Op) -> Operand {
+        for &m in &members[..self.lanes] {
+            self.owned[m.index()] = true;
+        }
         self.groups.push(Group {
             members,
             lanes: self.lanes,
@@ -236,6 +339,28 @@ impl Matcher<'_> {
         let g = self.graph;
         if ids.iter().all(|&x| x == ids[0]) {
             return Operand::Shared(ids[0]);
+        }
+        let real = &ids[..self.lanes];
+        // Where the lanes meet values other groups compute (a limb's parent's motion, computed
+        // wider) or another family's seeds (what a foot pushes into its knee), they take those
+        // values lane by lane: matching on would compute them again, or pair nodes of
+        // different stages, whose groups would wait on each other.
+        // So too where lanes share a node that others do not (the pelvis's motion in the legs'
+        // lanes, the torso's in the arms'), as one may depend on the other.
+        let repeated = (1..real.len()).any(|l| real[..l].contains(&real[l]));
+        let inputs = real.iter().all(|&x| {
+            matches!(
+                g.node(x),
+                Node::Const(_) | Node::Var(_) | Node::Sin(_) | Node::Cos(_)
+            )
+        });
+        if !inputs
+            && !self.seed_tuples.contains(&ids)
+            && (repeated
+                || real.iter().all(|x| self.owned[x.index()])
+                || real.iter().any(|x| self.in_seed[x.index()]))
+        {
+            return Operand::Pack(ids);
         }
         let nodes = ids.map(|x| g.node(x));
         if let Some(c) = all(&nodes, |n| match n {
@@ -322,28 +447,32 @@ fn all<T: Copy>(nodes: &[Node; WIDTH], f: impl Fn(&Node) -> Option<T>) -> Option
 
 /// The lane groups that compute `seeds` (each a group of 2 to 4 corresponding nodes).
 pub(super) fn plan(graph: &Graph, seeds: &[Vec<Id>]) -> Plan {
+    let padded = |seed: &Vec<Id>| -> [Id; WIDTH] {
+        let lanes = seed.len();
+        assert!((2..=WIDTH).contains(&lanes), "a seed of {lanes} lanes");
+        std::array::from_fn(|l| seed[if l < lanes { l } else { 0 }])
+    };
     let mut m = Matcher {
         graph,
         memo: HashMap::new(),
         groups: Vec::new(),
         lanes: WIDTH,
+        owned: vec![false; graph.len()],
+        seed_tuples: seeds.iter().map(padded).collect(),
+        in_seed: vec![false; graph.len()],
     };
     for seed in seeds {
-        let lanes = seed.len();
-        assert!((2..=WIDTH).contains(&lanes), "a seed of {lanes} lanes");
-        m.lanes = lanes;
-        let ids: [Id; WIDTH] = std::array::from_fn(|l| seed[if l < lanes { l } else { 0 }]);
-        m.matched(ids);
+        seed.iter().for_each(|x| m.in_seed[x.index()] = true);
     }
-    let mut owner = vec![None; graph.len()];
-    for (k, g) in m.groups.iter().enumerate() {
-        for l in 0..g.lanes {
-            owner[g.members[l].index()].get_or_insert((k, l));
-        }
+    for seed in seeds {
+        m.lanes = seed.len();
+        m.matched(padded(seed));
     }
+    let dissolved = vec![false; m.groups.len()];
     Plan {
+        owner: owners(&m.groups, &dissolved, graph.len()),
         groups: m.groups,
-        owner,
+        dissolved,
     }
 }
 
@@ -361,6 +490,9 @@ mod tests {
         };
         let model = crate::load_as(&path, reading).expect("a shipped robot");
         limb_families(&model, 6)
+            .into_iter()
+            .map(|f| f.lanes)
+            .collect()
     }
 
     #[test]
@@ -377,9 +509,14 @@ mod tests {
         // The G1: the legs (6 joints each) off the pelvis, the arms (7 each) off the torso; the
         // waist's three joints are in no family.
         let f = families("g1.toml");
-        assert_eq!(f.len(), 2, "{f:?}");
-        assert_eq!(f[0], vec![(6..12).collect::<Vec<_>>(), (12..18).collect()]);
-        assert_eq!(f[1], vec![(21..28).collect::<Vec<_>>(), (28..35).collect()]);
+        let range = |r: std::ops::Range<usize>| r.collect::<Vec<_>>();
+        assert_eq!(
+            f,
+            vec![
+                vec![range(6..12), range(12..18)],
+                vec![range(21..28), range(28..35)],
+            ]
+        );
     }
 
     #[test]

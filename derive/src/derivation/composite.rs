@@ -20,7 +20,7 @@ pub(super) fn mass_matrix(
         .map(|k| graph.var(Var::Theta(k as u16)))
         .collect();
     let mut cx = Ctx { g: graph };
-    let (mc, hc, ic) = composite_bodies(&mut cx, model, transforms, q, &theta);
+    let (mc, hc, ic, _) = composite_bodies(&mut cx, model, transforms, q, &theta);
     let mass_body = body_mass_matrix(&mut cx, model, transforms, (&mc, &hc, &ic), None);
     project_matrix(graph, model, &mass_body)
 }
@@ -40,15 +40,13 @@ pub(super) fn floating_mass_matrix(
         .collect();
     let (base, bodies) = theta.split_at(PARAMS_PER_BODY);
     let mut cx = Ctx { g: graph };
-    let (mc, hc, ic) = composite_bodies(&mut cx, model, transforms, q, bodies);
+    let (mc, hc, ic, mut added) = composite_bodies(&mut cx, model, transforms, q, bodies);
     let t = |k: usize| base[k];
     let mut total: Composite = (
         t(0),
         [t(1), t(2), t(3)],
         [[t(4), t(5), t(7)], [t(5), t(6), t(8)], [t(7), t(8), t(9)]],
     );
-    let zero = cx.g.zero();
-    let mut added = vec![[zero; 9]; model.bodies.len()];
     for (c, body) in model.bodies.iter().enumerate() {
         if body.parent.is_none() {
             added[c] = add_child(
@@ -107,15 +105,19 @@ pub(super) fn floating_mass_matrix(
 }
 
 /// Composite parameters (mass, first moment, inertia about the body origin) of every subtree,
-/// accumulated child to parent in body frames.
+/// accumulated child to parent in body frames; and what each body adds to its parent's (as
+/// [`add_child`] returns it; zeros for the root's children, which add to no body).
+#[allow(clippy::type_complexity)]
 fn composite_bodies(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
     q: &[Id],
     theta: &[Id],
-) -> (Vec<Id>, Vec<V3>, Vec<M3>) {
+) -> (Vec<Id>, Vec<V3>, Vec<M3>, Vec<[Id; 9]>) {
     let n = model.bodies.len();
+    let zero = cx.g.zero();
+    let mut added = vec![[zero; 9]; n];
     let mut mc: Vec<Id> = (0..n).map(|i| theta[i * PARAMS_PER_BODY]).collect();
     let mut hc: Vec<V3> = (0..n)
         .map(|i| [1, 2, 3].map(|k| theta[i * PARAMS_PER_BODY + k]))
@@ -132,7 +134,7 @@ fn composite_bodies(
         };
         let child = (mc[c], hc[c], ic[c]);
         let mut parent = (mc[p], hc[p], ic[p]);
-        let _ = add_child(
+        added[c] = add_child(
             cx,
             &model.bodies[c],
             q[c],
@@ -142,7 +144,7 @@ fn composite_bodies(
         );
         (mc[p], hc[p], ic[p]) = parent;
     }
-    (mc, hc, ic)
+    (mc, hc, ic, added)
 }
 
 /// A composite body (mass, first moment, inertia): body axes, about the body origin.

@@ -19,8 +19,10 @@ pub(in crate::codegen) fn lanes_body(
     rt: &TokenStream,
     seeds: &[Vec<Id>],
 ) -> TokenStream {
-    let plan = lanes::plan(graph, seeds);
-    if plan.groups.is_empty() {
+    let mut plan = lanes::plan(graph, seeds);
+    // Past some 10 000 groups LLVM's time grows faster than the code: the G1's C in lanes
+    // (27 000 groups) ran 1.5× faster and took the robot's build from 91 s to 146–174 s.
+    if plan.groups.is_empty() || plan.groups.len() > MAX_GROUPS {
         return arith_body(graph, out, rt, Lanes::One);
     }
     let mut roots = Vec::new();
@@ -32,10 +34,21 @@ pub(in crate::codegen) fn lanes_body(
         .iter()
         .for_each(|&r| root[strip_neg(graph, r).index()] = true);
     let fusable = fusable_products(graph);
-    let lanes = LaneUses::new(graph, &plan, &roots, &fusable);
-    let Some(items) = lanes.schedule(graph, &plan, &order) else {
-        // The seeds paired a node with one that depends on it, so a lane would wait for
-        // another lane of its own group (the G1's C): this function keeps its scalar code.
+    // Where the seeds paired a node with one of another stage (a lane waiting on another lane
+    // of its group, through other groups), the groups on that cycle go back to scalar code;
+    // a few rounds end every cycle, or the function keeps its scalar code.
+    let mut schedule = None;
+    for _ in 0..8 {
+        let lanes = LaneUses::new(graph, &plan, &roots, &fusable);
+        match lanes.schedule(graph, &plan, &order) {
+            Ok(items) => {
+                schedule = Some((lanes, items));
+                break;
+            }
+            Err(cycles) => plan.dissolve(&cycles),
+        }
+    }
+    let Some((lanes, items)) = schedule else {
         return arith_body(graph, out, rt, Lanes::One);
     };
     // A scalar a group reads is bound once, not rendered in every group that reads it.
@@ -165,6 +178,9 @@ pub(in crate::codegen) fn lanes_body(
         None => body,
     }
 }
+
+/// The most lane groups a body takes (see [`lanes_body`]).
+const MAX_GROUPS: usize = 10_000;
 
 /// One statement of a lane body: a scalar node, or a lane group.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
@@ -348,9 +364,14 @@ impl LaneUses {
     }
 
     /// The statements in an order that respects every dependency, as close to id order as the
-    /// groups allow (a group at its last lane's id): Kahn's algorithm on a min-heap. None if
-    /// the dependencies have a cycle.
-    fn schedule(&self, graph: &Graph, plan: &lanes::Plan, order: &[Id]) -> Option<Vec<Item>> {
+    /// groups allow (a group at its last lane's id): Kahn's algorithm on a min-heap. Where
+    /// the dependencies have cycles, the groups on some of them.
+    fn schedule(
+        &self,
+        graph: &Graph,
+        plan: &lanes::Plan,
+        order: &[Id],
+    ) -> Result<Vec<Item>, Vec<usize>> {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
         let mut items: Vec<Item> = order
@@ -407,7 +428,38 @@ impl LaneUses {
                 }
             }
         }
-        (out.len() == items.len()).then_some(out)
+        if out.len() == items.len() {
+            return Ok(out);
+        }
+        // Every unscheduled item waits on another: walking back through those finds a cycle
+        // from each start not yet walked.
+        let mut deps: Vec<Vec<usize>> = vec![Vec::new(); items.len()];
+        for (j, us) in users.iter().enumerate() {
+            for &u in us {
+                deps[u].push(j);
+            }
+        }
+        let mut walked = vec![false; items.len()];
+        let mut cycles = Vec::new();
+        for start in (0..items.len()).filter(|&i| pending[i] > 0) {
+            let mut path = Vec::new();
+            let mut i = start;
+            while !walked[i] {
+                walked[i] = true;
+                path.push(i);
+                i = *deps[i]
+                    .iter()
+                    .find(|&&j| pending[j] > 0)
+                    .expect("an unscheduled item waits on an unscheduled one");
+            }
+            if let Some(at) = path.iter().position(|&x| x == i) {
+                cycles.extend(path[at..].iter().filter_map(|&c| match items[c] {
+                    Item::Group(k) => Some(k),
+                    Item::Scalar(_) => None,
+                }));
+            }
+        }
+        Err(cycles)
     }
 
     /// The value of group `k` as an expression of type `T`.
@@ -547,9 +599,9 @@ mod tests {
     use super::*;
 
     /// Lanes [a, b] with b = a·q₁ would need a to compute b and b's group to give a: no
-    /// order exists, and the body is the scalar one.
+    /// order exists, so that group goes back to scalar code, and a group beside it stays.
     #[test]
-    fn a_lane_that_needs_another_lane_falls_back_to_scalar_code() {
+    fn a_lane_that_needs_another_lane_goes_back_to_scalar_code() {
         let mut g = Graph::new();
         let (q0, q1, t0) = (g.var(Var::Q(0)), g.var(Var::Q(1)), g.var(Var::Theta(0)));
         let a = g.mul(q0, t0);
@@ -558,6 +610,14 @@ mod tests {
         let rt = quote!(::symdyn);
         let scalar = arith_body(&g, &out, &rt, Lanes::One).to_string();
         assert_eq!(lanes_body(&g, &out, &rt, &[vec![a, b]]).to_string(), scalar);
+        // With an independent pair beside it, only the pair is a group.
+        let t1 = g.var(Var::Theta(1));
+        let (c, d) = (g.mul(q1, t1), g.mul(q0, t1));
+        let out = Out::vector(&[a, b, c, d]);
+        let body = lanes_body(&g, &out, &rt, &[vec![a, b], vec![c, d]]).to_string();
+        // Group 0, [a, b], is gone; group 1, [c, d], stays.
+        assert!(!body.contains("let v0 : T"), "{body}");
+        assert!(body.contains("let v1 : T"), "{body}");
         // Independent lanes do become a group.
         let c = g.mul(q1, t0);
         let out = Out::vector(&[a, c]);
