@@ -11,6 +11,8 @@ use symdyn::FloatingRobot;
 use crate::common::{rng, vector};
 
 symdyn::robot!(Floating3r, "tests/robots/floating_3r.toml");
+// Limb families that hang from different bodies: four fingers in lanes, two per palm.
+symdyn::robot!(TwoHands, "tests/robots/two_hands.toml");
 // A fixed-base URDF freed by the macro's `floating` (its root link, massless, carries the
 // column fixed to it).
 symdyn::robot!(FloatingRrbot, "generated/robots/rrbot.urdf", floating);
@@ -372,6 +374,7 @@ macro_rules! floating_tests {
 
 floating_tests!(floating_3r, Floating3r);
 floating_tests!(rrbot_by_the_macro, FloatingRrbot);
+floating_tests!(two_hands, TwoHands);
 floating_tests!(solo12, symdyn_shipped::Solo12);
 floating_tests!(g1, symdyn_shipped::G1);
 floating_tests!(space_arm, symdyn_shipped::SpaceArm);

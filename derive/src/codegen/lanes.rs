@@ -153,7 +153,12 @@ pub(super) fn pushed_seeds<const K: usize>(
     let mut seeds = Vec::new();
     for f in families {
         for c in 0..K {
-            seeds.push(f.lanes.iter().map(|limb| pushed[body_of(limb[0])][c]).collect());
+            seeds.push(
+                f.lanes
+                    .iter()
+                    .map(|limb| pushed[body_of(limb[0])][c])
+                    .collect(),
+            );
         }
     }
     seeds
@@ -341,12 +346,13 @@ impl Matcher<'_> {
             return Operand::Shared(ids[0]);
         }
         let real = &ids[..self.lanes];
-        // Where the lanes meet values other groups compute (a limb's parent's motion, computed
-        // wider) or another family's seeds (what a foot pushes into its knee), they take those
-        // values lane by lane: matching on would compute them again, or pair nodes of
-        // different stages, whose groups would wait on each other.
-        // So too where lanes share a node that others do not (the pelvis's motion in the legs'
-        // lanes, the torso's in the arms'), as one may depend on the other.
+        // Where the lanes meet values other groups compute already (the palms' motion, to a
+        // family of fingers below a family of arms) or another family's seeds (what those
+        // fingers push into the palms, to the arms), they take those values lane by lane:
+        // matching on would compute them again, or pair nodes of different stages, whose
+        // groups would wait on each other. So too where some lanes share a node that others do
+        // not (the fingers of two hands, each hand's palm in its own fingers' lanes), as one
+        // such node may depend on the other.
         let repeated = (1..real.len()).any(|l| real[..l].contains(&real[l]));
         let inputs = real.iter().all(|&x| {
             matches!(
@@ -484,15 +490,37 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../generated/robots")
             .join(file);
+        families_of(&path).into_iter().map(|f| f.lanes).collect()
+    }
+
+    fn families_of(path: &std::path::Path) -> Vec<Family> {
         let reading = crate::Reading {
             strict: false,
             floating: true,
         };
         let model = crate::load_as(&path, reading).expect("a shipped robot");
         limb_families(&model, 6)
-            .into_iter()
-            .map(|f| f.lanes)
-            .collect()
+    }
+
+    #[test]
+    fn fingers_of_two_hands_share_lanes_and_pair_their_ancestors() {
+        // Each arm: a shoulder (v 6, 11), then a palm with two fingers of two joints.
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/robots/two_hands.toml");
+        let f = families_of(&path);
+        let lanes: Vec<_> = f.iter().map(|f| f.lanes.clone()).collect();
+        assert_eq!(
+            lanes,
+            vec![
+                vec![vec![6], vec![11]],
+                vec![vec![7, 8], vec![9, 10], vec![12, 13], vec![14, 15]],
+            ]
+        );
+        // A finger's ancestors: the base's six coordinates, then its own hand's shoulder.
+        let base: Vec<usize> = (0..6).collect();
+        let with = |s: usize| base.iter().copied().chain([s]).collect::<Vec<_>>();
+        assert_eq!(f[1].ancestors, vec![with(6), with(6), with(11), with(11)]);
+        assert_eq!(f[0].ancestors, vec![base.clone(), base]);
     }
 
     #[test]
