@@ -206,6 +206,8 @@ struct LaneUses {
     /// The lanes gathered so far (inputs, constants, sines and signs per lane), by what they
     /// gather: each is bound once, as `gK`, where first used.
     gathers: std::cell::RefCell<HashMap<String, Ident>>,
+    /// The lanes of the group being rendered: its gathers fill the others with zeros.
+    rendering: std::cell::Cell<usize>,
 }
 
 fn operand_scalars(o: &lanes::Operand, acc: &mut Vec<Id>) {
@@ -333,6 +335,7 @@ impl LaneUses {
             live,
             trig,
             gathers: Default::default(),
+            rendering: std::cell::Cell::new(lanes::WIDTH),
         }
     }
 
@@ -465,6 +468,7 @@ impl LaneUses {
     /// The value of group `k` as an expression of type `T`.
     fn render(&self, s: &mut Schedule, plan: &lanes::Plan, k: usize) -> TokenStream {
         use lanes::Op;
+        self.rendering.set(plan.groups[k].lanes);
         let rt = s.rt;
         let splat = |e: TokenStream| quote!(unsafe { <T as #rt::__private::Tangent>::splat(#e) });
         let vector = |(e, v): (TokenStream, bool)| if v { e } else { splat(e) };
@@ -525,7 +529,17 @@ impl LaneUses {
                 quote!(#l)
             }
         };
-        let array = |es: Vec<TokenStream>| quote!(unsafe { <T as #rt::__private::Tangent>::from_array([#(#es),*]) });
+        // Lanes past the group's own take zeros, which load with the others (two of four lanes:
+        // two loads, where copies of the first lane took a third instruction to place); no lane
+        // is read past the group's, and zeros keep those lanes' arithmetic finite.
+        let used = self.rendering.get();
+        let array = |es: Vec<TokenStream>| {
+            let es = es
+                .into_iter()
+                .enumerate()
+                .map(|(l, e)| if l < used { e } else { quote!(0.0) });
+            quote!(unsafe { <T as #rt::__private::Tangent>::from_array([#(#es),*]) })
+        };
         // Gathers of inputs, constants and sines are bound once each.
         let gather = |s: &mut Schedule, es: Vec<TokenStream>| {
             let value = array(es);
@@ -542,6 +556,7 @@ impl LaneUses {
         match o {
             O::Group(j) if self.inline[*j] => {
                 let e = self.render(s, plan, *j);
+                self.rendering.set(used);
                 (quote!((#e)), true)
             }
             O::Group(j) => {
