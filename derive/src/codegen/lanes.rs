@@ -498,7 +498,7 @@ mod tests {
             strict: false,
             floating: true,
         };
-        let model = crate::load_as(&path, reading).expect("a shipped robot");
+        let model = crate::load_as(path, reading).expect("a shipped robot");
         limb_families(&model, 6)
     }
 
