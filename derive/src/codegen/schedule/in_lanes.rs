@@ -21,7 +21,7 @@ pub(in crate::codegen) fn lanes_body(
 ) -> TokenStream {
     let mut plan = lanes::plan(graph, seeds);
     // Past some 10 000 groups LLVM's time grows faster than the code: the G1's C in lanes
-    // (27 000 groups) ran 1.5× faster and took the robot's build from 91 s to 146–174 s.
+    // (27 000 groups) ran 1.5× faster and took the robot's build from 91–98 s to 146–174 s.
     if plan.groups.is_empty() || plan.groups.len() > MAX_GROUPS {
         return arith_body(graph, out, rt, Lanes::One);
     }
