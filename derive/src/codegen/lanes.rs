@@ -70,14 +70,15 @@ pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Famil
             None => by_shape.push((shape, vec![chain])),
         }
     }
-    let ancestor = |a: usize, mut b: usize| -> bool {
+    // A body's ancestors, root first.
+    let ancestors_of = |mut b: usize| -> Vec<usize> {
+        let mut up = Vec::new();
         while let Some(p) = model.bodies[b].parent {
-            if p == a {
-                return true;
-            }
+            up.push(p);
             b = p;
         }
-        false
+        up.reverse();
+        up
     };
     let coordinate = |b: usize| first_coordinate + model.bodies[b].coordinate;
     let mut families = Vec::new();
@@ -86,9 +87,10 @@ pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Famil
             let mut lanes = vec![chains.remove(0)];
             let mut i = 0;
             while i < chains.len() && lanes.len() < WIDTH {
+                let (head, up) = (chains[i][0], ancestors_of(chains[i][0]));
                 let independent = lanes
                     .iter()
-                    .all(|l| !ancestor(l[0], chains[i][0]) && !ancestor(chains[i][0], l[0]));
+                    .all(|l| !up.contains(&l[0]) && !ancestors_of(l[0]).contains(&head));
                 if independent {
                     lanes.push(chains.remove(i));
                 } else {
@@ -102,13 +104,8 @@ pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Famil
             let ancestors: Vec<Vec<usize>> = lanes
                 .iter()
                 .map(|l| {
-                    let mut up = Vec::new();
-                    let mut b = l[0];
-                    while let Some(p) = model.bodies[b].parent {
-                        up.push(coordinate(p));
-                        b = p;
-                    }
-                    (0..first_coordinate).chain(up.into_iter().rev()).collect()
+                    let up = ancestors_of(l[0]).into_iter().map(coordinate);
+                    (0..first_coordinate).chain(up).collect()
                 })
                 .collect();
             let depth = ancestors.iter().map(Vec::len).min().unwrap_or(0);
