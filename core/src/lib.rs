@@ -69,6 +69,7 @@ pub use zmm::{Zmm8, ZmmValue};
 /// `runtime_path` re-exports this module as its own `__private`.)
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::tangent::{ltdl_scale, ltdl_update};
     pub use crate::{
         kernel_cos, kernel_sin, lane_group, per_state, sin_cos_joints, Arith, Lanes, MulAdd,
         NativeArith, NativeTangent, PortableTangent, PutLanes, Split, Tangent,

@@ -368,3 +368,55 @@ mod avx {
         }
     }
 }
+
+/// `l[at..][..4·chunks] = d · r[at..][..4·chunks]`: a row of L from its row of the generated
+/// sparse LDLᵀ and the inverse of its diagonal `d` (see [`ltdl_update`]).
+///
+/// # Safety
+/// The CPU must run `T`'s instructions, as for [`Tangent::units`].
+#[inline(always)]
+pub unsafe fn ltdl_scale<T: Tangent, const N: usize>(
+    r: &[f64; N],
+    l: &mut [f64; N],
+    at: usize,
+    chunks: usize,
+    d: f64,
+) {
+    for c in 0..chunks {
+        let s = at + 4 * c;
+        let mut x = [0.0; 4];
+        x.copy_from_slice(&r[s..s + 4]);
+        // SAFETY: the caller's CPU runs `T`'s instructions.
+        let x = unsafe { T::from_array(x) };
+        l[s..s + 4].copy_from_slice(&(x * d).to_array());
+    }
+}
+
+/// One step of the generated sparse LDLᵀ (Featherstone's LTDL) on rows packed four entries a
+/// chunk: `r[dst..][..4·chunks] −= a · r[src..][..4·chunks]`, a chunk one operation of `T`.
+/// The generated code calls it with constant offsets, so that it unrolls into straight-line
+/// vector code (see the generator's `packed_ltdl`).
+///
+/// # Safety
+/// The CPU must run `T`'s instructions, as for [`Tangent::units`].
+#[inline(always)]
+pub unsafe fn ltdl_update<T: Tangent, const N: usize>(
+    r: &mut [f64; N],
+    dst: usize,
+    src: usize,
+    chunks: usize,
+    a: f64,
+) {
+    // SAFETY: the caller's CPU runs `T`'s instructions.
+    let na = unsafe { T::splat(-a) };
+    for c in 0..chunks {
+        let (d, s) = (dst + 4 * c, src + 4 * c);
+        let mut x = [0.0; 4];
+        let mut y = [0.0; 4];
+        x.copy_from_slice(&r[s..s + 4]);
+        y.copy_from_slice(&r[d..d + 4]);
+        // SAFETY: as above.
+        let (x, y) = unsafe { (T::from_array(x), T::from_array(y)) };
+        r[d..d + 4].copy_from_slice(&T::mul_add(na, x, y).to_array());
+    }
+}
