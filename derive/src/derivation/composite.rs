@@ -20,9 +20,8 @@ pub(super) fn mass_matrix(
         .map(|k| graph.var(Var::Theta(k as u16)))
         .collect();
     let mut cx = Ctx { g: graph };
-    let (mc, hc, ic, _) = composite_bodies(&mut cx, model, transforms, q, &theta);
-    let mass_body = body_mass_matrix(&mut cx, model, transforms, (&mc, &hc, &ic), None);
-    project_matrix(graph, model, &mass_body)
+    let crba = composite_bodies(&mut cx, model, transforms, q, &theta, false);
+    project_matrix(graph, model, &crba.mass)
 }
 
 /// A floating robot's M, NV × NV: the base block is the spatial inertia of the whole robot
@@ -40,7 +39,14 @@ pub(super) fn floating_mass_matrix(
         .collect();
     let (base, bodies) = theta.split_at(PARAMS_PER_BODY);
     let mut cx = Ctx { g: graph };
-    let (mc, hc, ic, mut added) = composite_bodies(&mut cx, model, transforms, q, bodies);
+    let Crba {
+        mc,
+        hc,
+        ic,
+        mut added,
+        mass: joints,
+        to_base,
+    } = composite_bodies(&mut cx, model, transforms, q, bodies, true);
     let t = |k: usize| base[k];
     let mut total: Composite = (
         t(0),
@@ -59,14 +65,6 @@ pub(super) fn floating_mass_matrix(
             );
         }
     }
-    let mut to_base = Vec::with_capacity(model.bodies.len());
-    let joints = body_mass_matrix(
-        &mut cx,
-        model,
-        transforms,
-        (&mc, &hc, &ic),
-        Some(&mut to_base),
-    );
     let joints = project_matrix(cx.g, model, &joints);
     // Base columns per coordinate: the bodies' wrenches projected as the joint forces are.
     let base_cols: Vec<Vec<Id>> = (0..6)
@@ -104,20 +102,40 @@ pub(super) fn floating_mass_matrix(
     (out, added)
 }
 
+/// What [`composite_bodies`] derives.
+struct Crba {
+    /// Each subtree's composite mass, first moment and inertia (about the body origin).
+    mc: Vec<Id>,
+    hc: Vec<V3>,
+    ic: Vec<M3>,
+    /// What each body adds to its parent's composite, as [`add_child`] returns it (zeros for
+    /// the root's children, which add to no body).
+    added: Vec<[Id; 9]>,
+    /// The body joints' mass matrix (see [`mass_column`]).
+    mass: Vec<Vec<Id>>,
+    /// Per body, its joint's wrench carried on to the root link, when asked for.
+    to_base: Vec<[Id; 6]>,
+}
+
 /// Composite parameters (mass, first moment, inertia about the body origin) of every subtree,
-/// accumulated child to parent in body frames; and what each body adds to its parent's (as
-/// [`add_child`] returns it; zeros for the root's children, which add to no body).
-#[allow(clippy::type_complexity)]
+/// accumulated child to parent in body frames, and M's columns. Each body's column is taken as
+/// soon as its composite is complete, before it is added to its parent's, so that the
+/// statements that follow the graph's order use each composite while it is fresh: with every
+/// composite first and the columns after, all of them were live at once (the G1's AVX2 M:
+/// 1275 → 1185 stores, 35.4 → 34.3 KB of code, 967 → 879 ns on Zen 3).
 fn composite_bodies(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
     q: &[Id],
     theta: &[Id],
-) -> (Vec<Id>, Vec<V3>, Vec<M3>, Vec<[Id; 9]>) {
+    to_base: bool,
+) -> Crba {
     let n = model.bodies.len();
     let zero = cx.g.zero();
     let mut added = vec![[zero; 9]; n];
+    let mut mass = vec![vec![zero; n]; n];
+    let mut base = vec![[zero; 6]; if to_base { n } else { 0 }];
     let mut mc: Vec<Id> = (0..n).map(|i| theta[i * PARAMS_PER_BODY]).collect();
     let mut hc: Vec<V3> = (0..n)
         .map(|i| [1, 2, 3].map(|k| theta[i * PARAMS_PER_BODY + k]))
@@ -129,6 +147,11 @@ fn composite_bodies(
         })
         .collect();
     for c in (0..n).rev() {
+        // The children come after their parent: c's composite is complete.
+        let column = (mc[c], &hc[c], &ic[c]);
+        if let Some(w) = mass_column(cx, model, transforms, column, (c, to_base), &mut mass) {
+            base[c] = w;
+        }
         let Some(p) = model.bodies[c].parent else {
             continue;
         };
@@ -144,7 +167,14 @@ fn composite_bodies(
         );
         (mc[p], hc[p], ic[p]) = parent;
     }
-    (mc, hc, ic, added)
+    Crba {
+        mc,
+        hc,
+        ic,
+        added,
+        mass,
+        to_base: base,
+    }
 }
 
 /// A composite body (mass, first moment, inertia): body axes, about the body origin.
@@ -204,56 +234,46 @@ pub(super) fn add_child(
     added
 }
 
-/// The mass matrix of the body joints: column i is joint i's unit-acceleration wrench on its
-/// composite body, carried up to every ancestor joint; with `to_base`, on to the root link as
-/// well (the wrench in its axes about its origin, force first, one per body).
-#[allow(clippy::type_complexity)]
-fn body_mass_matrix(
+/// Column `i` of the body joints' mass matrix (and its row): joint i's unit-acceleration
+/// wrench on its composite body, carried up to every ancestor joint; with `to_base`, carried on
+/// to the root link as well and returned (in its axes about its origin, force first).
+fn mass_column(
     cx: &mut Ctx,
     model: &Model,
     transforms: &[(M3, V3)],
-    (mc, hc, ic): (&[Id], &[V3], &[M3]),
-    mut to_base: Option<&mut Vec<[Id; 6]>>,
-) -> Vec<Vec<Id>> {
-    let n = model.bodies.len();
-    let zero = cx.g.zero();
-    let mut mass = vec![vec![zero; n]; n];
-    for i in 0..n {
-        let body = &model.bodies[i];
-        let k = cx.vconst(body.axis);
-        let (mut f, mut nm) = match body.kind {
-            JointKind::Revolute => (cx.cross(k, hc[i]), cx.mat_vec(&ic[i], k)),
-            JointKind::Prismatic => (cx.scale(k, mc[i]), cx.cross(hc[i], k)),
+    (mc, hc, ic): (Id, &V3, &M3),
+    (i, to_base): (usize, bool),
+    mass: &mut [Vec<Id>],
+) -> Option<[Id; 6]> {
+    let body = &model.bodies[i];
+    let k = cx.vconst(body.axis);
+    let (mut f, mut nm) = match body.kind {
+        JointKind::Revolute => (cx.cross(k, *hc), cx.mat_vec(ic, k)),
+        JointKind::Prismatic => (cx.scale(k, mc), cx.cross(*hc, k)),
+    };
+    let mut j = i;
+    loop {
+        let bj = &model.bodies[j];
+        let kj = cx.vconst(bj.axis);
+        let v = match bj.kind {
+            JointKind::Revolute => cx.dot(kj, nm),
+            JointKind::Prismatic => cx.dot(kj, f),
         };
-        let mut j = i;
-        loop {
-            let bj = &model.bodies[j];
-            let kj = cx.vconst(bj.axis);
-            let v = match bj.kind {
-                JointKind::Revolute => cx.dot(kj, nm),
-                JointKind::Prismatic => cx.dot(kj, f),
-            };
-            mass[i][j] = v;
-            mass[j][i] = v;
-            let parent = bj.parent;
-            if parent.is_none() && to_base.is_none() {
-                break;
-            }
-            let (r, pos) = transforms[j];
-            f = cx.mat_vec(&r, f);
-            let rn = cx.mat_vec(&r, nm);
-            let pf = cx.cross(pos, f);
-            nm = cx.vadd(rn, pf);
-            let Some(p) = parent else {
-                if let Some(out) = to_base.as_deref_mut() {
-                    out.push([f[0], f[1], f[2], nm[0], nm[1], nm[2]]);
-                }
-                break;
-            };
-            j = p;
+        mass[i][j] = v;
+        mass[j][i] = v;
+        if bj.parent.is_none() && !to_base {
+            return None;
+        }
+        let (r, pos) = transforms[j];
+        f = cx.mat_vec(&r, f);
+        let rn = cx.mat_vec(&r, nm);
+        let pf = cx.cross(pos, f);
+        nm = cx.vadd(rn, pf);
+        match bj.parent {
+            Some(p) => j = p,
+            None => return Some([f[0], f[1], f[2], nm[0], nm[1], nm[2]]),
         }
     }
-    mass
 }
 
 /// R I Rᵀ for body `body`'s joint rotation R = R₀ R_q(q). About a coordinate axis ±e_k and with

@@ -475,9 +475,9 @@ pub mod planar_2r {
             ) -> [[f64; 2]; 2] {
                 let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
-                let t0 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
-                let t1 = theta[19] + t0;
-                [[theta[9] + (theta[19] + (t0 + (theta[10] + t0))), t1], [t1, theta[19]]]
+                let t0 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
+                let t1 = theta[19] - t0;
+                [[theta[9] + (theta[19] - (t0 - (theta[10] - t0))), t1], [t1, theta[19]]]
             }
             #[cfg(
                 all(
@@ -756,13 +756,13 @@ pub mod planar_2r {
                     let t2 = t0 - qd[0] * qd[0];
                     let t3 = qd[0] + qd[1];
                     let t4 = t3 * t3;
-                    let t5 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
+                    let t5 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
                     let t6 = T::mul_add(c1, t2, s1 * t1);
                     let t7 = T::mul_add(s1, t2, -(c1 * t1));
                     let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
                     [
-                        theta[9] + (theta[19] + (t5 + (theta[10] + t5))),
-                        theta[19] + t5,
+                        theta[9] + (theta[19] - (t5 - (theta[10] - t5))),
+                        theta[19] - t5,
                         theta[19],
                         T::mul_add(t1, theta[1], -(t0 * theta[2]))
                             - (t8
@@ -961,13 +961,13 @@ pub mod planar_2r {
                     let t2 = t0 - qd[0] * qd[0];
                     let t3 = qd[0] + qd[1];
                     let t4 = t3 * t3;
-                    let t5 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
+                    let t5 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
                     let t6 = T::mul_add(c1, t2, s1 * t1);
                     let t7 = T::mul_add(s1, t2, -(c1 * t1));
                     let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
                     [
-                        theta[9] + (theta[19] + (t5 + (theta[10] + t5))),
-                        theta[19] + t5,
+                        theta[9] + (theta[19] - (t5 - (theta[10] - t5))),
+                        theta[19] - t5,
                         theta[19],
                         T::mul_add(t1, theta[1], -(t0 * theta[2]))
                             - (t8
@@ -1178,8 +1178,8 @@ pub mod planar_2r {
                     let t11 = T::mul_add(c1, t0, s1 * t1);
                     let t12 = T::mul_add(s1, t0, -(c1 * t1));
                     let t13 = T::mul_add(theta[11], t12, theta[12] * t11);
-                    let t14 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
-                    let t15 = theta[19] + t14;
+                    let t14 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
+                    let t15 = theta[19] - t14;
                     let t16 = T::mul_add(dir[0], qd[0], dir[0] * qd[0]);
                     let t17 = t16 * c1;
                     let t18 = t16 * s1;
@@ -1187,7 +1187,7 @@ pub mod planar_2r {
                     let t20 = T::mul_add(t18, theta[11], t17 * theta[12]);
                     (
                         [
-                            [theta[9] + (theta[19] + (t14 + (theta[10] + t14))), t15],
+                            [theta[9] + (theta[19] - (t14 - (theta[10] - t14))), t15],
                             [t15, theta[19]],
                         ],
                         [
@@ -1721,12 +1721,12 @@ pub mod planar_2r {
                 let (q,) = (::symdyn::__private::Lanes::rows(q),);
                 let (sin_q, cos_q) = T::sin_cos_lanes(&q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
-                let t0 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
-                let t1 = theta[19] + t0;
+                let t0 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
+                let t1 = theta[19] - t0;
                 [
                     [
                         ::symdyn::__private::Lanes::from(
-                                theta[9] + (theta[19] + (t0 + (theta[10] + t0))),
+                                theta[9] + (theta[19] - (t0 - (theta[10] - t0))),
                             )
                             .to_array(),
                         ::symdyn::__private::Lanes::from(t1).to_array(),
@@ -1750,13 +1750,13 @@ pub mod planar_2r {
                 let (q,) = (unsafe { ::symdyn::__private::Zmm8::rows(q) },);
                 let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
-                let t0 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
-                let t1 = theta[19] + t0;
+                let t0 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
+                let t1 = theta[19] - t0;
                 [
                     [
                         unsafe {
                             ::symdyn::__private::Zmm8::lane(
-                                theta[9] + (theta[19] + (t0 + (theta[10] + t0))),
+                                theta[9] + (theta[19] - (t0 - (theta[10] - t0))),
                             )
                         }
                             .to_array(),
@@ -1937,15 +1937,15 @@ pub mod planar_2r {
                     let t2 = t0 - qd[0] * qd[0];
                     let t3 = qd[0] + qd[1];
                     let t4 = t3 * t3;
-                    let t5 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
+                    let t5 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
                     let t6 = T::mul_add(c1, t2, s1 * t1);
                     let t7 = T::mul_add(s1, t2, -(c1 * t1));
                     let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
                     [
                         ::symdyn::__private::Lanes::from(
-                            theta[9] + (theta[19] + (t5 + (theta[10] + t5))),
+                            theta[9] + (theta[19] - (t5 - (theta[10] - t5))),
                         ),
-                        ::symdyn::__private::Lanes::from(theta[19] + t5),
+                        ::symdyn::__private::Lanes::from(theta[19] - t5),
                         ::symdyn::__private::Lanes::from(theta[19]),
                         ::symdyn::__private::Lanes::from(
                             T::mul_add(t1, theta[1], -(t0 * theta[2]))
@@ -1995,17 +1995,17 @@ pub mod planar_2r {
                     let t2 = t0 - qd[0] * qd[0];
                     let t3 = qd[0] + qd[1];
                     let t4 = t3 * t3;
-                    let t5 = T::mul_add(c1, theta[11], -(s1 * theta[12]));
+                    let t5 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
                     let t6 = T::mul_add(c1, t2, s1 * t1);
                     let t7 = T::mul_add(s1, t2, -(c1 * t1));
                     let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
                     [
                         unsafe {
                             ::symdyn::__private::Zmm8::lane(
-                                theta[9] + (theta[19] + (t5 + (theta[10] + t5))),
+                                theta[9] + (theta[19] - (t5 - (theta[10] - t5))),
                             )
                         },
-                        unsafe { ::symdyn::__private::Zmm8::lane(theta[19] + t5) },
+                        unsafe { ::symdyn::__private::Zmm8::lane(theta[19] - t5) },
                         unsafe { ::symdyn::__private::Zmm8::lane(theta[19]) },
                         unsafe {
                             ::symdyn::__private::Zmm8::lane(

@@ -1050,182 +1050,182 @@ pub mod ur5 {
                 let (s5, c5) = (sin_q[5], cos_q[5]);
                 out[5][5] = theta[59];
                 let t0 = theta[54] - theta[56];
-                let t1 = T::mul_add(c5, theta[51], -(s5 * theta[52]));
-                let t2 = T::mul_add(s5, theta[51], c5 * theta[52]);
-                let t3 = s5 * s5;
-                let t4 = s5 * c5;
-                let t5 = T::mul_add(t0, t3, theta[55] * (t4 * 2.0));
-                let t6 = T::mul_add(c5, theta[57], -(s5 * theta[58]));
-                let t7 = T::mul_add(s5, theta[57], c5 * theta[58]);
-                out[4][5] = -t7;
-                out[5][4] = -t7;
-                let t8 = T::mul_add(0.09465, -theta[50], t2);
-                let t9 = T::mul_add(0.09465, t2, 0.09465 * t8);
-                let t10 = theta[44] + (theta[54] - t5 - t9);
-                let t11 = theta[45] + t6;
-                let t12 = theta[47]
+                let t1 = T::mul_add(c5, theta[52], s5 * theta[51]);
+                let t2 = T::mul_add(s5, theta[52], -(c5 * theta[51]));
+                let t3 = T::mul_add(c5, theta[57], -(s5 * theta[58]));
+                let t4 = T::mul_add(s5, theta[57], c5 * theta[58]);
+                out[4][5] = -t4;
+                out[5][4] = -t4;
+                let t5 = T::mul_add(0.09465, -t1, theta[59]);
+                let t6 = c4 * t1;
+                let t7 = s4 * t1;
+                let t8 = T::mul_add(s4, t3, c4 * t5);
+                out[3][5] = t8;
+                out[5][3] = t8;
+                let t9 = T::mul_add(0.10915, t2, T::mul_add(c4, t3, -(s4 * t5)));
+                let t10 = T::mul_add(0.10915, -t6, t4);
+                let t11 = T::mul_add(s3, t6, c3 * t2);
+                let t12 = T::mul_add(c3, t9, -(s3 * t10));
+                let t13 = T::mul_add(0.39225, -t7, T::mul_add(s3, t9, c3 * t10));
+                let t14 = T::mul_add(0.39225, t11, t8);
+                out[2][5] = t14;
+                out[5][2] = t14;
+                let t15 = T::mul_add(
+                    0.425,
+                    T::mul_add(s2, T::mul_add(c3, t6, -(s3 * t2)), c2 * t11),
+                    t14,
+                );
+                out[1][5] = t15;
+                out[5][1] = t15;
+                let t16 = T::mul_add(
+                    s1,
+                    T::mul_add(c2, t12, -(s2 * t13)),
+                    c1 * T::mul_add(0.425, -t7, T::mul_add(s2, t12, c2 * t13)),
+                );
+                out[0][5] = t16;
+                out[5][0] = t16;
+                let t17 = s5 * s5;
+                let t18 = s5 * c5;
+                let t19 = T::mul_add(t0, t17, theta[55] * (t18 * 2.0));
+                let t20 = T::mul_add(0.09465, -theta[50], t1);
+                let t21 = T::mul_add(0.09465, t1, 0.09465 * t20);
+                let t22 = theta[44] + (theta[54] - t19 - t21);
+                let t23 = theta[45] + t3;
+                let t24 = theta[47]
                     - T::mul_add(
                         0.09465,
-                        t1,
-                        T::mul_add(t0, t4, theta[55] * T::mul_add(t3, -2.0, 1.0)),
+                        -t2,
+                        T::mul_add(t0, t18, theta[55] * T::mul_add(t17, -2.0, 1.0)),
                     );
-                let t13 = theta[46] + (theta[59] - t9);
-                let t14 = theta[48] - T::mul_add(0.09465, theta[53], t7);
-                let t15 = theta[49] + (theta[56] + t5);
-                out[4][4] = t15;
-                let t16 = theta[40] + theta[50];
-                let t17 = theta[41] + t1;
-                let t18 = theta[42] + theta[53];
-                let t19 = theta[43] - t8;
-                let t20 = T::mul_add(c4, t17, -(s4 * t18));
-                let t21 = T::mul_add(s4, t17, c4 * t18);
-                let t22 = s4 * s4;
-                let t23 = s4 * c4;
-                let t24 = t10 - t13;
-                let t25 = T::mul_add(t22, t24, t11 * (2.0 * t23));
-                let t26 = T::mul_add(c4, t12, -(s4 * t14));
-                let t27 = T::mul_add(s4, t12, c4 * t14);
-                out[3][4] = t27;
-                out[4][3] = t27;
-                let t28 = T::mul_add(0.10915, t16, t21);
-                let t29 = T::mul_add(0.10915, t21, 0.10915 * t28);
-                let t30 = theta[34] + (t10 - t25 + t29);
-                let t31 = theta[35] - t26;
-                let t32 = theta[37]
+                let t25 = theta[46] + (theta[59] - t21);
+                let t26 = theta[48] - T::mul_add(0.09465, theta[53], t4);
+                let t27 = theta[49] + (theta[56] + t19);
+                out[4][4] = t27;
+                let t28 = theta[40] + theta[50];
+                let t29 = theta[41] - t2;
+                let t30 = theta[42] + theta[53];
+                let t31 = theta[43] - t20;
+                let t32 = T::mul_add(c4, t30, s4 * t29);
+                let t33 = T::mul_add(s4, t30, -(c4 * t29));
+                let t34 = T::mul_add(c4, t24, -(s4 * t26));
+                let t35 = T::mul_add(s4, t24, c4 * t26);
+                out[3][4] = t35;
+                out[4][3] = t35;
+                let t36 = T::mul_add(0.10915, t32, t27);
+                let t37 = s3 * t32;
+                let t38 = T::mul_add(c3, t34, s3 * t36);
+                let t39 = T::mul_add(0.39225, -t33, T::mul_add(s3, t34, -(c3 * t36)));
+                let t40 = T::mul_add(0.39225, t37, t35);
+                out[2][4] = t40;
+                out[4][2] = t40;
+                let t41 = T::mul_add(0.425, T::mul_add(s2, c3 * t32, c2 * t37), t40);
+                out[1][4] = t41;
+                out[4][1] = t41;
+                let t42 = T::mul_add(
+                    s1,
+                    T::mul_add(c2, t38, -(s2 * t39)),
+                    c1 * T::mul_add(0.425, -t33, T::mul_add(s2, t38, c2 * t39)),
+                );
+                out[0][4] = t42;
+                out[4][0] = t42;
+                let t43 = s4 * s4;
+                let t44 = s4 * c4;
+                let t45 = t22 - t25;
+                let t46 = T::mul_add(t43, t45, t23 * (2.0 * t44));
+                let t47 = T::mul_add(0.10915, t28, t32);
+                let t48 = T::mul_add(0.10915, t32, 0.10915 * t47);
+                let t49 = theta[34] + (t22 - t46 + t48);
+                let t50 = theta[35] - t34;
+                let t51 = theta[37]
                     + T::mul_add(
                         0.10915,
-                        -t20,
-                        T::mul_add(t23, t24, t11 * T::mul_add(2.0, -t22, 1.0)),
+                        t33,
+                        T::mul_add(t44, t45, t23 * T::mul_add(2.0, -t43, 1.0)),
                     );
-                let t33 = theta[36] + (t15 + t29);
-                let t34 = theta[38] - T::mul_add(0.10915, -t19, t27);
-                let t35 = theta[39] + (t13 + t25);
-                out[3][3] = t35;
-                let t36 = theta[30] + t16;
-                let t37 = theta[31] + t20;
-                let t38 = theta[32] - t19;
-                let t39 = theta[33] + t28;
-                let t40 = T::mul_add(c3, t37, -(s3 * t38));
-                let t41 = T::mul_add(s3, t37, c3 * t38);
-                let t42 = s3 * s3;
-                let t43 = s3 * c3;
-                let t44 = t30 - t33;
-                let t45 = T::mul_add(t42, t44, t31 * (2.0 * t43));
-                let t46 = T::mul_add(c3, t32, -(s3 * t34));
-                let t47 = T::mul_add(s3, t32, c3 * t34);
-                let t48 = T::mul_add(0.39225, -t36, t40);
-                let t49 = T::mul_add(0.39225, t48, 0.39225 * t40);
-                let t50 = theta[24] + (t30 - t45);
-                let t51 = theta[25]
+                let t52 = theta[36] + (t27 + t48);
+                let t53 = theta[38] - T::mul_add(0.10915, -t31, t35);
+                let t54 = theta[39] + (t25 + t46);
+                out[3][3] = t54;
+                let t55 = theta[30] + t28;
+                let t56 = theta[31] - t33;
+                let t57 = theta[32] - t31;
+                let t58 = theta[33] + t47;
+                let t59 = T::mul_add(c3, t57, s3 * t56);
+                let t60 = T::mul_add(s3, t57, -(c3 * t56));
+                let t61 = T::mul_add(c3, t51, -(s3 * t53));
+                let t62 = T::mul_add(s3, t51, c3 * t53);
+                let t63 = T::mul_add(0.39225, t60, t54);
+                out[2][3] = t63;
+                out[3][2] = t63;
+                let t64 = T::mul_add(0.425, T::mul_add(s2, t59, c2 * t60), t63);
+                out[1][3] = t64;
+                out[3][1] = t64;
+                let t65 = T::mul_add(
+                    s1,
+                    T::mul_add(c2, t61, -(s2 * t62)),
+                    c1 * T::mul_add(s2, t61, c2 * t62),
+                );
+                out[0][3] = t65;
+                out[3][0] = t65;
+                let t66 = s3 * s3;
+                let t67 = s3 * c3;
+                let t68 = t49 - t52;
+                let t69 = T::mul_add(t66, t68, t50 * (2.0 * t67));
+                let t70 = T::mul_add(0.39225, t55, t60);
+                let t71 = T::mul_add(0.39225, t60, 0.39225 * t70);
+                let t72 = theta[24] + (t49 - t69);
+                let t73 = theta[25]
                     + T::mul_add(
                         0.39225,
-                        t41,
-                        T::mul_add(t43, t44, t31 * T::mul_add(2.0, -t42, 1.0)),
+                        t59,
+                        T::mul_add(t67, t68, t50 * T::mul_add(2.0, -t66, 1.0)),
                     );
-                let t52 = theta[27] + T::mul_add(0.39225, t39, t46);
-                let t53 = theta[26] + (t33 + t45 - t49);
-                let t54 = theta[28] + t47;
-                let t55 = theta[29] + (t35 - t49);
-                out[2][2] = t55;
-                let t56 = theta[21] + t48;
-                let t57 = theta[22] + t41;
-                let t58 = T::mul_add(c2, t56, -(s2 * t57));
-                let t59 = s2 * s2;
-                let t60 = s2 * c2;
-                let t61 = t50 - t53;
-                let t62 = T::mul_add(t59, t61, t51 * (2.0 * t60));
-                let t63 = T::mul_add(c2, t52, -(s2 * t54));
-                let t64 = T::mul_add(s2, t52, c2 * t54);
-                let t65 = T::mul_add(
+                let t74 = theta[27] + T::mul_add(0.39225, t58, t61);
+                let t75 = theta[26] + (t52 + t69 + t71);
+                let t76 = theta[28] + t62;
+                let t77 = theta[29] + (t54 + t71);
+                out[2][2] = t77;
+                let t78 = theta[21] - t70;
+                let t79 = theta[22] + t59;
+                let t80 = T::mul_add(s2, t79, -(c2 * t78));
+                let t81 = T::mul_add(c2, t74, -(s2 * t76));
+                let t82 = T::mul_add(s2, t74, c2 * t76);
+                let t83 = T::mul_add(0.425, t80, t77);
+                out[1][2] = t83;
+                out[2][1] = t83;
+                let t84 = T::mul_add(s1, t81, c1 * t82);
+                out[0][2] = t84;
+                out[2][0] = t84;
+                let t85 = s2 * s2;
+                let t86 = s2 * c2;
+                let t87 = t72 - t75;
+                let t88 = T::mul_add(t85, t87, t73 * (2.0 * t86));
+                let t89 = T::mul_add(
                     0.425,
-                    T::mul_add(0.425, -(theta[20] + t36), t58),
-                    0.425 * t58,
+                    t80,
+                    0.425 * T::mul_add(0.425, theta[20] + t55, t80),
                 );
-                let t66 = theta[16] + (t53 + t62 - t65);
-                out[1][1] = theta[19] + (t55 - t65);
-                let t67 = T::mul_add(
+                let t90 = theta[16] + (t75 + t88 + t89);
+                out[1][1] = theta[19] + (t77 + t89);
+                let t91 = T::mul_add(
                     s1,
-                    theta[17] + T::mul_add(0.425, theta[23] + t39, t63),
-                    c1 * (theta[18] + t64),
+                    theta[17] + T::mul_add(0.425, theta[23] + t58, t81),
+                    c1 * (theta[18] + t82),
                 );
-                out[0][1] = t67;
-                out[1][0] = t67;
+                out[0][1] = t91;
+                out[1][0] = t91;
                 out[0][0] = theta[9]
-                    + (t66
+                    + (t90
                         + T::mul_add(
                             s1 * s1,
-                            theta[14] + (t50 - t62) - t66,
+                            theta[14] + (t72 - t88) - t90,
                             (theta[15]
                                 + T::mul_add(
                                     0.425,
-                                    T::mul_add(s2, t56, c2 * t57),
-                                    T::mul_add(t60, t61, t51 * T::mul_add(2.0, -t59, 1.0)),
+                                    T::mul_add(c2, t79, s2 * t78),
+                                    T::mul_add(t86, t87, t73 * T::mul_add(2.0, -t85, 1.0)),
                                 )) * (2.0 * (s1 * c1)),
                         ));
-                let t68 = T::mul_add(0.425, -t58, t55);
-                out[1][2] = t68;
-                out[2][1] = t68;
-                let t69 = T::mul_add(s1, t63, c1 * t64);
-                out[0][2] = t69;
-                out[2][0] = t69;
-                let t70 = T::mul_add(0.39225, -t40, t35);
-                out[2][3] = t70;
-                out[3][2] = t70;
-                let t71 = T::mul_add(0.425, T::mul_add(s2, t41, -(c2 * t40)), t70);
-                out[1][3] = t71;
-                out[3][1] = t71;
-                let t72 = T::mul_add(
-                    s1,
-                    T::mul_add(c2, t46, -(s2 * t47)),
-                    c1 * T::mul_add(s2, t46, c2 * t47),
-                );
-                out[0][3] = t72;
-                out[3][0] = t72;
-                let t73 = T::mul_add(0.10915, t21, t15);
-                let t74 = s3 * t21;
-                let t75 = T::mul_add(c3, t26, s3 * t73);
-                let t76 = T::mul_add(0.39225, t20, T::mul_add(s3, t26, -(c3 * t73)));
-                let t77 = T::mul_add(0.39225, t74, t27);
-                out[2][4] = t77;
-                out[4][2] = t77;
-                let t78 = T::mul_add(0.425, T::mul_add(s2, c3 * t21, c2 * t74), t77);
-                out[1][4] = t78;
-                out[4][1] = t78;
-                let t79 = T::mul_add(
-                    s1,
-                    T::mul_add(c2, t75, -(s2 * t76)),
-                    c1 * T::mul_add(0.425, t20, T::mul_add(s2, t75, c2 * t76)),
-                );
-                out[0][4] = t79;
-                out[4][0] = t79;
-                let t80 = T::mul_add(0.09465, -t2, theta[59]);
-                let t81 = c4 * t2;
-                let t82 = s4 * t2;
-                let t83 = T::mul_add(s4, t6, c4 * t80);
-                out[3][5] = t83;
-                out[5][3] = t83;
-                let t84 = T::mul_add(0.10915, -t1, T::mul_add(c4, t6, -(s4 * t80)));
-                let t85 = T::mul_add(0.10915, -t81, t7);
-                let t86 = T::mul_add(s3, t81, -(c3 * t1));
-                let t87 = T::mul_add(c3, t84, -(s3 * t85));
-                let t88 = T::mul_add(0.39225, -t82, T::mul_add(s3, t84, c3 * t85));
-                let t89 = T::mul_add(0.39225, t86, t83);
-                out[2][5] = t89;
-                out[5][2] = t89;
-                let t90 = T::mul_add(
-                    0.425,
-                    T::mul_add(s2, T::mul_add(c3, t81, s3 * t1), c2 * t86),
-                    t89,
-                );
-                out[1][5] = t90;
-                out[5][1] = t90;
-                let t91 = T::mul_add(
-                    s1,
-                    T::mul_add(c2, t87, -(s2 * t88)),
-                    c1 * T::mul_add(0.425, -t82, T::mul_add(s2, t87, c2 * t88)),
-                );
-                out[0][5] = t91;
-                out[5][0] = t91;
                 out
             }
             #[cfg(
@@ -3464,174 +3464,162 @@ pub mod ur5 {
                     let t33 = t25 * t31;
                     let t34 = t26 * t31;
                     let t35 = theta[54] - theta[56];
-                    let t36 = T::mul_add(c5, theta[51], -(s5 * theta[52]));
-                    let t37 = T::mul_add(s5, theta[51], c5 * theta[52]);
-                    let t38 = s5 * s5;
-                    let t39 = s5 * c5;
-                    let t40 = T::mul_add(t35, t38, theta[55] * (t39 * 2.0));
-                    let t41 = T::mul_add(c5, theta[57], -(s5 * theta[58]));
-                    let t42 = T::mul_add(s5, theta[57], c5 * theta[58]);
-                    out[19] = -t42;
-                    let t43 = T::mul_add(0.09465, -theta[50], t37);
-                    let t44 = T::mul_add(0.09465, t37, 0.09465 * t43);
-                    let t45 = theta[44] + (theta[54] - t40 - t44);
-                    let t46 = theta[45] + t41;
-                    let t47 = theta[47]
-                        - T::mul_add(
-                            0.09465,
-                            t36,
-                            T::mul_add(t35, t39, theta[55] * T::mul_add(t38, -2.0, 1.0)),
-                        );
-                    let t48 = theta[46] + (theta[59] - t44);
-                    let t49 = theta[48] - T::mul_add(0.09465, theta[53], t42);
-                    let t50 = theta[49] + (theta[56] + t40);
-                    out[14] = t50;
-                    let t51 = theta[40] + theta[50];
-                    let t52 = theta[41] + t36;
-                    let t53 = theta[42] + theta[53];
-                    let t54 = theta[43] - t43;
-                    let t55 = T::mul_add(c4, t52, -(s4 * t53));
-                    let t56 = T::mul_add(s4, t52, c4 * t53);
-                    let t57 = s4 * s4;
-                    let t58 = s4 * c4;
-                    let t59 = t45 - t48;
-                    let t60 = T::mul_add(t57, t59, t46 * (2.0 * t58));
-                    let t61 = T::mul_add(c4, t47, -(s4 * t49));
-                    let t62 = T::mul_add(s4, t47, c4 * t49);
-                    out[13] = t62;
-                    let t63 = T::mul_add(0.10915, t51, t56);
-                    let t64 = T::mul_add(0.10915, t56, 0.10915 * t63);
-                    let t65 = theta[34] + (t45 - t60 + t64);
-                    let t66 = theta[35] - t61;
-                    let t67 = theta[37]
-                        + T::mul_add(
-                            0.10915,
-                            -t55,
-                            T::mul_add(t58, t59, t46 * T::mul_add(2.0, -t57, 1.0)),
-                        );
-                    let t68 = theta[36] + (t50 + t64);
-                    let t69 = theta[38] - T::mul_add(0.10915, -t54, t62);
-                    let t70 = theta[39] + (t48 + t60);
-                    out[9] = t70;
-                    let t71 = theta[30] + t51;
-                    let t72 = theta[31] + t55;
-                    let t73 = theta[32] - t54;
-                    let t74 = theta[33] + t63;
-                    let t75 = T::mul_add(c3, t72, -(s3 * t73));
-                    let t76 = T::mul_add(s3, t72, c3 * t73);
-                    let t77 = s3 * s3;
-                    let t78 = s3 * c3;
-                    let t79 = t65 - t68;
-                    let t80 = T::mul_add(t77, t79, t66 * (2.0 * t78));
-                    let t81 = T::mul_add(c3, t67, -(s3 * t69));
-                    let t82 = T::mul_add(s3, t67, c3 * t69);
-                    let t83 = T::mul_add(0.39225, -t71, t75);
-                    let t84 = T::mul_add(0.39225, t83, 0.39225 * t75);
-                    let t85 = theta[24] + (t65 - t80);
-                    let t86 = theta[25]
-                        + T::mul_add(
-                            0.39225,
-                            t76,
-                            T::mul_add(t78, t79, t66 * T::mul_add(2.0, -t77, 1.0)),
-                        );
-                    let t87 = theta[27] + T::mul_add(0.39225, t74, t81);
-                    let t88 = theta[26] + (t68 + t80 - t84);
-                    let t89 = theta[28] + t82;
-                    let t90 = theta[29] + (t70 - t84);
-                    out[5] = t90;
-                    let t91 = theta[21] + t83;
-                    let t92 = theta[22] + t76;
-                    let t93 = T::mul_add(c2, t91, -(s2 * t92));
-                    let t94 = s2 * s2;
-                    let t95 = s2 * c2;
-                    let t96 = t85 - t88;
-                    let t97 = T::mul_add(t94, t96, t86 * (2.0 * t95));
-                    let t98 = T::mul_add(c2, t87, -(s2 * t89));
-                    let t99 = T::mul_add(s2, t87, c2 * t89);
-                    let t100 = T::mul_add(
-                        0.425,
-                        T::mul_add(0.425, -(theta[20] + t71), t93),
-                        0.425 * t93,
-                    );
-                    let t101 = theta[16] + (t88 + t97 - t100);
-                    out[2] = theta[19] + (t90 - t100);
-                    out[1] = T::mul_add(
-                        s1,
-                        theta[17] + T::mul_add(0.425, theta[23] + t74, t98),
-                        c1 * (theta[18] + t99),
-                    );
-                    out[0] = theta[9]
-                        + (t101
-                            + T::mul_add(
-                                s1 * s1,
-                                theta[14] + (t85 - t97) - t101,
-                                (theta[15]
-                                    + T::mul_add(
-                                        0.425,
-                                        T::mul_add(s2, t91, c2 * t92),
-                                        T::mul_add(t95, t96, t86 * T::mul_add(2.0, -t94, 1.0)),
-                                    )) * (2.0 * (s1 * c1)),
-                            ));
-                    out[4] = T::mul_add(0.425, -t93, t90);
-                    out[3] = T::mul_add(s1, t98, c1 * t99);
-                    let t102 = T::mul_add(0.39225, -t75, t70);
-                    out[8] = t102;
-                    out[7] = T::mul_add(0.425, T::mul_add(s2, t76, -(c2 * t75)), t102);
-                    out[6] = T::mul_add(
-                        s1,
-                        T::mul_add(c2, t81, -(s2 * t82)),
-                        c1 * T::mul_add(s2, t81, c2 * t82),
-                    );
-                    let t103 = T::mul_add(0.10915, t56, t50);
-                    let t104 = s3 * t56;
-                    let t105 = T::mul_add(c3, t61, s3 * t103);
-                    let t106 = T::mul_add(
-                        0.39225,
-                        t55,
-                        T::mul_add(s3, t61, -(c3 * t103)),
-                    );
-                    let t107 = T::mul_add(0.39225, t104, t62);
-                    out[12] = t107;
-                    out[11] = T::mul_add(
-                        0.425,
-                        T::mul_add(s2, c3 * t56, c2 * t104),
-                        t107,
-                    );
-                    out[10] = T::mul_add(
-                        s1,
-                        T::mul_add(c2, t105, -(s2 * t106)),
-                        c1 * T::mul_add(0.425, t55, T::mul_add(s2, t105, c2 * t106)),
-                    );
-                    let t108 = T::mul_add(0.09465, -t37, theta[59]);
-                    let t109 = c4 * t37;
-                    let t110 = s4 * t37;
-                    let t111 = T::mul_add(s4, t41, c4 * t108);
-                    out[18] = t111;
-                    let t112 = T::mul_add(
-                        0.10915,
-                        -t36,
-                        T::mul_add(c4, t41, -(s4 * t108)),
-                    );
-                    let t113 = T::mul_add(0.10915, -t109, t42);
-                    let t114 = T::mul_add(s3, t109, -(c3 * t36));
-                    let t115 = T::mul_add(c3, t112, -(s3 * t113));
-                    let t116 = T::mul_add(
-                        0.39225,
-                        -t110,
-                        T::mul_add(s3, t112, c3 * t113),
-                    );
-                    let t117 = T::mul_add(0.39225, t114, t111);
-                    out[17] = t117;
+                    let t36 = T::mul_add(c5, theta[52], s5 * theta[51]);
+                    let t37 = T::mul_add(s5, theta[52], -(c5 * theta[51]));
+                    let t38 = T::mul_add(c5, theta[57], -(s5 * theta[58]));
+                    let t39 = T::mul_add(s5, theta[57], c5 * theta[58]);
+                    out[19] = -t39;
+                    let t40 = T::mul_add(0.09465, -t36, theta[59]);
+                    let t41 = c4 * t36;
+                    let t42 = s4 * t36;
+                    let t43 = T::mul_add(s4, t38, c4 * t40);
+                    out[18] = t43;
+                    let t44 = T::mul_add(0.10915, t37, T::mul_add(c4, t38, -(s4 * t40)));
+                    let t45 = T::mul_add(0.10915, -t41, t39);
+                    let t46 = T::mul_add(s3, t41, c3 * t37);
+                    let t47 = T::mul_add(c3, t44, -(s3 * t45));
+                    let t48 = T::mul_add(0.39225, -t42, T::mul_add(s3, t44, c3 * t45));
+                    let t49 = T::mul_add(0.39225, t46, t43);
+                    out[17] = t49;
                     out[16] = T::mul_add(
                         0.425,
-                        T::mul_add(s2, T::mul_add(c3, t109, s3 * t36), c2 * t114),
-                        t117,
+                        T::mul_add(s2, T::mul_add(c3, t41, -(s3 * t37)), c2 * t46),
+                        t49,
                     );
                     out[15] = T::mul_add(
                         s1,
-                        T::mul_add(c2, t115, -(s2 * t116)),
-                        c1 * T::mul_add(0.425, -t110, T::mul_add(s2, t115, c2 * t116)),
+                        T::mul_add(c2, t47, -(s2 * t48)),
+                        c1 * T::mul_add(0.425, -t42, T::mul_add(s2, t47, c2 * t48)),
                     );
+                    let t50 = s5 * s5;
+                    let t51 = s5 * c5;
+                    let t52 = T::mul_add(t35, t50, theta[55] * (t51 * 2.0));
+                    let t53 = T::mul_add(0.09465, -theta[50], t36);
+                    let t54 = T::mul_add(0.09465, t36, 0.09465 * t53);
+                    let t55 = theta[44] + (theta[54] - t52 - t54);
+                    let t56 = theta[45] + t38;
+                    let t57 = theta[47]
+                        - T::mul_add(
+                            0.09465,
+                            -t37,
+                            T::mul_add(t35, t51, theta[55] * T::mul_add(t50, -2.0, 1.0)),
+                        );
+                    let t58 = theta[46] + (theta[59] - t54);
+                    let t59 = theta[48] - T::mul_add(0.09465, theta[53], t39);
+                    let t60 = theta[49] + (theta[56] + t52);
+                    out[14] = t60;
+                    let t61 = theta[40] + theta[50];
+                    let t62 = theta[41] - t37;
+                    let t63 = theta[42] + theta[53];
+                    let t64 = theta[43] - t53;
+                    let t65 = T::mul_add(c4, t63, s4 * t62);
+                    let t66 = T::mul_add(s4, t63, -(c4 * t62));
+                    let t67 = T::mul_add(c4, t57, -(s4 * t59));
+                    let t68 = T::mul_add(s4, t57, c4 * t59);
+                    out[13] = t68;
+                    let t69 = T::mul_add(0.10915, t65, t60);
+                    let t70 = s3 * t65;
+                    let t71 = T::mul_add(c3, t67, s3 * t69);
+                    let t72 = T::mul_add(
+                        0.39225,
+                        -t66,
+                        T::mul_add(s3, t67, -(c3 * t69)),
+                    );
+                    let t73 = T::mul_add(0.39225, t70, t68);
+                    out[12] = t73;
+                    out[11] = T::mul_add(0.425, T::mul_add(s2, c3 * t65, c2 * t70), t73);
+                    out[10] = T::mul_add(
+                        s1,
+                        T::mul_add(c2, t71, -(s2 * t72)),
+                        c1 * T::mul_add(0.425, -t66, T::mul_add(s2, t71, c2 * t72)),
+                    );
+                    let t74 = s4 * s4;
+                    let t75 = s4 * c4;
+                    let t76 = t55 - t58;
+                    let t77 = T::mul_add(t74, t76, t56 * (2.0 * t75));
+                    let t78 = T::mul_add(0.10915, t61, t65);
+                    let t79 = T::mul_add(0.10915, t65, 0.10915 * t78);
+                    let t80 = theta[34] + (t55 - t77 + t79);
+                    let t81 = theta[35] - t67;
+                    let t82 = theta[37]
+                        + T::mul_add(
+                            0.10915,
+                            t66,
+                            T::mul_add(t75, t76, t56 * T::mul_add(2.0, -t74, 1.0)),
+                        );
+                    let t83 = theta[36] + (t60 + t79);
+                    let t84 = theta[38] - T::mul_add(0.10915, -t64, t68);
+                    let t85 = theta[39] + (t58 + t77);
+                    out[9] = t85;
+                    let t86 = theta[30] + t61;
+                    let t87 = theta[31] - t66;
+                    let t88 = theta[32] - t64;
+                    let t89 = theta[33] + t78;
+                    let t90 = T::mul_add(c3, t88, s3 * t87);
+                    let t91 = T::mul_add(s3, t88, -(c3 * t87));
+                    let t92 = T::mul_add(c3, t82, -(s3 * t84));
+                    let t93 = T::mul_add(s3, t82, c3 * t84);
+                    let t94 = T::mul_add(0.39225, t91, t85);
+                    out[8] = t94;
+                    out[7] = T::mul_add(0.425, T::mul_add(s2, t90, c2 * t91), t94);
+                    out[6] = T::mul_add(
+                        s1,
+                        T::mul_add(c2, t92, -(s2 * t93)),
+                        c1 * T::mul_add(s2, t92, c2 * t93),
+                    );
+                    let t95 = s3 * s3;
+                    let t96 = s3 * c3;
+                    let t97 = t80 - t83;
+                    let t98 = T::mul_add(t95, t97, t81 * (2.0 * t96));
+                    let t99 = T::mul_add(0.39225, t86, t91);
+                    let t100 = T::mul_add(0.39225, t91, 0.39225 * t99);
+                    let t101 = theta[24] + (t80 - t98);
+                    let t102 = theta[25]
+                        + T::mul_add(
+                            0.39225,
+                            t90,
+                            T::mul_add(t96, t97, t81 * T::mul_add(2.0, -t95, 1.0)),
+                        );
+                    let t103 = theta[27] + T::mul_add(0.39225, t89, t92);
+                    let t104 = theta[26] + (t83 + t98 + t100);
+                    let t105 = theta[28] + t93;
+                    let t106 = theta[29] + (t85 + t100);
+                    out[5] = t106;
+                    let t107 = theta[21] - t99;
+                    let t108 = theta[22] + t90;
+                    let t109 = T::mul_add(s2, t108, -(c2 * t107));
+                    let t110 = T::mul_add(c2, t103, -(s2 * t105));
+                    let t111 = T::mul_add(s2, t103, c2 * t105);
+                    out[4] = T::mul_add(0.425, t109, t106);
+                    out[3] = T::mul_add(s1, t110, c1 * t111);
+                    let t112 = s2 * s2;
+                    let t113 = s2 * c2;
+                    let t114 = t101 - t104;
+                    let t115 = T::mul_add(t112, t114, t102 * (2.0 * t113));
+                    let t116 = T::mul_add(
+                        0.425,
+                        t109,
+                        0.425 * T::mul_add(0.425, theta[20] + t86, t109),
+                    );
+                    let t117 = theta[16] + (t104 + t115 + t116);
+                    out[2] = theta[19] + (t106 + t116);
+                    out[1] = T::mul_add(
+                        s1,
+                        theta[17] + T::mul_add(0.425, theta[23] + t89, t110),
+                        c1 * (theta[18] + t111),
+                    );
+                    out[0] = theta[9]
+                        + (t117
+                            + T::mul_add(
+                                s1 * s1,
+                                theta[14] + (t101 - t115) - t117,
+                                (theta[15]
+                                    + T::mul_add(
+                                        0.425,
+                                        T::mul_add(c2, t108, s2 * t107),
+                                        T::mul_add(t113, t114, t102 * T::mul_add(2.0, -t112, 1.0)),
+                                    )) * (2.0 * (s1 * c1)),
+                            ));
                     let t118 = t5 + t5;
                     let t119 = 0.425 * t118;
                     let t120 = T::mul_add(t8, -0.425, t3);
