@@ -42,6 +42,9 @@ pub(super) fn batched_functions(
     // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
     // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
     // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
+    // The bound lies between the shipped UR5's forward dynamics (848 nodes: eight at once 74
+    // ns per state, four 99) and the UR5 of example-robot-data's URDF (956 nodes: eight 176,
+    // four 118; best of alternating runs on Zen 3 with AVX2).
     let nodes = |ids: &[Id]| {
         let ops = d.graph.reachable(ids).into_iter();
         ops.filter(|&id| matches!(d.graph.node(id), Node::Add(..) | Node::Mul(..)))
@@ -56,7 +59,7 @@ pub(super) fn batched_functions(
             rt,
             dof: n,
             params: Some(p),
-            group: if nodes > 1000 { 4 } else { 8 },
+            group: if nodes > 900 { 4 } else { 8 },
             fallback: None,
             into: None,
             avx2: dispatch.avx2,
