@@ -122,7 +122,8 @@ struct Crba {
 /// soon as its composite is complete, before it is added to its parent's, so that the
 /// statements that follow the graph's order use each composite while it is fresh: with every
 /// composite first and the columns after, all of them were live at once (the G1's AVX2 M:
-/// 1275 → 1185 stores, 35.4 → 34.3 KB of code, 967 → 879 ns on Zen 3).
+/// 1275 → 1185 stores, 35.4 → 34.3 KB of code; timed alone on Zen 3 967 → 879 ns, though
+/// one run of `benches/pinocchio/run.sh` after it showed no change, 876 → 883 ns).
 fn composite_bodies(
     cx: &mut Ctx,
     model: &Model,
