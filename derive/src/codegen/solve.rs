@@ -360,25 +360,41 @@ impl PackedRows {
 /// AVX2 forward dynamics went from 15 805 to 12 589 instructions, 104 to 85 KB of code and
 /// 2627 to 2183 ns (Zen 3): a body this large runs at the speed its code is fetched.
 fn packed_ltdl(rows: &PackedRows, h: &[Vec<Option<Ident>>], rt: &TokenStream) -> TokenStream {
-    let n = h.len();
     let len = rows.len;
-    let mut cells = vec![quote!(0.0); len];
-    for k in 0..n {
+    let cells = packed_cells(rows, h);
+    let elimination = eliminate(rows, rt);
+    let solve = substitute_packed(rows);
+    quote! {
+        let mut r: [f64; #len] = [#(#cells),*];
+        let mut l = [0.0f64; #len];
+        #elimination
+        #solve
+    }
+}
+
+/// The packed rows' entries: M's names, and zeros where M has none or for padding.
+fn packed_cells(rows: &PackedRows, h: &[Vec<Option<Ident>>]) -> Vec<TokenStream> {
+    let mut cells = vec![quote!(0.0); rows.len];
+    for (k, anc) in rows.ancestors.iter().enumerate() {
         let o = rows.offset[k];
-        for (p, &j) in rows.ancestors[k].iter().enumerate() {
+        for (p, &j) in anc.iter().enumerate() {
             if let Some(m) = &h[k][j] {
                 cells[o + p] = quote!(#m);
             }
         }
         let diag = h[k][k].as_ref().expect("M's diagonal is not zero");
-        cells[o + rows.ancestors[k].len()] = quote!(#diag);
+        cells[o + anc.len()] = quote!(#diag);
     }
-    let mut out = quote! {
-        let mut r: [f64; #len] = [#(#cells),*];
-        let mut l = [0.0f64; #len];
-    };
-    for k in (0..n).rev() {
-        let (o, anc) = (rows.offset[k], &rows.ancestors[k]);
+    cells
+}
+
+/// From the last coordinate to the first: 1/D_k, row k of L (`l`), and each ancestor's row
+/// updated by its span of row k.
+fn eliminate(rows: &PackedRows, rt: &TokenStream) -> TokenStream {
+    let len = rows.len;
+    let mut out = TokenStream::new();
+    for (k, anc) in rows.ancestors.iter().enumerate().rev() {
+        let o = rows.offset[k];
         let dk = dinv(k);
         let (diag, chunks) = (o + anc.len(), anc.len().div_ceil(4));
         out.extend(quote! {
@@ -393,10 +409,17 @@ fn packed_ltdl(rows: &PackedRows, h: &[Vec<Option<Ident>>], rt: &TokenStream) ->
             });
         }
     }
-    // Lᵀ y = τ − h from the last entry up, D z = y, L x = z from the first down.
+    out
+}
+
+/// Lᵀ y = τ − h from the last entry up, D z = y, L x = z from the first down; then x.
+fn substitute_packed(rows: &PackedRows) -> TokenStream {
+    let n = rows.ancestors.len();
+    let mut out = TokenStream::new();
+    // Where each coordinate is an ancestor: (descendant, entry of L).
     let mut below: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
-    for k in 0..n {
-        for (p, &i) in rows.ancestors[k].iter().enumerate() {
+    for (k, anc) in rows.ancestors.iter().enumerate() {
+        for (p, &i) in anc.iter().enumerate() {
             below[i].push((k, rows.offset[k] + p));
         }
     }
@@ -409,10 +432,10 @@ fn packed_ltdl(rows: &PackedRows, h: &[Vec<Option<Ident>>], rt: &TokenStream) ->
         let value = minus_sum(quote!(tau[#i] - #bi), terms.collect());
         out.extend(quote!(let #yi = #value;));
     }
-    for i in 0..n {
+    for (i, anc) in rows.ancestors.iter().enumerate() {
         let (xi, yi, di) = (format_ident!("x_{}", i), format_ident!("y_{}", i), dinv(i));
         let o = rows.offset[i];
-        let terms = rows.ancestors[i].iter().enumerate().map(|(p, &j)| {
+        let terms = anc.iter().enumerate().map(|(p, &j)| {
             let (at, xj) = (o + p, format_ident!("x_{}", j));
             quote!(l[#at] * #xj)
         });
