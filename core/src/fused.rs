@@ -18,7 +18,14 @@ pub trait Arith: Copy {
     /// [`sin_cos_joints`](crate::sin_cos_joints) with these multiply-adds.
     #[inline(always)]
     fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-        crate::trig::sin_cos_joints_by::<Self, N>(x)
+        crate::trig::sin_cos_joints_by::<Self, N>(x, 0)
+    }
+
+    /// The same from element `first` on, those before it left 0 (a floating robot's bodies
+    /// take no sine of the base's position and quaternion).
+    #[inline(always)]
+    fn sin_cos_joints_from<const N: usize>(x: &[f64; N], first: usize) -> ([f64; N], [f64; N]) {
+        crate::trig::sin_cos_joints_by::<Self, N>(x, first)
     }
 
     /// The same for the lanes of the batched forms: each lane is the scalar value's bits.
@@ -80,11 +87,22 @@ impl Arith for Wide {
         #[inline(never)]
         #[target_feature(enable = "avx2,fma")]
         unsafe fn kernel<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-            crate::trig::sin_cos_joints_by::<Fused, N>(x)
+            crate::trig::sin_cos_joints_by::<Fused, N>(x, 0)
         }
         // SAFETY: `Wide` is the arithmetic of variants that run only where the CPU has AVX-512,
         // and with it AVX2 and FMA.
         unsafe { kernel(x) }
+    }
+
+    #[inline(always)]
+    fn sin_cos_joints_from<const N: usize>(x: &[f64; N], first: usize) -> ([f64; N], [f64; N]) {
+        #[inline(never)]
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn kernel<const N: usize>(x: &[f64; N], first: usize) -> ([f64; N], [f64; N]) {
+            crate::trig::sin_cos_joints_by::<Fused, N>(x, first)
+        }
+        // SAFETY: as for `sin_cos_joints`.
+        unsafe { kernel(x, first) }
     }
 }
 

@@ -70,6 +70,7 @@ pub use zmm::{Zmm8, ZmmValue};
 #[doc(hidden)]
 pub mod __private {
     pub use crate::tangent::{ltdl_scale, ltdl_update};
+    pub use crate::trig::sin_cos_joints_from;
     pub use crate::{
         kernel_cos, kernel_sin, lane_group, per_state, sin_cos_joints, Arith, Lanes, MulAdd,
         NativeArith, NativeTangent, PortableTangent, PutLanes, Split, Tangent,

@@ -89,17 +89,28 @@ pub(crate) fn lane<A: Arith>(x: f64) -> (f64, f64) {
 /// this is the portable form.
 #[inline(always)]
 pub fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    sin_cos_joints_by::<Split, N>(x)
+    sin_cos_joints_by::<Split, N>(x, 0)
+}
+
+/// [`sin_cos_joints`] of the elements from `first` on; those before it are left 0 (a floating
+/// robot's q starts with the base's position and quaternion, of which nothing takes a sine:
+/// leaving them out saves Solo 12's bodies one of the kernel's three blocks of eight).
+#[inline(always)]
+pub fn sin_cos_joints_from<const N: usize>(x: &[f64; N], first: usize) -> ([f64; N], [f64; N]) {
+    sin_cos_joints_by::<Split, N>(x, first)
 }
 
 #[inline(always)]
-pub(crate) fn sin_cos_joints_by<A: Arith, const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+pub(crate) fn sin_cos_joints_by<A: Arith, const N: usize>(
+    x: &[f64; N],
+    first: usize,
+) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
     // Blocks of eight lanes, the tail padded with zeros (which the compiler folds away):
     // measured, 7 joints took 49 ns lane by lane, where the vectoriser left the odd one out of
     // its pairs, and 28 ns padded; 55 ns by libm.
-    for base in (0..N).step_by(8) {
+    for base in (first..N).step_by(8) {
         let block: [f64; 8] =
             core::array::from_fn(|l| if base + l < N { x[base + l] } else { 0.0 });
         let (mut bs, mut bc) = ([0.0; 8], [0.0; 8]);
@@ -110,8 +121,8 @@ pub(crate) fn sin_cos_joints_by<A: Arith, const N: usize>(x: &[f64; N]) -> ([f64
         s[base..base + len].copy_from_slice(&bs[..len]);
         c[base..base + len].copy_from_slice(&bc[..len]);
     }
-    if !in_range(x) {
-        for j in 0..N {
+    if !in_range(&x[first..]) {
+        for j in first..N {
             (s[j], c[j]) = libm_sin_cos(x[j]);
         }
     }
@@ -128,7 +139,7 @@ pub trait KernelTrig: Copy {
 impl KernelTrig for f64 {
     #[inline(always)]
     fn kernel_sin_cos<A: Arith>(self) -> (f64, f64) {
-        let ([s], [c]) = sin_cos_joints_by::<A, 1>(&[self]);
+        let ([s], [c]) = sin_cos_joints_by::<A, 1>(&[self], 0);
         (s, c)
     }
 }
@@ -182,7 +193,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn fused(x: &[f64; 8]) -> ([f64; 8], [f64; 8]) {
-        sin_cos_joints_by::<crate::Fused, 8>(x)
+        sin_cos_joints_by::<crate::Fused, 8>(x, 0)
     }
 
     /// The worst error over `xs`, of the portable kernel and (where the CPU has FMA) the fused.
@@ -252,5 +263,22 @@ mod tests {
         assert!(s[0].is_nan() && c[0].is_nan() && s[1] == 1f64.sin());
         let (s, _) = sin_cos_joints(&[f64::INFINITY]);
         assert!(s[0].is_nan());
+    }
+
+    /// From `first` on, the same bits as the whole kernel's; before it, zeros, whatever those
+    /// elements are (a base 1e6 m away does not send the joints to libm).
+    #[test]
+    fn from_first_leaves_the_others_out() {
+        let mut x: [f64; 19] = core::array::from_fn(|i| 0.37 * i as f64 - 2.0);
+        let (s, c) = sin_cos_joints(&x);
+        x[0] = 1e6;
+        let (s7, c7) = sin_cos_joints_from(&x, 7);
+        assert!(s7[..7].iter().chain(&c7[..7]).all(|&v| v == 0.0));
+        for j in 7..19 {
+            assert_eq!(
+                (s7[j].to_bits(), c7[j].to_bits()),
+                (s[j].to_bits(), c[j].to_bits())
+            );
+        }
     }
 }

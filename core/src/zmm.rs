@@ -304,7 +304,7 @@ mod tests {
     fn both(q: &[[f64; 8]; 3]) -> ([[f64; 8]; 3], [[f64; 8]; 3], [[f64; 3]; 8], [[f64; 3]; 8]) {
         let (s, c) = Zmm8::sin_cos_joints(&unsafe { Zmm8::rows(q) });
         let per_lane = |l: usize| {
-            crate::trig::sin_cos_joints_by::<crate::Fused, 3>(&[q[0][l], q[1][l], q[2][l]])
+            crate::trig::sin_cos_joints_by::<crate::Fused, 3>(&[q[0][l], q[1][l], q[2][l]], 0)
         };
         let lanes: [([f64; 3], [f64; 3]); 8] = core::array::from_fn(per_lane);
         (

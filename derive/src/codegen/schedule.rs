@@ -212,7 +212,15 @@ fn fusable_products(graph: &Graph) -> Vec<bool> {
 
 /// How many joint angles the function takes a sine or cosine of.
 fn trig_joints(graph: &Graph, order: &[Id]) -> usize {
-    let mut joints: Vec<u16> = order
+    let mut joints = trig_coordinates(graph, order);
+    joints.sort_unstable();
+    joints.dedup();
+    joints.len()
+}
+
+/// The coordinates whose sine or cosine the nodes take.
+fn trig_coordinates(graph: &Graph, order: &[Id]) -> Vec<u16> {
+    order
         .iter()
         .filter_map(|&id| match graph.node(id) {
             Node::Sin(x) | Node::Cos(x) => match graph.node(x) {
@@ -221,10 +229,32 @@ fn trig_joints(graph: &Graph, order: &[Id]) -> usize {
             },
             _ => None,
         })
-        .collect();
-    joints.sort_unstable();
-    joints.dedup();
-    joints.len()
+        .collect()
+}
+
+/// Where the one-state kernel starts: past the coordinates before the first whose sine the
+/// body takes (a floating robot's base position and quaternion) when that saves one of its
+/// blocks of eight, else at 0.
+fn trig_first(graph: &Graph, order: &[Id]) -> usize {
+    let first = trig_coordinates(graph, order)
+        .into_iter()
+        .min()
+        .map_or(0, usize::from);
+    // The coordinates the body reads, up to the last it takes.
+    let n = order
+        .iter()
+        .filter_map(|&id| match graph.node(id) {
+            Node::Var(Var::Q(j)) => Some(usize::from(j) + 1),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(0);
+    let blocks = |from: usize| n.saturating_sub(from).div_ceil(8);
+    if blocks(first) < blocks(0) {
+        first
+    } else {
+        0
+    }
 }
 
 /// Whether each node depends on a direction seed, for the functions that have seeds.
@@ -439,7 +469,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
         lets.push(seeds);
     }
     if trig_joints(graph, &order) > 0 {
-        lets.push(joint_sin_cos(rt, lanes, target));
+        lets.push(joint_sin_cos(rt, lanes, target, trig_first(graph, &order)));
     }
     let tangents = tangent_nodes(graph, &order);
     let mut s = Schedule {
@@ -499,8 +529,14 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
 }
 
 /// The `let (sin_q, cos_q) = ..` of the joint angles for the target's lanes and arithmetic.
-fn joint_sin_cos(rt: &TokenStream, lanes: Lanes, target: Target) -> TokenStream {
+fn joint_sin_cos(rt: &TokenStream, lanes: Lanes, target: Target, first: usize) -> TokenStream {
     match (lanes, target.fuses()) {
+        (Lanes::One | Lanes::Tangent, false) if first > 0 => {
+            quote!(let (sin_q, cos_q) = #rt::__private::sin_cos_joints_from(q, #first);)
+        }
+        (Lanes::One | Lanes::Tangent, true) if first > 0 => {
+            quote!(let (sin_q, cos_q) = T::sin_cos_joints_from(q, #first);)
+        }
         (Lanes::One | Lanes::Tangent, false) => {
             quote!(let (sin_q, cos_q) = #rt::__private::sin_cos_joints(q);)
         }

@@ -57,7 +57,8 @@ pub(in crate::codegen) fn lanes_body(
     }
     let mut lets = Vec::new();
     if trig_joints(graph, &order) > 0 || lanes.trig {
-        lets.push(joint_sin_cos(rt, Lanes::One, Target::Arith));
+        let first = trig_first(graph, &order);
+        lets.push(joint_sin_cos(rt, Lanes::One, Target::Arith, first));
     }
     let mut s = Schedule {
         graph,
