@@ -210,51 +210,26 @@ fn fusable_products(graph: &Graph) -> Vec<bool> {
         .collect()
 }
 
-/// How many joint angles the function takes a sine or cosine of.
-fn trig_joints(graph: &Graph, order: &[Id]) -> usize {
-    let mut joints = trig_coordinates(graph, order);
-    joints.sort_unstable();
-    joints.dedup();
-    joints.len()
-}
-
-/// The coordinates whose sine or cosine the nodes take.
-fn trig_coordinates(graph: &Graph, order: &[Id]) -> Vec<u16> {
-    order
-        .iter()
-        .filter_map(|&id| match graph.node(id) {
-            Node::Sin(x) | Node::Cos(x) => match graph.node(x) {
-                Node::Var(Var::Q(j)) => Some(j),
-                _ => None,
-            },
-            _ => None,
-        })
-        .collect()
-}
-
-/// Where the one-state kernel starts: past the coordinates before the first whose sine the
-/// body takes (a floating robot's base position and quaternion) when that saves one of its
-/// blocks of eight, else at 0.
-fn trig_first(graph: &Graph, order: &[Id]) -> usize {
-    let first = trig_coordinates(graph, order)
-        .into_iter()
-        .min()
-        .map_or(0, usize::from);
+/// Where the one-state sine kernel starts, None when the body takes no joint's sine or
+/// cosine: past the coordinates before the first whose sine it takes (a floating robot's base
+/// position and quaternion) when that saves one of the kernel's blocks of eight, else at 0.
+fn kernel_start(graph: &Graph, order: &[Id]) -> Option<usize> {
+    let mut first = None;
     // The coordinates the body reads, up to the last it takes.
-    let n = order
-        .iter()
-        .filter_map(|&id| match graph.node(id) {
-            Node::Var(Var::Q(j)) => Some(usize::from(j) + 1),
-            _ => None,
-        })
-        .max()
-        .unwrap_or(0);
-    let blocks = |from: usize| n.saturating_sub(from).div_ceil(8);
-    if blocks(first) < blocks(0) {
-        first
-    } else {
-        0
+    let mut n = 0;
+    for &id in order {
+        match graph.node(id) {
+            Node::Sin(x) | Node::Cos(x) => {
+                if let Node::Var(Var::Q(j)) = graph.node(x) {
+                    first = Some(first.map_or(usize::from(j), |f: usize| f.min(usize::from(j))));
+                }
+            }
+            Node::Var(Var::Q(j)) => n = n.max(usize::from(j) + 1),
+            _ => {}
+        }
     }
+    let blocks = |from: usize| n.saturating_sub(from).div_ceil(8);
+    first.map(|f| if blocks(f) < blocks(0) { f } else { 0 })
 }
 
 /// Whether each node depends on a direction seed, for the functions that have seeds.
@@ -468,8 +443,8 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
     if let Some(seeds) = direction_seeds(graph, &order, rt) {
         lets.push(seeds);
     }
-    if trig_joints(graph, &order) > 0 {
-        lets.push(joint_sin_cos(rt, lanes, target, trig_first(graph, &order)));
+    if let Some(first) = kernel_start(graph, &order) {
+        lets.push(joint_sin_cos(rt, lanes, target, first));
     }
     let tangents = tangent_nodes(graph, &order);
     let mut s = Schedule {

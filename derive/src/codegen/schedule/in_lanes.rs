@@ -56,8 +56,7 @@ pub(in crate::codegen) fn lanes_body(
         uses[id.index()] += 2;
     }
     let mut lets = Vec::new();
-    if trig_joints(graph, &order) > 0 || lanes.trig {
-        let first = trig_first(graph, &order);
+    if let Some(first) = kernel_start(graph, &order).or(lanes.trig.then_some(0)) {
         lets.push(joint_sin_cos(rt, Lanes::One, Target::Arith, first));
     }
     let mut s = Schedule {
