@@ -70,16 +70,16 @@ pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Famil
             None => by_shape.push((shape, vec![chain])),
         }
     }
-    // A body's ancestors, root first.
-    let ancestors_of = |mut b: usize| -> Vec<usize> {
-        let mut up = Vec::new();
-        while let Some(p) = model.bodies[b].parent {
-            up.push(p);
-            b = p;
-        }
-        up.reverse();
-        up
-    };
+    // Each body's ancestors, root first (parents come first, so theirs are known).
+    let mut up: Vec<Vec<usize>> = Vec::with_capacity(n);
+    for body in &model.bodies {
+        let chain = body.parent.map_or_else(Vec::new, |p| {
+            let mut c = up[p].clone();
+            c.push(p);
+            c
+        });
+        up.push(chain);
+    }
     let coordinate = |b: usize| first_coordinate + model.bodies[b].coordinate;
     let mut families = Vec::new();
     for (_, mut chains) in by_shape {
@@ -87,10 +87,10 @@ pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Famil
             let mut lanes = vec![chains.remove(0)];
             let mut i = 0;
             while i < chains.len() && lanes.len() < WIDTH {
-                let (head, up) = (chains[i][0], ancestors_of(chains[i][0]));
+                let head = chains[i][0];
                 let independent = lanes
                     .iter()
-                    .all(|l| !up.contains(&l[0]) && !ancestors_of(l[0]).contains(&head));
+                    .all(|l| !up[head].contains(&l[0]) && !up[l[0]].contains(&head));
                 if independent {
                     lanes.push(chains.remove(i));
                 } else {
@@ -104,8 +104,8 @@ pub(super) fn limb_families(model: &Model, first_coordinate: usize) -> Vec<Famil
             let ancestors: Vec<Vec<usize>> = lanes
                 .iter()
                 .map(|l| {
-                    let up = ancestors_of(l[0]).into_iter().map(coordinate);
-                    (0..first_coordinate).chain(up).collect()
+                    let above = up[l[0]].iter().map(|&b| coordinate(b));
+                    (0..first_coordinate).chain(above).collect()
                 })
                 .collect();
             let depth = ancestors.iter().map(Vec::len).min().unwrap_or(0);
