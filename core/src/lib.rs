@@ -43,6 +43,8 @@ mod tangent;
 mod trig;
 mod x8;
 #[cfg(target_arch = "x86_64")]
+mod ymm;
+#[cfg(target_arch = "x86_64")]
 mod zmm;
 
 pub use floating::FloatingRobot;
@@ -61,6 +63,8 @@ pub use x8::{
     allow_avx2, allow_avx512, has_avx2, has_avx512, lane_group, per_state, Lanes, PutLanes, X8,
 };
 #[cfg(target_arch = "x86_64")]
+pub use ymm::{Ymm4, YmmValue};
+#[cfg(target_arch = "x86_64")]
 pub use zmm::{Zmm8, ZmmValue};
 
 /// What generated code names besides the robot traits and plain types: the SIMD lanes and
@@ -76,7 +80,7 @@ pub mod __private {
         NativeArith, NativeTangent, PortableTangent, PutLanes, Split, Tangent,
     };
     #[cfg(target_arch = "x86_64")]
-    pub use crate::{Avx4, Fused, Wide, Zmm8, ZmmValue};
+    pub use crate::{Avx4, Fused, Wide, Ymm4, YmmValue, Zmm8, ZmmValue};
     pub use alloc::vec::Vec;
 }
 

@@ -1,5 +1,6 @@
 //! The batched forms (variant `x8`): eight states a call, the bodies on lanes.
 
+use super::schedule::Reg;
 use super::*;
 
 /// The batched forms of the functions generated (variant `x8`): the same bodies on lanes, the
@@ -12,15 +13,17 @@ pub(super) fn batched_functions(
     let rt = dispatch.rt;
     let (n, p) = (d.dof, d.params);
     let avx512 = dispatch.avx512;
-    // Each body on `Lanes<L>` (AVX2 and default variants), and on `Zmm8` for AVX-512.
+    // Each body on `Lanes<L>` (the default variant), on `Ymm4` for AVX2 and on `Zmm8` for
+    // AVX-512.
     let x8 = |out: &Out| {
         (
             arith_body(&d.graph, out, rt, Lanes::Arrays),
             if avx512 {
-                schedule::zmm_body(&d.graph, out, rt, Lanes::Arrays)
+                schedule::reg_body(&d.graph, out, rt, Lanes::Arrays, Reg::Zmm8)
             } else {
                 TokenStream::new()
             },
+            schedule::reg_body(&d.graph, out, rt, Lanes::Arrays, Reg::Ymm4),
         )
     };
     let rows = |names: &[&str]| {
@@ -29,6 +32,8 @@ pub(super) fn batched_functions(
             quote!(let (#(#names,)*) = (#(#rt::__private::Lanes::rows(#names),)*);),
             // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
             quote!(let (#(#names,)*) = (#(unsafe { #rt::__private::Zmm8::rows(#names) },)*);),
+            // SAFETY (in the generated code): Ymm4 bodies run only in the AVX2 variant.
+            quote!(let (#(#names,)*) = (#(unsafe { #rt::__private::Ymm4::rows(#names) },)*);),
         )
     };
     let (state, fd_state, q) = (
@@ -36,9 +41,15 @@ pub(super) fn batched_functions(
         rows(&["q", "qd", "tau"]),
         rows(&["q"]),
     );
-    let with = |(rl, rz): &(TokenStream, TokenStream), (bl, bz): (TokenStream, TokenStream)| {
-        (quote!(#rl #bl), quote!(#rz #bz))
+    let with = |(rl, rz, ry): &Rows, (bl, bz, by): Bodies| {
+        (quote!(#rl #bl), quote!(#rz #bz), quote!(#ry #by))
     };
+    // M and g stay on `Lanes<8>` in the AVX2 variant: measured per state on Zen 3, on `Ymm4`
+    // registers in two passes they ran slower (the UR5's M 38 -> 53 ns, g 25 -> 32; the
+    // Panda's M 49 -> 67, g 29 -> 36), the passes' copies of the output weighing more than
+    // the bodies' arithmetic, while τ (UR5 58 -> 54, Panda 81 -> 61) and the forward dynamics
+    // (125 -> 96, 130 -> 108) ran faster.
+    let lanes_only = |(bl, bz, _): Bodies| (bl, bz, TokenStream::new());
     // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
     // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
     // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
@@ -50,11 +61,7 @@ pub(super) fn batched_functions(
         ops.filter(|&id| matches!(d.graph.node(id), Node::Add(..) | Node::Mul(..)))
             .count()
     };
-    let f = |name: &str,
-             args: &[&str],
-             shape: &[usize],
-             body: (TokenStream, TokenStream),
-             nodes: usize| {
+    let f = |name: &str, args: &[&str], shape: &[usize], body: Bodies, nodes: usize| {
         let b = Batched {
             rt,
             dof: n,
@@ -74,14 +81,14 @@ pub(super) fn batched_functions(
         impls.push(("InverseDynamicsX8", f));
     }
     if options.has(Function::MassMatrix) {
-        let mass = with(&q, x8(&Out::matrix(&d.mass)));
+        let mass = lanes_only(with(&q, x8(&Out::matrix(&d.mass))));
         impls.push((
             "MassMatrixX8",
             f("mass_matrix_x8", &["q"], &[n, n], mass, 0),
         ));
     }
     if options.has(Function::Gravity) {
-        let grav = with(&q, x8(&Out::vector(&d.gravity)));
+        let grav = lanes_only(with(&q, x8(&Out::vector(&d.gravity))));
         impls.push(("GravityX8", f("gravity_x8", &["q"], &[n], grav, 0)));
     }
     if options.has(Function::ForwardDynamics) {
@@ -101,18 +108,23 @@ pub(super) fn batched_functions(
 }
 
 /// The forward dynamics' body on `Lanes<L>` and (with `avx512`) on `Zmm8`.
-fn forward_dynamics_bodies(
-    d: &Derivation,
-    rt: &TokenStream,
-    avx512: bool,
-) -> (TokenStream, TokenStream) {
+fn forward_dynamics_bodies(d: &Derivation, rt: &TokenStream, avx512: bool) -> Bodies {
     let zmm = if avx512 {
         solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
     } else {
         TokenStream::new()
     };
-    (solve::forward_dynamics_body(d, rt, solve::Form::Lanes), zmm)
+    (
+        solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
+        zmm,
+        solve::forward_dynamics_body(d, rt, solve::Form::Ymm4),
+    )
 }
+
+/// A batched body's argument rows, or the body itself, for the default (`Lanes<L>`), AVX-512
+/// (`Zmm8`) and AVX2 (`Ymm4`) variants.
+type Rows = (TokenStream, TokenStream, TokenStream);
+type Bodies = (TokenStream, TokenStream, TokenStream);
 
 /// The batched regressor. Its output (N × P × 8 values, 31 KB for the Panda) bounds it by
 /// stores, not arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the
@@ -124,8 +136,8 @@ fn forward_dynamics_bodies(
 pub(super) fn regressor_x8(
     d: &Derivation,
     dispatch: &Dispatch,
-    state: &(TokenStream, TokenStream),
-    x8: &dyn Fn(&Out) -> (TokenStream, TokenStream),
+    state: &Rows,
+    x8: &dyn Fn(&Out) -> Bodies,
     nodes: &dyn Fn(&[Id]) -> usize,
 ) -> TokenStream {
     let rt = dispatch.rt;
@@ -136,12 +148,14 @@ pub(super) fn regressor_x8(
     let per_state = quote! {
         #rt::__private::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(self, q, qd, qdd))
     };
-    let (rows, rows_zmm) = state;
+    let (rows, rows_zmm, _) = state;
     let reg = if large {
         Default::default()
     } else {
-        let (bl, bz) = x8(&Out::matrix(&d.regressor));
-        (quote!(#rows #bl), quote!(#rows_zmm #bz))
+        // The AVX2 variant keeps `Lanes<8>` (small regressors) or eight scalar calls (large
+        // ones): on `Ymm4` the Panda's lanes differed in the last bits from its scalar form's.
+        let (bl, bz, _) = x8(&Out::matrix(&d.regressor));
+        (quote!(#rows #bl), quote!(#rows_zmm #bz), TokenStream::new())
     };
     Batched {
         rt,
@@ -150,7 +164,7 @@ pub(super) fn regressor_x8(
         group: 8,
         fallback: large.then_some(per_state),
         into: (large && dispatch.avx512).then(|| {
-            let b = schedule::zmm_body_into(&d.graph, &Out::matrix(&d.regressor), rt);
+            let b = schedule::reg_body_into(&d.graph, &Out::matrix(&d.regressor), rt, Reg::Zmm8);
             quote!(#rows_zmm #b)
         }),
         avx2: dispatch.avx2,
@@ -197,12 +211,53 @@ impl Batched<'_> {
         name: &str,
         args: &[&str],
         shape: &[usize],
-        (body, body_zmm): (TokenStream, TokenStream),
+        (body, body_zmm, body_ymm): Bodies,
     ) -> TokenStream {
         let sig = self.signature(name, args, shape);
+        let ymm = self.ymm_passes(&sig, shape, &body_ymm);
         match &self.fallback {
-            Some(fallback) => self.fallback_function(&sig, fallback, &body_zmm),
-            None => self.lanes_function(&sig, shape, &body, &body_zmm),
+            Some(fallback) => self.fallback_function(&sig, fallback, &body_zmm, &ymm),
+            None => self.lanes_function(&sig, shape, &body, &body_zmm, &ymm),
+        }
+    }
+
+    /// With AVX2 and FMA, the body on `Ymm4` registers in two passes of four lanes, one
+    /// non-inlined function called twice. On `Lanes<L>` arrays LLVM's SLP vectoriser left
+    /// large bodies at 1.4-2.4x their scalar form per state (the regressor at half of it).
+    fn ymm_passes(&self, sig: &Signature, shape: &[usize], body_ymm: &TokenStream) -> TokenStream {
+        if !self.avx2 || body_ymm.is_empty() {
+            return TokenStream::new();
+        }
+        let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
+        let (args, call, args4) = (&sig.args, &sig.call, &sig.args4);
+        let (ret8, ret4) = (&sig.ret8, Self::ty(shape, quote!(4)));
+        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
+        });
+        quote! {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            #[inline(never)]
+            unsafe fn pass_ymm(#args4) -> #ret4 {
+                // The lane count of the zeros an output starts as (not every body has them).
+                #[allow(dead_code)]
+                const L: usize = 4;
+                type T = #rt::__private::Fused;
+                use #rt::__private::Arith as _;
+                #body_ymm
+            }
+            #[cfg(target_arch = "x86_64")]
+            if #rt::has_avx2() {
+                let mut out: #ret8 = #zeros;
+                for offset in [0, 4] {
+                    #(let #args = &#rt::__private::lane_group::<4, #n>(#args, offset);)*
+                    // SAFETY: the CPU has AVX2 and FMA (checked just above).
+                    let group = unsafe { pass_ymm(#call) };
+                    #rt::__private::PutLanes::put_lanes(&mut out, &group, offset);
+                }
+                return out;
+            }
         }
     }
 
@@ -230,6 +285,7 @@ impl Batched<'_> {
                 let group = Literal::usize_unsuffixed(self.group);
                 quote!(#group)
             }),
+            args4: params(quote!(4)),
             ret8: Self::ty(shape, quote!(8)),
             args,
             theta,
@@ -243,6 +299,7 @@ impl Batched<'_> {
         sig: &Signature,
         fallback: &TokenStream,
         body_zmm: &TokenStream,
+        ymm: &TokenStream,
     ) -> TokenStream {
         let (rt, name, args8, ret8, call) = (self.rt, &sig.name, &sig.args8, &sig.ret8, &sig.call);
         let Some(into) = self.into.as_ref().filter(|_| self.avx512) else {
@@ -250,6 +307,7 @@ impl Batched<'_> {
             return quote! {
                 fn #name(&self, #args8) -> #ret8 {
                     #avx512
+                    #ymm
                     #fallback
                 }
             };
@@ -285,6 +343,7 @@ impl Batched<'_> {
         quote! {
             fn #name(&self, #args8) -> #ret8 {
                 #avx512
+                #ymm
                 #fallback
             }
         }
@@ -324,6 +383,7 @@ impl Batched<'_> {
         shape: &[usize],
         body: &TokenStream,
         body_zmm: &TokenStream,
+        ymm: &TokenStream,
     ) -> TokenStream {
         let rt = self.rt;
         let group = Literal::usize_unsuffixed(self.group);
@@ -341,7 +401,7 @@ impl Batched<'_> {
         let default_arith = quote!(#rt::__private::NativeArith);
         let not_native = not_native();
         let avx512 = self.all_avx512(sig, body_zmm);
-        let avx2 = self.avx2.then(|| {
+        let avx2 = (self.avx2 && ymm.is_empty()).then(|| {
             quote! {
                 #not_native
                 #[target_feature(enable = "avx2,fma")]
@@ -368,6 +428,7 @@ impl Batched<'_> {
                     #(#passes)*
                     out
                 }
+                #ymm
                 #avx2
                 groups::<#group, #default_arith>(#call #pass)
             }
@@ -464,5 +525,6 @@ struct Signature {
     args8: TokenStream,
     args_l: TokenStream,
     args_g: TokenStream,
+    args4: TokenStream,
     ret8: TokenStream,
 }

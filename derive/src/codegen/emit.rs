@@ -96,8 +96,8 @@ pub(super) struct Emitter<'g> {
     /// The products (by node) every use of which is a sum, which then renders as
     /// `T::mul_add(a, b, c)`, for a body with `T: Arith` in scope; empty when not fusing.
     pub(super) fusable: &'g [bool],
-    /// Whether lane values are `Zmm8` registers (the batched AVX-512 variant), not `Lanes`.
-    pub(super) zmm: bool,
+    /// The register type of lane values (the batched AVX-512 and AVX2 variants), if not `Lanes`.
+    pub(super) reg: Option<Reg>,
 }
 
 /// The number type of a function's outputs. The same straight-line body computes f64 or, with
@@ -116,12 +116,33 @@ pub enum Lanes {
     Tangent,
 }
 
+/// The register type of a batched body's lane values: eight lanes of AVX-512 or four of AVX2.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(super) enum Reg {
+    Zmm8,
+    Ymm4,
+}
+
+impl Reg {
+    /// The type's name in `__private`.
+    pub(super) fn name(self) -> proc_macro2::Ident {
+        match self {
+            Reg::Zmm8 => quote::format_ident!("Zmm8"),
+            Reg::Ymm4 => quote::format_ident!("Ymm4"),
+        }
+    }
+}
+
 /// An f64 or lane expression as a lane value (an f64 is splatted).
-pub(super) fn lane_value(rt: &TokenStream, e: TokenStream, zmm: bool) -> TokenStream {
-    match zmm {
-        // SAFETY (in the generated code): Zmm8 bodies run only in the AVX-512 variant.
-        true => quote!(unsafe { #rt::__private::Zmm8::lane(#e) }),
-        false => quote!(#rt::__private::Lanes::from(#e)),
+pub(super) fn lane_value(rt: &TokenStream, e: TokenStream, reg: Option<Reg>) -> TokenStream {
+    match reg {
+        // SAFETY (in the generated code): a register body runs only in its variant, on a CPU
+        // with the register's instructions.
+        Some(r) => {
+            let r = r.name();
+            quote!(unsafe { #rt::__private::#r::lane(#e) })
+        }
+        None => quote!(#rt::__private::Lanes::from(#e)),
     }
 }
 
@@ -288,9 +309,9 @@ impl Emitter<'_> {
                 // A leaf may be an f64 (a θ-only or constant entry): X8::from splats it.
                 match self.lanes {
                     Lanes::One => e,
-                    Lanes::X8 => lane_value(rt, e, self.zmm),
+                    Lanes::X8 => lane_value(rt, e, self.reg),
                     Lanes::Arrays => {
-                        let v = lane_value(rt, e, self.zmm);
+                        let v = lane_value(rt, e, self.reg);
                         quote!(#v.to_array())
                     }
                     Lanes::Tangent if self.graph.const_value(*id).is_some() => {

@@ -4,6 +4,7 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
+pub(super) use super::emit::Reg;
 use super::emit::{strip_neg, Emitter, Lanes, Out, MAX_INLINE_DEPTH};
 
 mod in_lanes;
@@ -25,8 +26,8 @@ struct Schedule<'g> {
     fusable: Vec<bool>,
     /// Which nodes are outputs of the function.
     root: Vec<bool>,
-    /// Whether lane values are `Zmm8` registers.
-    zmm: bool,
+    /// The register type of lane values, if not `Lanes`.
+    reg: Option<Reg>,
     /// The output's shape when it is written through `out_ptr` rather than into `out`.
     into: Option<Vec<usize>>,
 }
@@ -106,7 +107,7 @@ impl Schedule<'_> {
             lanes: Lanes::One,
             tangents: &self.tangents,
             fusable: &self.fusable,
-            zmm: self.zmm,
+            reg: self.reg,
         };
         let value = expr.render(id).0;
         self.names = expr.names;
@@ -138,7 +139,7 @@ impl Schedule<'_> {
                 quote!(#rt::__private::Tangent::to_array(#value)[#l])
             }
             (Lanes::Arrays, None) => {
-                let v = super::emit::lane_value(rt, value, self.zmm);
+                let v = super::emit::lane_value(rt, value, self.reg);
                 quote!(#v.to_array())
             }
             (Lanes::One | Lanes::X8 | Lanes::Tangent, None) => value,
@@ -332,16 +333,23 @@ pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lane
     body(graph, out, rt, lanes, Target::Arith)
 }
 
-/// [`arith_body`] on `Zmm8` registers rather than `Lanes` (the batched AVX-512 variant).
-pub(super) fn zmm_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, Target::Zmm)
+/// [`arith_body`] on `reg` registers rather than `Lanes` (the batched AVX-512 and AVX2
+/// variants).
+pub(super) fn reg_body(
+    graph: &Graph,
+    out: &Out,
+    rt: &TokenStream,
+    lanes: Lanes,
+    reg: Reg,
+) -> TokenStream {
+    body(graph, out, rt, lanes, Target::Reg(reg))
 }
 
-/// [`zmm_body`] as statements that write a rectangular array output of `[f64; 8]` leaves
-/// through `out_ptr: *mut [f64; 8]`, each element once (the structural zeros first, in runs),
+/// [`reg_body`] as statements that write a rectangular array output of `[f64; L]` leaves
+/// through `out_ptr: *mut [f64; L]`, each element once (the structural zeros first, in runs),
 /// for an output that starts uninitialised.
-pub(super) fn zmm_body_into(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    body(graph, out, rt, Lanes::Arrays, Target::ZmmInto)
+pub(super) fn reg_body_into(graph: &Graph, out: &Out, rt: &TokenStream, reg: Reg) -> TokenStream {
+    body(graph, out, rt, Lanes::Arrays, Target::RegInto(reg))
 }
 
 fn shape_of(out: &Out) -> Vec<usize> {
@@ -410,10 +418,10 @@ enum Target {
     Plain,
     /// Over a type `T: Arith` in scope, each product used once fused into its sum.
     Arith,
-    /// As `Arith`, on `Zmm8` registers (the batched AVX-512 variant).
-    Zmm,
-    /// As `Zmm`, the result written through `out_ptr` rather than returned.
-    ZmmInto,
+    /// As `Arith`, on registers (the batched AVX-512 and AVX2 variants).
+    Reg(Reg),
+    /// As `Reg`, the result written through `out_ptr` rather than returned.
+    RegInto(Reg),
 }
 
 impl Target {
@@ -421,13 +429,17 @@ impl Target {
         self != Target::Plain
     }
 
-    fn zmm(self) -> bool {
-        matches!(self, Target::Zmm | Target::ZmmInto)
+    fn reg(self) -> Option<Reg> {
+        match self {
+            Target::Reg(r) | Target::RegInto(r) => Some(r),
+            Target::Plain | Target::Arith => None,
+        }
     }
 }
 
 fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target) -> TokenStream {
-    let (fuse, zmm, into) = (target.fuses(), target.zmm(), target == Target::ZmmInto);
+    let (fuse, reg) = (target.fuses(), target.reg());
+    let into = matches!(target, Target::RegInto(_));
     let mut roots = Vec::new();
     out.ids(&mut roots);
     let order = graph.reachable(&roots);
@@ -463,7 +475,7 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
             Vec::new()
         },
         root,
-        zmm,
+        reg,
         into: None,
     };
     // An array output (vector or matrix) is stored leaf by leaf as soon as each is computed,
@@ -521,8 +533,9 @@ fn joint_sin_cos(rt: &TokenStream, lanes: Lanes, target: Target, first: usize) -
         (Lanes::X8 | Lanes::Arrays, false) => {
             quote!(let (sin_q, cos_q) = #rt::__private::Lanes::sin_cos_joints(&q);)
         }
-        (Lanes::X8 | Lanes::Arrays, true) if target.zmm() => {
-            quote!(let (sin_q, cos_q) = #rt::__private::Zmm8::sin_cos_joints(&q);)
+        (Lanes::X8 | Lanes::Arrays, true) if target.reg().is_some() => {
+            let r = target.reg().map(Reg::name);
+            quote!(let (sin_q, cos_q) = #rt::__private::#r::sin_cos_joints(&q);)
         }
         (Lanes::X8 | Lanes::Arrays, true) => {
             quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)
@@ -552,7 +565,7 @@ impl Schedule<'_> {
             lanes,
             tangents: &self.tangents,
             fusable: &self.fusable,
-            zmm: self.zmm,
+            reg: self.reg,
         }
         .out(out);
         quote! {

@@ -6,7 +6,7 @@ use quote::{format_ident, quote};
 
 use super::emit::Lanes;
 use super::emit::Out;
-use super::schedule::{arith_body, zmm_body};
+use super::schedule::{arith_body, reg_body, Reg};
 use crate::derivation::Derivation;
 
 fn m(i: usize, j: usize) -> Ident {
@@ -96,7 +96,8 @@ fn factor_and_solve(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream
     let values = match form {
         Form::Scalar => arith_body(&d.graph, &out, rt, Lanes::One),
         Form::Lanes => arith_body(&d.graph, &out, rt, Lanes::X8),
-        Form::Zmm8 => zmm_body(&d.graph, &out, rt, Lanes::X8),
+        Form::Zmm8 => reg_body(&d.graph, &out, rt, Lanes::X8, Reg::Zmm8),
+        Form::Ymm4 => reg_body(&d.graph, &out, rt, Lanes::X8, Reg::Ymm4),
     };
     let (fact, solve) = (factorise(n), substitute(n));
     quote! {
@@ -114,6 +115,8 @@ pub enum Form {
     Lanes,
     /// The batched forms' AVX-512 variant, on `Zmm8` registers.
     Zmm8,
+    /// The batched forms' AVX2 variant, on `Ymm4` registers.
+    Ymm4,
 }
 
 /// The body of `forward_dynamics` (or of `forward_dynamics_x8` on lanes): M's lower triangle
@@ -123,7 +126,7 @@ pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, form: Form) -> To
     let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
     let result = match form {
         Form::Scalar => quote!([#(#xs),*]),
-        Form::Lanes | Form::Zmm8 => quote!([#(#xs.to_array()),*]),
+        Form::Lanes | Form::Zmm8 | Form::Ymm4 => quote!([#(#xs.to_array()),*]),
     };
     quote! {
         #statements

@@ -71,7 +71,7 @@ pub(in crate::codegen) fn lanes_body(
         tangents: Vec::new(),
         fusable,
         root,
-        zmm: false,
+        reg: None,
         into: None,
     };
     // Each entry of the output is written once, the structural zeros in runs, into an
