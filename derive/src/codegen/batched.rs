@@ -13,9 +13,9 @@ pub(super) fn batched_functions(
     let rt = dispatch.rt;
     let (n, p) = (d.dof, d.params);
     let avx512 = dispatch.avx512;
-    // Each body on `Lanes<L>` (the default variant), on `Ymm4` for AVX2 and on `Zmm8` for
-    // AVX-512.
-    let x8 = |out: &Out| {
+    // Each body on `Lanes<L>` (the default variant), on `Zmm8` for AVX-512, and with `ymm` on
+    // `Ymm4` for AVX2 (else the AVX2 variant runs the `Lanes<L>` body).
+    let x8 = |out: &Out, ymm: bool| {
         (
             arith_body(&d.graph, out, rt, Lanes::Arrays),
             if avx512 {
@@ -23,7 +23,11 @@ pub(super) fn batched_functions(
             } else {
                 TokenStream::new()
             },
-            schedule::reg_body(&d.graph, out, rt, Lanes::Arrays, Reg::Ymm4),
+            if ymm {
+                schedule::reg_body(&d.graph, out, rt, Lanes::Arrays, Reg::Ymm4)
+            } else {
+                TokenStream::new()
+            },
         )
     };
     let rows = |names: &[&str]| {
@@ -41,15 +45,16 @@ pub(super) fn batched_functions(
         rows(&["q", "qd", "tau"]),
         rows(&["q"]),
     );
+    // An absent `Ymm4` body stays absent (the AVX2 variant then runs the `Lanes<L>` one).
     let with = |(rl, rz, ry): &Rows, (bl, bz, by): Bodies| {
-        (quote!(#rl #bl), quote!(#rz #bz), quote!(#ry #by))
+        let ymm = (!by.is_empty()).then(|| quote!(#ry #by));
+        (quote!(#rl #bl), quote!(#rz #bz), ymm.unwrap_or_default())
     };
     // M and g stay on `Lanes<8>` in the AVX2 variant: measured per state on Zen 3, on `Ymm4`
     // registers in two passes they ran slower (the UR5's M 38 -> 53 ns, g 25 -> 32; the
     // Panda's M 49 -> 67, g 29 -> 36), the passes' copies of the output weighing more than
-    // the bodies' arithmetic, while τ (UR5 58 -> 54, Panda 81 -> 61) and the forward dynamics
-    // (125 -> 96, 130 -> 108) ran faster.
-    let lanes_only = |(bl, bz, _): Bodies| (bl, bz, TokenStream::new());
+    // the bodies' arithmetic, while the forward dynamics (UR5 167 -> 115, Panda 168 -> 133)
+    // and the Panda's τ (104 -> 84) ran faster (docs/speed.md).
     // Lanes per pass, by size (additions and multiplications): measured, eight at once (two AVX2
     // registers a value) ran τ, M and g 1.3-1.4x faster than two passes of four, and the UR5's
     // forward dynamics 1.25x, but spilled the Panda's, which two passes of four ran 2.3x faster.
@@ -76,19 +81,19 @@ pub(super) fn batched_functions(
     };
     let mut impls = Vec::new();
     if options.has(Function::InverseDynamics) {
-        let tau = with(&state, x8(&Out::vector(&d.tau)));
+        let tau = with(&state, x8(&Out::vector(&d.tau), true));
         let f = f("inverse_dynamics_x8", &["q", "qd", "qdd"], &[n], tau, 0);
         impls.push(("InverseDynamicsX8", f));
     }
     if options.has(Function::MassMatrix) {
-        let mass = lanes_only(with(&q, x8(&Out::matrix(&d.mass))));
+        let mass = with(&q, x8(&Out::matrix(&d.mass), false));
         impls.push((
             "MassMatrixX8",
             f("mass_matrix_x8", &["q"], &[n, n], mass, 0),
         ));
     }
     if options.has(Function::Gravity) {
-        let grav = lanes_only(with(&q, x8(&Out::vector(&d.gravity))));
+        let grav = with(&q, x8(&Out::vector(&d.gravity), false));
         impls.push(("GravityX8", f("gravity_x8", &["q"], &[n], grav, 0)));
     }
     if options.has(Function::ForwardDynamics) {
@@ -107,7 +112,7 @@ pub(super) fn batched_functions(
     impls
 }
 
-/// The forward dynamics' body on `Lanes<L>` and (with `avx512`) on `Zmm8`.
+/// The forward dynamics' body on `Lanes<L>`, on `Ymm4` and (with `avx512`) on `Zmm8`.
 fn forward_dynamics_bodies(d: &Derivation, rt: &TokenStream, avx512: bool) -> Bodies {
     let zmm = if avx512 {
         solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
@@ -137,7 +142,7 @@ pub(super) fn regressor_x8(
     d: &Derivation,
     dispatch: &Dispatch,
     state: &Rows,
-    x8: &dyn Fn(&Out) -> Bodies,
+    x8: &dyn Fn(&Out, bool) -> Bodies,
     nodes: &dyn Fn(&[Id]) -> usize,
 ) -> TokenStream {
     let rt = dispatch.rt;
@@ -154,7 +159,7 @@ pub(super) fn regressor_x8(
     } else {
         // The AVX2 variant keeps `Lanes<8>` (small regressors) or eight scalar calls (large
         // ones): on `Ymm4` the Panda's lanes differed in the last bits from its scalar form's.
-        let (bl, bz, _) = x8(&Out::matrix(&d.regressor));
+        let (bl, bz, _) = x8(&Out::matrix(&d.regressor), false);
         (quote!(#rows #bl), quote!(#rows_zmm #bz), TokenStream::new())
     };
     Batched {
