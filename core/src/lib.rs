@@ -39,6 +39,8 @@ extern crate alloc;
 
 pub mod floating;
 mod fused;
+#[cfg(target_arch = "x86_64")]
+mod register;
 mod tangent;
 mod trig;
 mod x8;

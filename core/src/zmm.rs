@@ -1,343 +1,108 @@
 //! Eight f64 lanes in one AVX-512 register, the lane type of the batched forms' AVX-512 variant.
 //! Spelt out because on plain eight-lane arrays LLVM's SLP vectoriser assembled many values
 //! from 128- and 256-bit pieces (measured: the UR5's forward dynamics x8, 3685 instructions
-//! with 268 inserts and 1549 stack accesses, against 2267 for the larger Panda).
-//!
-//! Every operation is the one the scalar AVX2 variant runs, lane by lane: fused multiply-adds
-//! where it fuses, and the sin/cos kernel of [`trig`](crate::trig) step for step, so each lane
-//! is the scalar result's bits.
+//! with 268 inserts and 1549 stack accesses, against 2267 for the larger Panda). The type is
+//! [`register_lanes!`](crate::register)'s over the AVX-512 primitives below.
 
-use core::arch::x86_64::*;
-use core::ops::{Add, Div, Mul, Neg, Sub};
+/// The AVX-512 F operations [`Zmm8`] is made of.
+mod prim {
+    use core::arch::x86_64::*;
 
-use crate::fused::MulAdd;
-use crate::trig::{self, FRAC_2_PI, PIO2_1, PIO2_2, PIO2_3, REDUCTION_LIMIT, ROUND_MAGIC};
-use crate::trig::{C1, C2, C3, C4, C5, C6, S1, S2, S3, S4, S5, S6};
+    pub(super) const LANES: usize = 8;
+    pub(super) type V = __m512d;
+    pub(super) type I = __m512i;
 
-/// Eight f64 lanes in one AVX-512 register. A value exists only once [`Zmm8::rows`] or
-/// [`Zmm8::splat`] (unsafe: the caller has checked [`has_avx512`](crate::has_avx512)) has made
-/// one, so every operation on one runs on a CPU with AVX-512.
-#[derive(Clone, Copy, Debug)]
-#[repr(transparent)]
-pub struct Zmm8(__m512d);
-
-// SAFETY (every `unsafe` block in this module): a Zmm8 exists only on a CPU with AVX-512 F
-// (see the type's doc), and the operations below take or return one.
-impl Zmm8 {
-    /// Every row of a structure-of-arrays argument as a register.
-    ///
-    /// # Safety
-    /// The CPU has AVX-512 F.
+    // SAFETY (each function): the caller runs on a CPU with AVX-512 F; a pointer points at
+    // eight f64.
     #[inline(always)]
-    pub unsafe fn rows<const N: usize>(v: &[[f64; 8]; N]) -> [Self; N] {
-        // No closures in this module: a closure is compiled without the caller's AVX-512, so
-        // the intrinsics in it stay calls (measured: g x8 ten times slower).
-        let mut out = [unsafe { Zmm8(_mm512_setzero_pd()) }; N];
-        for i in 0..N {
-            out[i] = unsafe { Zmm8(_mm512_loadu_pd(v[i].as_ptr())) };
-        }
-        out
+    pub(super) unsafe fn load(p: *const f64) -> V {
+        unsafe { _mm512_loadu_pd(p) }
     }
-
-    /// `x` in every lane.
-    ///
-    /// # Safety
-    /// The CPU has AVX-512 F.
     #[inline(always)]
-    pub unsafe fn splat(x: f64) -> Self {
-        unsafe { Zmm8(_mm512_set1_pd(x)) }
+    pub(super) unsafe fn store(p: *mut f64, v: V) {
+        unsafe { _mm512_storeu_pd(p, v) }
     }
-
     #[inline(always)]
-    fn with(self, x: f64) -> Self {
-        unsafe { Zmm8::splat(x) }
+    pub(super) unsafe fn set1(x: f64) -> V {
+        unsafe { _mm512_set1_pd(x) }
     }
-
     #[inline(always)]
-    /// The eight lanes as an array.
-    pub fn to_array(self) -> [f64; 8] {
-        let mut out = [0.0; 8];
-        unsafe { _mm512_storeu_pd(out.as_mut_ptr(), self.0) };
-        out
+    pub(super) unsafe fn fmadd(a: V, b: V, c: V) -> V {
+        unsafe { _mm512_fmadd_pd(a, b, c) }
     }
-
     #[inline(always)]
-    fn fma(self, b: Self, c: Self) -> Self {
-        unsafe { Zmm8(_mm512_fmadd_pd(self.0, b.0, c.0)) }
+    pub(super) unsafe fn add(a: V, b: V) -> V {
+        unsafe { _mm512_add_pd(a, b) }
     }
-
     #[inline(always)]
-    fn bits(self) -> __m512i {
-        unsafe { _mm512_castpd_si512(self.0) }
+    pub(super) unsafe fn sub(a: V, b: V) -> V {
+        unsafe { _mm512_sub_pd(a, b) }
     }
-
     #[inline(always)]
-    fn from_bits(b: __m512i) -> Self {
-        unsafe { Zmm8(_mm512_castsi512_pd(b)) }
+    pub(super) unsafe fn mul(a: V, b: V) -> V {
+        unsafe { _mm512_mul_pd(a, b) }
     }
-
-    /// sin and cos of every lane: [`trig`]'s kernel with fused multiply-adds, as the AVX2
-    /// variants run it per angle.
     #[inline(always)]
-    fn kernel(x: Self) -> (Self, Self) {
-        let y = x.fma(x.with(FRAC_2_PI), x.with(ROUND_MAGIC));
-        let quadrant = y.bits();
-        let k = y - ROUND_MAGIC;
-        let r = (-k).fma(
-            x.with(PIO2_3),
-            (-k).fma(x.with(PIO2_2), (-k).fma(x.with(PIO2_1), x)),
-        );
-        let z = r * r;
-        let z2 = z * z;
-        let sin_r = (r * z).fma(estrin(z, z2, [S1, S2, S3, S4, S5, S6]), r);
-        let hz = z * 0.5;
-        let w = 1.0 - hz;
-        let cos_r = w + z2.fma(estrin(z, z2, [C1, C2, C3, C4, C5, C6]), (1.0 - w) - hz);
+    pub(super) unsafe fn div(a: V, b: V) -> V {
+        unsafe { _mm512_div_pd(a, b) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn to_bits(a: V) -> I {
+        unsafe { _mm512_castpd_si512(a) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn from_bits(a: I) -> V {
+        unsafe { _mm512_castsi512_pd(a) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn set1_i(x: i64) -> I {
+        unsafe { _mm512_set1_epi64(x) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn add_i(a: I, b: I) -> I {
+        unsafe { _mm512_add_epi64(a, b) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn sub_i(a: I, b: I) -> I {
+        unsafe { _mm512_sub_epi64(a, b) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn and_i(a: I, b: I) -> I {
+        unsafe { _mm512_and_si512(a, b) }
+    }
+    /// `!a & b`.
+    #[inline(always)]
+    pub(super) unsafe fn andnot_i(a: I, b: I) -> I {
+        unsafe { _mm512_andnot_si512(a, b) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn or_i(a: I, b: I) -> I {
+        unsafe { _mm512_or_si512(a, b) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn xor_i(a: I, b: I) -> I {
+        unsafe { _mm512_xor_si512(a, b) }
+    }
+    #[inline(always)]
+    pub(super) unsafe fn shift62(a: I) -> I {
+        unsafe { _mm512_slli_epi64::<62>(a) }
+    }
+    /// A bit per lane, set where |x| ≤ limit.
+    #[inline(always)]
+    pub(super) unsafe fn within(x: V, limit: f64) -> u32 {
         unsafe {
-            let one = _mm512_set1_epi64(1);
-            let two = _mm512_set1_epi64(2);
-            let swap = _mm512_sub_epi64(_mm512_setzero_si512(), _mm512_and_si512(quadrant, one));
-            let (sb, cb) = (sin_r.bits(), cos_r.bits());
-            let sin_bits =
-                _mm512_or_si512(_mm512_andnot_si512(swap, sb), _mm512_and_si512(cb, swap));
-            let cos_bits =
-                _mm512_or_si512(_mm512_andnot_si512(swap, cb), _mm512_and_si512(sb, swap));
-            let sin_sign = _mm512_slli_epi64::<62>(_mm512_and_si512(quadrant, two));
-            let cos_sign =
-                _mm512_slli_epi64::<62>(_mm512_and_si512(_mm512_add_epi64(quadrant, one), two));
-            (
-                Zmm8::from_bits(_mm512_xor_si512(sin_bits, sin_sign)),
-                Zmm8::from_bits(_mm512_xor_si512(cos_bits, cos_sign)),
-            )
-        }
-    }
-
-    /// sin and cos of all joints' lanes in one pass; a lane (state) with an angle out of the
-    /// kernel's range is libm's throughout, as the scalar functions compute it.
-    #[inline(always)]
-    pub fn sin_cos_joints<const N: usize>(q: &[Self; N]) -> ([Self; N], [Self; N]) {
-        let mut s = *q;
-        let mut c = *q;
-        let mut inside: u8 = 0xff;
-        for j in 0..N {
-            (s[j], c[j]) = Zmm8::kernel(q[j]);
-            unsafe {
-                let abs = _mm512_abs_pd(q[j].0);
-                let limit = _mm512_set1_pd(REDUCTION_LIMIT);
-                inside &= _mm512_cmp_pd_mask::<_CMP_LE_OQ>(abs, limit);
-            }
-        }
-        if inside != 0xff {
-            Zmm8::libm_lanes(q, &mut s, &mut c, inside);
-        }
-        (s, c)
-    }
-
-    /// The lanes whose bit in `inside` is clear, by libm (beyond the kernel's range).
-    #[cold]
-    #[inline(never)]
-    fn libm_lanes<const N: usize>(q: &[Self; N], s: &mut [Self; N], c: &mut [Self; N], inside: u8) {
-        for j in 0..N {
-            let (qa, mut sa, mut ca) = (q[j].to_array(), s[j].to_array(), c[j].to_array());
-            for l in 0..8 {
-                if inside >> l & 1 == 0 {
-                    (sa[l], ca[l]) = trig::libm_sin_cos(qa[l]);
-                }
-            }
-            unsafe {
-                s[j] = Zmm8(_mm512_loadu_pd(sa.as_ptr()));
-                c[j] = Zmm8(_mm512_loadu_pd(ca.as_ptr()));
-            }
+            u32::from(_mm512_cmp_pd_mask::<_CMP_LE_OQ>(
+                _mm512_abs_pd(x),
+                set1(limit),
+            ))
         }
     }
 }
 
-/// c0 + c1 z + ... + c5 z⁵ by Estrin's scheme, as [`trig`]'s kernel evaluates it.
-#[inline(always)]
-fn estrin(z: Zmm8, z2: Zmm8, c: [f64; 6]) -> Zmm8 {
-    let (a, b, d) = (
-        z.fma(z.with(c[1]), z.with(c[0])),
-        z.fma(z.with(c[3]), z.with(c[2])),
-        z.fma(z.with(c[5]), z.with(c[4])),
-    );
-    z2.fma(z2.fma(d, b), a)
-}
-
-macro_rules! binary {
-    ($tr:ident, $f:ident, $op:ident) => {
-        impl $tr for Zmm8 {
-            type Output = Zmm8;
-            #[inline(always)]
-            fn $f(self, o: Zmm8) -> Zmm8 {
-                unsafe { Zmm8($op(self.0, o.0)) }
-            }
-        }
-        impl $tr<f64> for Zmm8 {
-            type Output = Zmm8;
-            #[inline(always)]
-            fn $f(self, o: f64) -> Zmm8 {
-                self.$f(self.with(o))
-            }
-        }
-        impl $tr<Zmm8> for f64 {
-            type Output = Zmm8;
-            #[inline(always)]
-            fn $f(self, o: Zmm8) -> Zmm8 {
-                o.with(self).$f(o)
-            }
-        }
-    };
-}
-
-binary!(Add, add, _mm512_add_pd);
-binary!(Sub, sub, _mm512_sub_pd);
-binary!(Mul, mul, _mm512_mul_pd);
-binary!(Div, div, _mm512_div_pd);
-
-impl Neg for Zmm8 {
-    type Output = Zmm8;
-    /// The sign bit flipped, as f64's negation.
-    #[inline(always)]
-    fn neg(self) -> Zmm8 {
-        unsafe {
-            Zmm8(_mm512_castsi512_pd(_mm512_xor_si512(
-                self.bits(),
-                _mm512_set1_epi64(i64::MIN),
-            )))
-        }
-    }
-}
-
-/// a·b + c with at least one register operand; the f64 ones are splatted.
-trait Operand: Copy {
-    fn on(self, like: Zmm8) -> Zmm8;
-}
-
-impl Operand for Zmm8 {
-    #[inline(always)]
-    fn on(self, _: Zmm8) -> Zmm8 {
-        self
-    }
-}
-
-impl Operand for f64 {
-    #[inline(always)]
-    fn on(self, like: Zmm8) -> Zmm8 {
-        like.with(self)
-    }
-}
-
-macro_rules! mul_add {
-    ($a:ty, $b:ty, $c:ty, $like:ident) => {
-        impl MulAdd<$b, $c> for $a {
-            type Output = Zmm8;
-            #[inline(always)]
-            fn fused(self, b: $b, c: $c) -> Zmm8 {
-                let like = mul_add!(@pick self, b, c, $like);
-                self.on(like).fma(b.on(like), c.on(like))
-            }
-            #[inline(always)]
-            fn split(self, b: $b, c: $c) -> Zmm8 {
-                self * b + c
-            }
-        }
-    };
-    (@pick $a:ident, $b:ident, $c:ident, a) => { $a };
-    (@pick $a:ident, $b:ident, $c:ident, b) => { $b };
-    (@pick $a:ident, $b:ident, $c:ident, c) => { $c };
-}
-
-mul_add!(Zmm8, Zmm8, Zmm8, a);
-mul_add!(Zmm8, Zmm8, f64, a);
-mul_add!(Zmm8, f64, Zmm8, a);
-mul_add!(Zmm8, f64, f64, a);
-mul_add!(f64, Zmm8, Zmm8, b);
-mul_add!(f64, Zmm8, f64, b);
-mul_add!(f64, f64, Zmm8, c);
-
-impl crate::trig::KernelTrig for Zmm8 {
-    /// The fused kernel whatever `A` is: a Zmm8 exists only in the AVX-512 variants, which fuse.
-    #[inline(always)]
-    fn kernel_sin_cos<A: crate::Arith>(self) -> (Self, Self) {
-        let ([s], [c]) = Zmm8::sin_cos_joints(&[self]);
-        (s, c)
-    }
-}
-
-/// What a batched body's output leaf is: a register, or an f64 (a θ-only or constant entry).
-pub trait ZmmValue: Copy {
-    /// # Safety
-    /// The CPU has AVX-512 F.
-    unsafe fn zmm(self) -> Zmm8;
-}
-
-impl ZmmValue for Zmm8 {
-    #[inline(always)]
-    unsafe fn zmm(self) -> Zmm8 {
-        self
-    }
-}
-
-impl ZmmValue for f64 {
-    #[inline(always)]
-    unsafe fn zmm(self) -> Zmm8 {
-        unsafe { Zmm8::splat(self) }
-    }
-}
-
-impl Zmm8 {
-    /// `v` as a register, splatted if an f64.
-    ///
-    /// # Safety
-    /// The CPU has AVX-512 F.
-    #[inline(always)]
-    pub unsafe fn lane<V: ZmmValue>(v: V) -> Zmm8 {
-        unsafe { v.zmm() }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-    fn both(q: &[[f64; 8]; 3]) -> ([[f64; 8]; 3], [[f64; 8]; 3], [[f64; 3]; 8], [[f64; 3]; 8]) {
-        let (s, c) = Zmm8::sin_cos_joints(&unsafe { Zmm8::rows(q) });
-        let per_lane = |l: usize| {
-            crate::trig::sin_cos_joints_by::<crate::Fused, 3>(&[q[0][l], q[1][l], q[2][l]], 0)
-        };
-        let lanes: [([f64; 3], [f64; 3]); 8] = core::array::from_fn(per_lane);
-        (
-            s.map(Zmm8::to_array),
-            c.map(Zmm8::to_array),
-            lanes.map(|l| l.0),
-            lanes.map(|l| l.1),
-        )
-    }
-
-    /// Each lane is the scalar fused kernel's bits, in range and (a lane with 1e6) out of it.
-    #[test]
-    fn lanes_equal_the_scalar_kernel() {
-        if !crate::has_avx512() {
-            return;
-        }
-        let mut x = 0.37f64;
-        let q: [[f64; 8]; 3] = core::array::from_fn(|_| {
-            core::array::from_fn(|_| {
-                x = (x * 7.31 + 0.123) % 20.0 - 10.0;
-                x
-            })
-        });
-        let mut far = q;
-        far[1][5] = 1e6;
-        for q in [q, far] {
-            let (s, c, ss, cs) = unsafe { both(&q) };
-            for j in 0..3 {
-                for l in 0..8 {
-                    assert_eq!(s[j][l].to_bits(), ss[l][j].to_bits(), "sin q[{j}][{l}]");
-                    assert_eq!(c[j][l].to_bits(), cs[l][j].to_bits(), "cos q[{j}][{l}]");
-                }
-            }
-        }
-    }
+crate::register::register_lanes! {
+    /// Eight f64 lanes in one AVX-512 register. A value exists only once [`Zmm8::rows`] or
+    /// [`Zmm8::splat`] (unsafe: the caller has checked [`has_avx512`](crate::has_avx512)) has
+    /// made one, so every operation on one runs on a CPU with AVX-512.
+    Zmm8, ZmmValue, zmm, prim,
+    cpu: "AVX-512 F", features: "avx2,fma,avx512f,avx512vl", has: crate::has_avx512
 }
