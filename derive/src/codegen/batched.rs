@@ -236,22 +236,15 @@ impl Batched<'_> {
         let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
         let (args, call, args4) = (&sig.args, &sig.call, &sig.args4);
         let (ret8, ret4) = (&sig.ret8, Self::ty(shape, quote!(4)));
-        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
-            let k = Literal::usize_unsuffixed(k);
-            quote!([#inner; #k])
-        });
+        let zeros = Self::zeros(shape);
+        let pass = self.register_fn(
+            quote!(#[inline(never)] unsafe fn pass_ymm(#args4) -> #ret4),
+            "avx2,fma",
+            4,
+            body_ymm,
+        );
         quote! {
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2,fma")]
-            #[inline(never)]
-            unsafe fn pass_ymm(#args4) -> #ret4 {
-                // The lane count of the zeros an output starts as (not every body has them).
-                #[allow(dead_code)]
-                const L: usize = 4;
-                type T = #rt::__private::Fused;
-                use #rt::__private::Arith as _;
-                #body_ymm
-            }
+            #pass
             #[cfg(target_arch = "x86_64")]
             if #rt::has_avx2() {
                 let mut out: #ret8 = #zeros;
@@ -262,6 +255,38 @@ impl Batched<'_> {
                     #rt::__private::PutLanes::put_lanes(&mut out, &group, offset);
                 }
                 return out;
+            }
+        }
+    }
+
+    /// `[[0.0f64; 8]; a]` or `[[[0.0f64; 8]; b]; a]` for `shape` [a] or [a, b].
+    fn zeros(shape: &[usize]) -> TokenStream {
+        shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
+            let k = Literal::usize_unsuffixed(k);
+            quote!([#inner; #k])
+        })
+    }
+
+    /// The function `head` (a signature) of a register body (`Zmm8` or `Ymm4`, `lanes` wide),
+    /// compiled with `features`.
+    fn register_fn(
+        &self,
+        head: TokenStream,
+        features: &str,
+        lanes: usize,
+        body: &TokenStream,
+    ) -> TokenStream {
+        let (rt, lanes) = (self.rt, Literal::usize_unsuffixed(lanes));
+        quote! {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = #features)]
+            #head {
+                // The lane count of the zeros an output starts as (not every body has them).
+                #[allow(dead_code)]
+                const L: usize = #lanes;
+                type T = #rt::__private::Fused;
+                use #rt::__private::Arith as _;
+                #body
             }
         }
     }
@@ -360,17 +385,14 @@ impl Batched<'_> {
     fn all_avx512(&self, sig: &Signature, body_zmm: &TokenStream) -> Option<TokenStream> {
         let (rt, args8, ret8, call) = (self.rt, &sig.args8, &sig.ret8, &sig.call);
         self.avx512.then(|| {
+            let f = self.register_fn(
+                quote!(unsafe fn all_avx512(#args8) -> #ret8),
+                "avx2,fma,avx512f,avx512vl",
+                8,
+                body_zmm,
+            );
             quote! {
-                #[cfg(target_arch = "x86_64")]
-                #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
-                unsafe fn all_avx512(#args8) -> #ret8 {
-                    // The lane count of the zeros an output starts as (not every body has them).
-                    #[allow(dead_code)]
-                    const L: usize = 8;
-                    type T = #rt::__private::Fused;
-                    use #rt::__private::Arith as _;
-                    #body_zmm
-                }
+                #f
                 #[cfg(target_arch = "x86_64")]
                 if #rt::has_avx512() {
                     // SAFETY: the CPU has AVX-512 (checked just above).
@@ -395,10 +417,7 @@ impl Batched<'_> {
         let (name, args8, ret8, call, args_l) =
             (&sig.name, &sig.args8, &sig.ret8, &sig.call, &sig.args_l);
         let ret_l = Self::ty(shape, quote!(L));
-        let zeros = shape.iter().rev().fold(quote!([0.0f64; 8]), |inner, &k| {
-            let k = Literal::usize_unsuffixed(k);
-            quote!([#inner; #k])
-        });
+        let zeros = Self::zeros(shape);
         let passes = self.passes(sig);
         let (pass, pass_avx2, pass_param, pass_fns) = self.pass_items(sig, shape);
         // The default variant is the compile target's own arithmetic: fused where the target
