@@ -81,7 +81,10 @@ pub(super) fn batched_functions(
     };
     let mut impls = Vec::new();
     if options.has(Function::InverseDynamics) {
-        let tau = with(&state, x8(&Out::vector(&d.tau), true));
+        let tau = with(
+            &state,
+            x8(&Out::vector(&d.tau), nodes(&d.tau) >= YMM_MIN_NODES),
+        );
         let f = f("inverse_dynamics_x8", &["q", "qd", "qdd"], &[n], tau, 0);
         impls.push(("InverseDynamicsX8", f));
     }
@@ -98,7 +101,8 @@ pub(super) fn batched_functions(
     }
     if options.has(Function::ForwardDynamics) {
         let fd_ids: Vec<Id> = d.mass.iter().flatten().chain(&d.bias).copied().collect();
-        let fd = with(&fd_state, forward_dynamics_bodies(d, rt, avx512));
+        let ymm = nodes(&fd_ids) >= YMM_MIN_NODES;
+        let fd = with(&fd_state, forward_dynamics_bodies(d, rt, avx512, ymm));
         let args = ["q", "qd", "tau"];
         let f = f("forward_dynamics_x8", &args, &[n], fd, nodes(&fd_ids));
         impls.push(("ForwardDynamicsX8", f));
@@ -112,8 +116,13 @@ pub(super) fn batched_functions(
     impls
 }
 
-/// The forward dynamics' body on `Lanes<L>`, on `Ymm4` and (with `avx512`) on `Zmm8`.
-fn forward_dynamics_bodies(d: &Derivation, rt: &TokenStream, avx512: bool) -> Bodies {
+/// Below this many operations (additions and multiplications) τ x8 and the forward dynamics
+/// x8 keep `Lanes<8>` in the AVX2 variant: two passes of a small body on `Ymm4` cost more than
+/// they save (the 2R arm's τ x8 7 -> 13 ns per state, its forward dynamics 9 -> 17).
+const YMM_MIN_NODES: usize = 400;
+
+/// The forward dynamics' body on `Lanes<L>`, with `ymm` on `Ymm4` and with `avx512` on `Zmm8`.
+fn forward_dynamics_bodies(d: &Derivation, rt: &TokenStream, avx512: bool, ymm: bool) -> Bodies {
     let zmm = if avx512 {
         solve::forward_dynamics_body(d, rt, solve::Form::Zmm8)
     } else {
@@ -122,7 +131,11 @@ fn forward_dynamics_bodies(d: &Derivation, rt: &TokenStream, avx512: bool) -> Bo
     (
         solve::forward_dynamics_body(d, rt, solve::Form::Lanes),
         zmm,
-        solve::forward_dynamics_body(d, rt, solve::Form::Ymm4),
+        if ymm {
+            solve::forward_dynamics_body(d, rt, solve::Form::Ymm4)
+        } else {
+            TokenStream::new()
+        },
     )
 }
 

@@ -1679,81 +1679,29 @@ pub mod planar_2r {
                 ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
-            #[inline(never)]
-            unsafe fn pass_ymm(
-                q: &[[f64; 4]; 2],
-                qd: &[[f64; 4]; 2],
-                qdd: &[[f64; 4]; 2],
+            unsafe fn groups_avx2(
+                q: &[[f64; 8]; 2],
+                qd: &[[f64; 8]; 2],
+                qdd: &[[f64; 8]; 2],
                 theta: &[f64; 20],
-            ) -> [[f64; 4]; 2] {
-                #[allow(dead_code)]
-                const L: usize = 4;
-                type T = ::symdyn::__private::Fused;
-                use ::symdyn::__private::Arith as _;
-                let (q, qd, qdd) = (
-                    unsafe { ::symdyn::__private::Ymm4::rows(q) },
-                    unsafe { ::symdyn::__private::Ymm4::rows(qd) },
-                    unsafe { ::symdyn::__private::Ymm4::rows(qdd) },
-                );
-                let (sin_q, cos_q) = ::symdyn::__private::Ymm4::sin_cos_joints(&q);
-                let (s0, c0) = (sin_q[0], cos_q[0]);
-                let (s1, c1) = (sin_q[1], cos_q[1]);
-                let t0 = s0 * 9.81;
-                let t1 = c0 * 9.81;
-                let t2 = t0 - qd[0] * qd[0];
-                let t3 = qdd[0] + t1;
-                let t4 = T::mul_add(c1, t2, s1 * t3);
-                let t5 = T::mul_add(s1, t2, -(c1 * t3));
-                let t6 = qd[0] + qd[1];
-                let t7 = qdd[0] + qdd[1];
-                let t8 = t6 * t6;
-                let t9 = T::mul_add(
-                    t7,
-                    theta[19],
-                    -T::mul_add(t5, theta[11], t4 * theta[12]),
-                );
-                [
-                    unsafe {
-                        ::symdyn::__private::Ymm4::lane(
-                            T::mul_add(
-                                qdd[0],
-                                theta[9],
-                                T::mul_add(t1, theta[1], -(t0 * theta[2])),
-                            )
-                                + (t9
-                                    - T::mul_add(
-                                        s1,
-                                        T::mul_add(
-                                            t4,
-                                            -theta[10],
-                                            T::mul_add(theta[11], t8, t7 * theta[12]),
-                                        ),
-                                        -(c1
-                                            * T::mul_add(
-                                                t5,
-                                                -theta[10],
-                                                T::mul_add(t7, theta[11], -(theta[12] * t8)),
-                                            )),
-                                    )),
-                        )
-                    }
-                        .to_array(),
-                    unsafe { ::symdyn::__private::Ymm4::lane(t9) }.to_array(),
-                ]
+            ) -> [[f64; 8]; 2] {
+                groups::<8, ::symdyn::__private::Fused>(q, qd, qdd, theta)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
-                let mut out: [[f64; 8]; 2] = [[0.0f64; 8]; 2];
-                for offset in [0, 4] {
-                    let q = &::symdyn::__private::lane_group::<4, 2>(q, offset);
-                    let qd = &::symdyn::__private::lane_group::<4, 2>(qd, offset);
-                    let qdd = &::symdyn::__private::lane_group::<4, 2>(qdd, offset);
-                    let group = unsafe { pass_ymm(q, qd, qdd, theta) };
-                    ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, offset);
-                }
-                return out;
+                return unsafe { groups_avx2(q, qd, qdd, theta) };
             }
             groups::<8, ::symdyn::__private::NativeArith>(q, qd, qdd, theta)
         }
@@ -2107,80 +2055,29 @@ pub mod planar_2r {
                 ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, 0);
                 out
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             #[target_feature(enable = "avx2,fma")]
-            #[inline(never)]
-            unsafe fn pass_ymm(
-                q: &[[f64; 4]; 2],
-                qd: &[[f64; 4]; 2],
-                tau: &[[f64; 4]; 2],
+            unsafe fn groups_avx2(
+                q: &[[f64; 8]; 2],
+                qd: &[[f64; 8]; 2],
+                tau: &[[f64; 8]; 2],
                 theta: &[f64; 20],
-            ) -> [[f64; 4]; 2] {
-                #[allow(dead_code)]
-                const L: usize = 4;
-                type T = ::symdyn::__private::Fused;
-                use ::symdyn::__private::Arith as _;
-                let (q, qd, tau) = (
-                    unsafe { ::symdyn::__private::Ymm4::rows(q) },
-                    unsafe { ::symdyn::__private::Ymm4::rows(qd) },
-                    unsafe { ::symdyn::__private::Ymm4::rows(tau) },
-                );
-                let [m_0_0, m_1_0, m_1_1, h_0, h_1] = {
-                    let (sin_q, cos_q) = ::symdyn::__private::Ymm4::sin_cos_joints(&q);
-                    let (s0, c0) = (sin_q[0], cos_q[0]);
-                    let (s1, c1) = (sin_q[1], cos_q[1]);
-                    let t0 = s0 * 9.81;
-                    let t1 = c0 * 9.81;
-                    let t2 = t0 - qd[0] * qd[0];
-                    let t3 = qd[0] + qd[1];
-                    let t4 = t3 * t3;
-                    let t5 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
-                    let t6 = T::mul_add(c1, t2, s1 * t1);
-                    let t7 = T::mul_add(s1, t2, -(c1 * t1));
-                    let t8 = T::mul_add(theta[11], t7, theta[12] * t6);
-                    [
-                        unsafe {
-                            ::symdyn::__private::Ymm4::lane(
-                                theta[9] + (theta[19] - (t5 - (theta[10] - t5))),
-                            )
-                        },
-                        unsafe { ::symdyn::__private::Ymm4::lane(theta[19] - t5) },
-                        unsafe { ::symdyn::__private::Ymm4::lane(theta[19]) },
-                        unsafe {
-                            ::symdyn::__private::Ymm4::lane(
-                                T::mul_add(t1, theta[1], -(t0 * theta[2]))
-                                    - (t8
-                                        + T::mul_add(
-                                            s1,
-                                            T::mul_add(theta[11], t4, -(theta[10] * t6)),
-                                            c1 * T::mul_add(theta[12], t4, theta[10] * t7),
-                                        )),
-                            )
-                        },
-                        unsafe { ::symdyn::__private::Ymm4::lane(-t8) },
-                    ]
-                };
-                let dinv_0 = 1.0 / (m_0_0);
-                let u_1_0 = m_1_0;
-                let l_1_0 = u_1_0 * dinv_0;
-                let dinv_1 = 1.0 / (m_1_1 - (l_1_0 * u_1_0));
-                let y_0 = tau[0usize] - h_0;
-                let y_1 = tau[1usize] - h_1 - (l_1_0 * y_0);
-                let x_1 = y_1 * dinv_1;
-                let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
-                [x_0.to_array(), x_1.to_array()]
+            ) -> [[f64; 8]; 2] {
+                groups::<8, ::symdyn::__private::Fused>(q, qd, tau, theta)
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(
+                all(
+                    target_arch = "x86_64",
+                    not(all(target_feature = "avx2", target_feature = "fma"))
+                )
+            )]
             if ::symdyn::has_avx2() {
-                let mut out: [[f64; 8]; 2] = [[0.0f64; 8]; 2];
-                for offset in [0, 4] {
-                    let q = &::symdyn::__private::lane_group::<4, 2>(q, offset);
-                    let qd = &::symdyn::__private::lane_group::<4, 2>(qd, offset);
-                    let tau = &::symdyn::__private::lane_group::<4, 2>(tau, offset);
-                    let group = unsafe { pass_ymm(q, qd, tau, theta) };
-                    ::symdyn::__private::PutLanes::put_lanes(&mut out, &group, offset);
-                }
-                return out;
+                return unsafe { groups_avx2(q, qd, tau, theta) };
             }
             groups::<8, ::symdyn::__private::NativeArith>(q, qd, tau, theta)
         }
