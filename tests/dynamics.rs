@@ -789,7 +789,9 @@ macro_rules! robot_tests {
                 super::portable_variants_agree::<R, $n, $p>();
             }
             /// The θ-baked variants equal the θ-argument forms at the nominal θ, to rounding:
-            /// folding θ into the constants reassociates a product or two per term.
+            /// folding θ into the constants reassociates a product or two per term. The forward
+            /// dynamics solves with M, which amplifies that rounding by M's condition number:
+            /// 1e-10 of the largest q̈.
             #[test]
             fn nominal_variants_equal_the_theta_argument_forms() {
                 use crate::common::*;
@@ -826,6 +828,13 @@ macro_rules! robot_tests {
                         &g,
                         1e-12,
                         Some(max_abs(&tau).max(1.0)),
+                    );
+                    assert_close(
+                        "forward dynamics nominal",
+                        &r.forward_dynamics_nominal(&q, &qd, &tau),
+                        &r.forward_dynamics(&q, &qd, &tau, &t),
+                        1e-10,
+                        None,
                     );
                 }
             }

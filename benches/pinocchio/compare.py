@@ -36,7 +36,12 @@ pairs = [
     ("centroidal momentum matrix", "centroidal_momentum_matrix", "ccrba"),
 ]
 robots = ["planar_2r", "ur5", "panda", "solo12", "g1"]
-baked = [("τ", "inverse_dynamics"), ("M", "mass_matrix"), ("g", "gravity")]
+baked = [
+    ("τ", "inverse_dynamics"),
+    ("M", "mass_matrix"),
+    ("g", "gravity"),
+    ("forward dynamics", "forward_dynamics"),
+]
 print("| function | " + " | ".join(f"{r}: symdyn ns / Pinocchio ns (ratio)" for r in robots) + " |")
 print("|---" * (len(robots) + 1) + "|")
 for label, ours_fn, pin_fn in pairs:
@@ -88,4 +93,21 @@ if peers:
             ctext = "–" if not c else f"{c[0]:.0f}" + (" (LDLᵀ)" if c[1].endswith("_ldl") else "")
             gtext = "–" if not g else f"{g:.0f}"
             cells.append(f"{a:.0f} / {ctext} / {gtext} (**{min(times) / a:.2f}×**)")
+        print(f"| {label} | " + " | ".join(cells) + " |")
+
+    # Like for like: the peers' generated code has the URDF's inertias as constants, as
+    # symdyn's `*_nominal` forms have them.
+    print()
+    print("θ baked in on both sides (symdyn's `*_nominal`; the peers' constants are the same URDF's")
+    print("inertias): symdyn ns / the fastest peer's ns, and symdyn's lead:")
+    print("| function | " + " | ".join(robots) + " |")
+    print("|---" * (len(robots) + 1) + "|")
+    for label, fn in baked:
+        cells = []
+        for r in robots:
+            a = ours.get((r, fn + "_nominal"))
+            theirs = [casadi.get((r, fn)), casadi.get((r, fn + "_ldl")), cg.get((r, fn))]
+            theirs = [x for x in theirs if x]
+            cells.append(f"{a:.0f} / {min(theirs):.0f} (**{min(theirs) / a:.2f}×**)"
+                         if a and theirs else "–")
         print(f"| {label} | " + " | ".join(cells) + " |")

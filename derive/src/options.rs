@@ -41,6 +41,8 @@ pub enum Function {
     MassMatrixNominal,
     /// `gravity_nominal`: g with the nominal θ baked in.
     GravityNominal,
+    /// `forward_dynamics_nominal`: q̈ with the nominal θ baked in.
+    ForwardDynamicsNominal,
     /// `frame_jacobian`, `frame_velocity` and `frame_acceleration_bias` of the frames
     /// [`Options::with_frames`] picks, and the `FrameJacobian` trait.
     FrameJacobian,
@@ -48,7 +50,7 @@ pub enum Function {
 
 impl Function {
     /// Every function, in the order they are emitted.
-    pub const ALL: [Function; 18] = [
+    pub const ALL: [Function; 19] = [
         Function::InverseDynamics,
         Function::MassMatrix,
         Function::CoriolisMatrix,
@@ -66,6 +68,7 @@ impl Function {
         Function::InverseDynamicsNominal,
         Function::MassMatrixNominal,
         Function::GravityNominal,
+        Function::ForwardDynamicsNominal,
         Function::FrameJacobian,
     ];
 
@@ -102,6 +105,7 @@ impl Function {
             Function::InverseDynamicsNominal => "inverse_dynamics_nominal",
             Function::MassMatrixNominal => "mass_matrix_nominal",
             Function::GravityNominal => "gravity_nominal",
+            Function::ForwardDynamicsNominal => "forward_dynamics_nominal",
             Function::FrameJacobian => "frame_jacobian",
         }
     }

@@ -148,34 +148,45 @@ fn inherent_functions(
             pub fn frame_poses(&self, q: &[f64; #n]) -> [#rt::Pose; #nf] { #fposes }
         });
     }
-    // The θ-baked forms: (function, arguments, result, outputs, doc).
+    // The θ-baked forms: (function, arguments, result, outputs, doc); the forward dynamics has
+    // no outputs of its own, it solves with the nominal M and h.
     let (vn, mn) = (quote!([f64; #n]), quote!([[f64; #n]; #n]));
-    let nominal: [(Function, &[&str], TokenStream, Out, &str); 3] = [
+    let nominal: [(Function, &[&str], TokenStream, Option<Out>, &str); 4] = [
         (
             Function::InverseDynamicsNominal,
             &["q", "qd", "qdd"],
             vn.clone(),
-            Out::vector(&d.nominal_tau),
+            Some(Out::vector(&d.nominal_tau)),
             " τ with θ = `NOMINAL_PARAMS` baked in as constants (the model never changes).",
         ),
         (
             Function::MassMatrixNominal,
             &["q"],
             mn,
-            Out::matrix(&d.nominal_mass),
+            Some(Out::matrix(&d.nominal_mass)),
             " M with θ = `NOMINAL_PARAMS` baked in.",
         ),
         (
             Function::GravityNominal,
             &["q"],
-            vn,
-            Out::vector(&d.nominal_gravity),
+            vn.clone(),
+            Some(Out::vector(&d.nominal_gravity)),
             " g with θ = `NOMINAL_PARAMS` baked in.",
+        ),
+        (
+            Function::ForwardDynamicsNominal,
+            &["q", "qd", "tau"],
+            vn,
+            None,
+            " q̈ = M⁻¹ (τ − h) with θ = `NOMINAL_PARAMS` baked in (as `forward_dynamics`, an unrolled LDLᵀ).",
         ),
     ];
     for (f, args, ret, out, doc) in nominal {
         if options.has(f) {
-            let body = arith_body(&d.graph, &out, rt, Lanes::One);
+            let body = match out {
+                Some(out) => arith_body(&d.graph, &out, rt, Lanes::One),
+                None => solve::forward_dynamics_nominal_body(d, rt),
+            };
             let f = dispatch.function(f.name(), args, ret, body);
             items.extend(quote! {
                 #[doc = #doc]

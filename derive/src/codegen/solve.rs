@@ -8,6 +8,7 @@ use super::emit::Lanes;
 use super::emit::Out;
 use super::schedule::{arith_body, reg_body, Reg};
 use crate::derivation::Derivation;
+use crate::expr::Id;
 
 fn m(i: usize, j: usize) -> Ident {
     format_ident!("m_{}_{}", i, j)
@@ -81,16 +82,27 @@ fn substitute(n: usize) -> TokenStream {
 
 /// M's lower triangle and h from one graph pass, the LDLᵀ factors, and q̈ as `x_0 ..`.
 fn factor_and_solve(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
+    factor_and_solve_with(d, &d.mass, &d.bias, rt, form)
+}
+
+/// [`factor_and_solve`] with the given M and h (the θ-argument ones, or the nominal).
+fn factor_and_solve_with(
+    d: &Derivation,
+    mass: &[Vec<Id>],
+    bias: &[Id],
+    rt: &TokenStream,
+    form: Form,
+) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
     let mut names = Vec::new();
     for i in 0..n {
         for j in 0..=i {
-            ids.push(d.mass[i][j]);
+            ids.push(mass[i][j]);
             names.push(m(i, j));
         }
     }
-    ids.extend(&d.bias);
+    ids.extend(bias);
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
     let out = Out::vector(&ids);
     let values = match form {
@@ -208,6 +220,17 @@ fn group_matrix(
         quote!({ let (#(#names,)*) = (#(#values,)*); [#(#cells),*] })
     });
     quote!([#(#rows),*])
+}
+
+/// The body of `forward_dynamics_nominal`: [`forward_dynamics_body`]'s, from M and h with the
+/// nominal θ folded in.
+pub fn forward_dynamics_nominal_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    let statements = factor_and_solve_with(d, &d.nominal_mass, &d.nominal_bias, rt, Form::Scalar);
+    let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
+    quote! {
+        #statements
+        [#(#xs),*]
+    }
 }
 
 /// The body of `forward_dynamics_derivatives`, generic over the tangent type `T`: q̈ from M, h

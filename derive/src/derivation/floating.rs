@@ -97,6 +97,7 @@ pub fn derive(model: &Model) -> Derivation {
         nominal_tau: Vec::new(),
         nominal_mass: Vec::new(),
         nominal_gravity: Vec::new(),
+        nominal_bias: Vec::new(),
         body_poses: relative,
         frame_poses: frame_relative,
         frames: Vec::new(),

@@ -62,6 +62,9 @@ pub struct Derivation {
     pub nominal_mass: Vec<Vec<Id>>,
     /// g with the nominal θ folded in.
     pub nominal_gravity: Vec<Id>,
+    /// The bias h = τ(q, q̇, 0) with the nominal θ folded in (with `nominal_mass`, the θ-baked
+    /// forward dynamics).
+    pub nominal_bias: Vec<Id>,
     /// World pose of every body frame (rotation, translation).
     pub body_poses: Vec<(M3, V3)>,
     /// World pose of every named frame.
@@ -118,6 +121,8 @@ pub fn derive(model: &Model) -> Derivation {
         .collect();
     let regressor_dir =
         regressor::regressor_lanes(&mut graph, model, &transforms, &motion, &inertia_coeffs);
+    // Last, as the bias above: the other functions keep their nodes and their emitted code.
+    let nominal_bias = fold_nominal(&mut graph, model, &bias);
     Derivation {
         graph,
         dof,
@@ -136,6 +141,7 @@ pub fn derive(model: &Model) -> Derivation {
         nominal_tau,
         nominal_mass,
         nominal_gravity,
+        nominal_bias,
         body_poses,
         frame_poses,
         frames: Vec::new(),
@@ -193,19 +199,24 @@ fn nominal(
     mass: &[Vec<Id>],
     gravity: &[Id],
 ) -> (Vec<Id>, Vec<Vec<Id>>, Vec<Id>) {
+    let t = fold_nominal(graph, model, tau);
+    let m = mass
+        .iter()
+        .map(|row| fold_nominal(graph, model, row))
+        .collect();
+    let g = fold_nominal(graph, model, gravity);
+    (t, m, g)
+}
+
+/// `rows` with θ the nominal parameters, folded in as constants.
+fn fold_nominal(graph: &mut Graph, model: &Model, rows: &[Id]) -> Vec<Id> {
     let theta: Vec<Id> = model
         .nominal_params()
         .into_iter()
         .map(|x| graph.constant(x))
         .collect();
-    let mut fold = |rows: &[Id]| {
-        graph.substitute(rows, |v| match v {
-            Var::Theta(k) => Some(theta[k as usize]),
-            _ => None,
-        })
-    };
-    let t = fold(tau);
-    let m = mass.iter().map(|row| fold(row)).collect();
-    let g = fold(gravity);
-    (t, m, g)
+    graph.substitute(rows, |v| match v {
+        Var::Theta(k) => Some(theta[k as usize]),
+        _ => None,
+    })
 }

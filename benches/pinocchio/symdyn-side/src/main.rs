@@ -269,6 +269,10 @@ macro_rules! nominal {
             time_ns(|k| r.mass_matrix_nominal(&q[k])),
         );
         report("gravity_nominal", time_ns(|k| r.gravity_nominal(&q[k])));
+        report(
+            "forward_dynamics_nominal",
+            time_ns(|k| r.forward_dynamics_nominal(&q[k], &v[k], &a[k])),
+        );
     }};
 }
 
