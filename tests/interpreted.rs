@@ -76,7 +76,7 @@ fn interpreted_puma_equals_generated() {
             None,
         );
         // The interpreter solves M q̈ = τ − h through M⁻¹, the generated code by an unrolled
-        // LDLᵀ: both to rounding times M's condition number (below 1e4 for physical θ here).
+        // block LDLᵀ: both to rounding times M's condition number (below 1e4 for physical θ here).
         let tau = interp.inverse_dynamics(&q, &qd, &qdd, &theta);
         assert_close(
             "forward dynamics",

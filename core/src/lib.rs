@@ -409,8 +409,9 @@ pub trait RegressorSl<const N: usize, const P: usize>: Robot<N, P> {
 
 /// The forward dynamics.
 pub trait ForwardDynamics<const N: usize, const P: usize>: Robot<N, P> {
-    /// q̈ = M⁻¹(τ − C q̇ − g): generated M and bias, then an unrolled LDLᵀ solve. Not finite
-    /// when M is not positive definite (θ that no body has).
+    /// q̈ = M⁻¹(τ − C q̇ − g): generated M and bias, then an unrolled block LDLᵀ solve (blocks
+    /// of three coordinates, each inverted by its cofactors). Not finite when M is singular, and
+    /// meaningless when it is not positive definite (θ that no body has).
     fn forward_dynamics(
         &self,
         q: &[f64; N],

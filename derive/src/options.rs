@@ -19,7 +19,7 @@ pub enum Function {
     Regressor,
     /// `regressor_sl`: the Slotine–Li regressor.
     RegressorSl,
-    /// `forward_dynamics`: q̈ by an unrolled LDLᵀ.
+    /// `forward_dynamics`: q̈ by an unrolled block LDLᵀ.
     ForwardDynamics,
     /// `body_pose_array`, `frame_poses` and the `Kinematics` trait.
     Poses,

@@ -178,7 +178,7 @@ fn inherent_functions(
             &["q", "qd", "tau"],
             vn,
             None,
-            " q̈ = M⁻¹ (τ − h) with θ = `NOMINAL_PARAMS` baked in (as `forward_dynamics`, an unrolled LDLᵀ).",
+            " q̈ = M⁻¹ (τ − h) with θ = `NOMINAL_PARAMS` baked in (solved as `forward_dynamics` solves).",
         ),
     ];
     for (f, args, ret, out, doc) in nominal {

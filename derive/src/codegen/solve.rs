@@ -1,5 +1,6 @@
 //! Straight-line linear algebra for the forward dynamics: an unrolled LDLᵀ factorisation of
-//! the generated M and the solve M q̈ = τ − h, every entry a named `let`.
+//! the generated M (by blocks of three coordinates for q̈, by entries where the derivatives
+//! reuse its factors) and the solve M q̈ = τ − h, every entry a named `let`.
 
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -80,9 +81,173 @@ fn substitute(n: usize) -> TokenStream {
     out
 }
 
+/// The blocks of [`factorise_blocks`]: consecutive coordinates, three at a time.
+fn blocks(n: usize) -> Vec<std::ops::Range<usize>> {
+    (0..n).step_by(BLOCK).map(|a| a..n.min(a + BLOCK)).collect()
+}
+
+/// The size of [`factorise_blocks`]'s diagonal blocks.
+const BLOCK: usize = 3;
+
+/// `name_a_b` of a symmetric block's lower triangle, for either order of a and b.
+fn sym(name: &str, a: usize, b: usize) -> Ident {
+    format_ident!("{}_{}_{}", name, a.max(b), a.min(b))
+}
+
+/// Block L D Lᵀ of M with D's blocks of [`BLOCK`] coordinates, each inverted by its cofactors:
+/// one division a block, where [`factorise`] takes one a coordinate, each waiting on the one
+/// before through the whole elimination (the chain that bounds a short forward dynamics). For
+/// block k: S = M_kk − Σ_j L_kj U_kjᵀ, `di` = S⁻¹; for each later row r, U_rk = M_rk − Σ_j L_rj
+/// U_kjᵀ and L_rk = U_rk S⁻¹ (U = L D, so that each term costs one product).
+fn factorise_blocks(n: usize) -> TokenStream {
+    let blocks = blocks(n);
+    let mut out = TokenStream::new();
+    for (k, bk) in blocks.iter().enumerate() {
+        let before = 0..bk.start;
+        // S's lower triangle.
+        for a in bk.clone() {
+            for b in bk.start..=a {
+                let terms = before.clone().map(|c| {
+                    let (lac, ubc) = (
+                        format_ident!("l_{}_{}", a, c),
+                        format_ident!("u_{}_{}", b, c),
+                    );
+                    quote!(#lac * #ubc)
+                });
+                let (sab, mab) = (format_ident!("s_{}_{}", a, b), m(a, b));
+                let v = minus_sum(quote!(#mab), terms.collect());
+                out.extend(quote!(let #sab = #v;));
+            }
+        }
+        out.extend(inverse(bk.clone()));
+        for r in blocks[k + 1..].iter().flat_map(|b| b.clone()) {
+            for a in bk.clone() {
+                let terms = before.clone().map(|c| {
+                    let (lrc, uac) = (
+                        format_ident!("l_{}_{}", r, c),
+                        format_ident!("u_{}_{}", a, c),
+                    );
+                    quote!(#lrc * #uac)
+                });
+                let (ura, mra) = (format_ident!("u_{}_{}", r, a), m(r, a));
+                let v = minus_sum(quote!(#mra), terms.collect());
+                out.extend(quote!(let #ura = #v;));
+            }
+            for a in bk.clone() {
+                let terms = bk.clone().map(|b| {
+                    let (urb, dba) = (format_ident!("u_{}_{}", r, b), sym("di", b, a));
+                    quote!(#urb * #dba)
+                });
+                let lra = format_ident!("l_{}_{}", r, a);
+                out.extend(quote!(let #lra = #(#terms)+*;));
+            }
+        }
+    }
+    out
+}
+
+/// `di` = S⁻¹ of one symmetric block of one to three coordinates (`s`'s lower triangle), by
+/// its cofactors over its determinant.
+fn inverse(b: std::ops::Range<usize>) -> TokenStream {
+    let i: Vec<usize> = b.collect();
+    let s = |a: usize, b: usize| sym("s", i[a], i[b]);
+    let di = |a: usize, b: usize| sym("di", i[a], i[b]);
+    let det = format_ident!("idet_{}", i[0]);
+    match i.len() {
+        1 => {
+            let (d, s) = (di(0, 0), s(0, 0));
+            quote!(let #d = 1.0 / (#s);)
+        }
+        2 => {
+            let (s00, s10, s11) = (s(0, 0), s(1, 0), s(1, 1));
+            let (d00, d10, d11) = (di(0, 0), di(1, 0), di(1, 1));
+            quote! {
+                let #det = 1.0 / (#s00 * #s11 - #s10 * #s10);
+                let #d00 = #s11 * #det;
+                let #d10 = -(#s10 * #det);
+                let #d11 = #s00 * #det;
+            }
+        }
+        _ => {
+            let (a, b, c) = (s(0, 0), s(1, 0), s(2, 0));
+            let (d, e, f) = (s(1, 1), s(2, 1), s(2, 2));
+            let cof = |r: usize, q: usize| format_ident!("cof_{}_{}", i[r], i[q]);
+            let (c00, c10, c20, c11, c21, c22) = (
+                cof(0, 0),
+                cof(1, 0),
+                cof(2, 0),
+                cof(1, 1),
+                cof(2, 1),
+                cof(2, 2),
+            );
+            let (d00, d10, d20, d11, d21, d22) =
+                (di(0, 0), di(1, 0), di(2, 0), di(1, 1), di(2, 1), di(2, 2));
+            quote! {
+                let #c00 = #d * #f - #e * #e;
+                let #c10 = #c * #e - #b * #f;
+                let #c20 = #b * #e - #c * #d;
+                let #c11 = #a * #f - #c * #c;
+                let #c21 = #b * #c - #a * #e;
+                let #c22 = #a * #d - #b * #b;
+                let #det = 1.0 / (#a * #c00 + #b * #c10 + #c * #c20);
+                let #d00 = #c00 * #det;
+                let #d10 = #c10 * #det;
+                let #d20 = #c20 * #det;
+                let #d11 = #c11 * #det;
+                let #d21 = #c21 * #det;
+                let #d22 = #c22 * #det;
+            }
+        }
+    }
+}
+
+/// Forward and back substitution of [`factorise_blocks`]' L D Lᵀ x = r, r_i = τ_i − h_i:
+/// y = L⁻¹ r, z = D⁻¹ y a block at a time, x = L⁻ᵀ z, as `let x_i`.
+fn substitute_blocks(n: usize) -> TokenStream {
+    let blocks = blocks(n);
+    let mut out = TokenStream::new();
+    for b in &blocks {
+        for a in b.clone() {
+            let (ya, ha) = (format_ident!("y_{}", a), format_ident!("h_{}", a));
+            let terms = (0..b.start).map(|c| {
+                let (lac, yc) = (format_ident!("l_{}_{}", a, c), format_ident!("y_{}", c));
+                quote!(#lac * #yc)
+            });
+            let r = minus_sum(quote!(tau[#a] - #ha), terms.collect());
+            out.extend(quote!(let #ya = #r;));
+        }
+    }
+    for b in blocks.iter().rev() {
+        for a in b.clone() {
+            let z = b.clone().map(|c| {
+                let (dac, yc) = (sym("di", a, c), format_ident!("y_{}", c));
+                quote!(#dac * #yc)
+            });
+            let terms = (b.end..n).map(|r| {
+                let (lra, xr) = (format_ident!("l_{}_{}", r, a), format_ident!("x_{}", r));
+                quote!(#lra * #xr)
+            });
+            let xa = format_ident!("x_{}", a);
+            let v = minus_sum(quote!(#(#z)+*), terms.collect());
+            out.extend(quote!(let #xa = #v;));
+        }
+    }
+    out
+}
+
+/// How the forward dynamics solves M q̈ = τ − h once M and h are named.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Solve {
+    /// [`factorise`] and [`substitute`]: the factors `l` and `dinv` that the derivatives' solves
+    /// reuse.
+    Ldlt,
+    /// [`factorise_blocks`] and [`substitute_blocks`]: q̈ alone, by a shorter chain.
+    Blocks,
+}
+
 /// M's lower triangle and h from one graph pass, the LDLᵀ factors, and q̈ as `x_0 ..`.
 fn factor_and_solve(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
-    factor_and_solve_with(d, &d.mass, &d.bias, rt, form)
+    factor_and_solve_with(d, &d.mass, &d.bias, rt, form, Solve::Ldlt)
 }
 
 /// [`factor_and_solve`] with the given M and h (the θ-argument ones, or the nominal).
@@ -92,6 +257,7 @@ fn factor_and_solve_with(
     bias: &[Id],
     rt: &TokenStream,
     form: Form,
+    how: Solve,
 ) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
@@ -111,7 +277,10 @@ fn factor_and_solve_with(
         Form::Zmm8 => reg_body(&d.graph, &out, rt, Lanes::X8, Reg::Zmm8),
         Form::Ymm4 => reg_body(&d.graph, &out, rt, Lanes::X8, Reg::Ymm4),
     };
-    let (fact, solve) = (factorise(n), substitute(n));
+    let (fact, solve) = match how {
+        Solve::Ldlt => (factorise(n), substitute(n)),
+        Solve::Blocks => (factorise_blocks(n), substitute_blocks(n)),
+    };
     quote! {
         let [#(#names),*] = { #values };
         #fact
@@ -132,9 +301,9 @@ pub enum Form {
 }
 
 /// The body of `forward_dynamics` (or of `forward_dynamics_x8` on lanes): M's lower triangle
-/// and h from one graph pass, then LDLᵀ.
+/// and h from one graph pass, then the block LDLᵀ.
 pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
-    let statements = factor_and_solve(d, rt, form);
+    let statements = factor_and_solve_with(d, &d.mass, &d.bias, rt, form, Solve::Blocks);
     let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
     let result = match form {
         Form::Scalar => quote!([#(#xs),*]),
@@ -225,7 +394,14 @@ fn group_matrix(
 /// The body of `forward_dynamics_nominal`: [`forward_dynamics_body`]'s, from M and h with the
 /// nominal θ folded in.
 pub fn forward_dynamics_nominal_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
-    let statements = factor_and_solve_with(d, &d.nominal_mass, &d.nominal_bias, rt, Form::Scalar);
+    let statements = factor_and_solve_with(
+        d,
+        &d.nominal_mass,
+        &d.nominal_bias,
+        rt,
+        Form::Scalar,
+        Solve::Blocks,
+    );
     let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
     quote! {
         #statements

@@ -324,7 +324,7 @@ pub mod planar_2r {
             }
             unsafe { body::<::symdyn::__private::NativeTangent>(q) }
         }
-        /// q̈ = M⁻¹ (τ − h) with θ = `NOMINAL_PARAMS` baked in (as `forward_dynamics`, an unrolled LDLᵀ).
+        /// q̈ = M⁻¹ (τ − h) with θ = `NOMINAL_PARAMS` baked in (solved as `forward_dynamics` solves).
         pub fn forward_dynamics_nominal(
             &self,
             q: &[f64; 2],
@@ -369,14 +369,17 @@ pub mod planar_2r {
                         -t4,
                     ]
                 };
-                let dinv_0 = 1.0 / (m_0_0);
-                let u_1_0 = m_1_0;
-                let l_1_0 = u_1_0 * dinv_0;
-                let dinv_1 = 1.0 / (m_1_1 - (l_1_0 * u_1_0));
+                let s_0_0 = m_0_0;
+                let s_1_0 = m_1_0;
+                let s_1_1 = m_1_1;
+                let idet_0 = 1.0 / (s_0_0 * s_1_1 - s_1_0 * s_1_0);
+                let di_0_0 = s_1_1 * idet_0;
+                let di_1_0 = -(s_1_0 * idet_0);
+                let di_1_1 = s_0_0 * idet_0;
                 let y_0 = tau[0usize] - h_0;
-                let y_1 = tau[1usize] - h_1 - (l_1_0 * y_0);
-                let x_1 = y_1 * dinv_1;
-                let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
+                let y_1 = tau[1usize] - h_1;
+                let x_0 = di_0_0 * y_0 + di_1_0 * y_1;
+                let x_1 = di_1_0 * y_0 + di_1_1 * y_1;
                 [x_0, x_1]
             }
             #[cfg(
@@ -854,14 +857,17 @@ pub mod planar_2r {
                         -t8,
                     ]
                 };
-                let dinv_0 = 1.0 / (m_0_0);
-                let u_1_0 = m_1_0;
-                let l_1_0 = u_1_0 * dinv_0;
-                let dinv_1 = 1.0 / (m_1_1 - (l_1_0 * u_1_0));
+                let s_0_0 = m_0_0;
+                let s_1_0 = m_1_0;
+                let s_1_1 = m_1_1;
+                let idet_0 = 1.0 / (s_0_0 * s_1_1 - s_1_0 * s_1_0);
+                let di_0_0 = s_1_1 * idet_0;
+                let di_1_0 = -(s_1_0 * idet_0);
+                let di_1_1 = s_0_0 * idet_0;
                 let y_0 = tau[0usize] - h_0;
-                let y_1 = tau[1usize] - h_1 - (l_1_0 * y_0);
-                let x_1 = y_1 * dinv_1;
-                let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
+                let y_1 = tau[1usize] - h_1;
+                let x_0 = di_0_0 * y_0 + di_1_0 * y_1;
+                let x_1 = di_1_0 * y_0 + di_1_1 * y_1;
                 [x_0, x_1]
             }
             #[cfg(
@@ -2039,14 +2045,17 @@ pub mod planar_2r {
                         ::symdyn::__private::Lanes::from(-t8),
                     ]
                 };
-                let dinv_0 = 1.0 / (m_0_0);
-                let u_1_0 = m_1_0;
-                let l_1_0 = u_1_0 * dinv_0;
-                let dinv_1 = 1.0 / (m_1_1 - (l_1_0 * u_1_0));
+                let s_0_0 = m_0_0;
+                let s_1_0 = m_1_0;
+                let s_1_1 = m_1_1;
+                let idet_0 = 1.0 / (s_0_0 * s_1_1 - s_1_0 * s_1_0);
+                let di_0_0 = s_1_1 * idet_0;
+                let di_1_0 = -(s_1_0 * idet_0);
+                let di_1_1 = s_0_0 * idet_0;
                 let y_0 = tau[0usize] - h_0;
-                let y_1 = tau[1usize] - h_1 - (l_1_0 * y_0);
-                let x_1 = y_1 * dinv_1;
-                let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
+                let y_1 = tau[1usize] - h_1;
+                let x_0 = di_0_0 * y_0 + di_1_0 * y_1;
+                let x_1 = di_1_0 * y_0 + di_1_1 * y_1;
                 [x_0.to_array(), x_1.to_array()]
             }
             #[cfg(target_arch = "x86_64")]
@@ -2101,14 +2110,17 @@ pub mod planar_2r {
                         unsafe { ::symdyn::__private::Zmm8::lane(-t8) },
                     ]
                 };
-                let dinv_0 = 1.0 / (m_0_0);
-                let u_1_0 = m_1_0;
-                let l_1_0 = u_1_0 * dinv_0;
-                let dinv_1 = 1.0 / (m_1_1 - (l_1_0 * u_1_0));
+                let s_0_0 = m_0_0;
+                let s_1_0 = m_1_0;
+                let s_1_1 = m_1_1;
+                let idet_0 = 1.0 / (s_0_0 * s_1_1 - s_1_0 * s_1_0);
+                let di_0_0 = s_1_1 * idet_0;
+                let di_1_0 = -(s_1_0 * idet_0);
+                let di_1_1 = s_0_0 * idet_0;
                 let y_0 = tau[0usize] - h_0;
-                let y_1 = tau[1usize] - h_1 - (l_1_0 * y_0);
-                let x_1 = y_1 * dinv_1;
-                let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
+                let y_1 = tau[1usize] - h_1;
+                let x_0 = di_0_0 * y_0 + di_1_0 * y_1;
+                let x_1 = di_1_0 * y_0 + di_1_1 * y_1;
                 [x_0.to_array(), x_1.to_array()]
             }
             #[cfg(target_arch = "x86_64")]
