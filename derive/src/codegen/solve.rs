@@ -20,6 +20,9 @@ fn l(i: usize, j: usize) -> Ident {
 fn dinv(j: usize) -> Ident {
     format_ident!("dinv_{}", j)
 }
+fn u(i: usize, j: usize) -> Ident {
+    format_ident!("u_{}_{}", i, j)
+}
 
 /// `a − Σ terms`, or `a` when there are no terms.
 fn minus_sum(a: TokenStream, terms: Vec<TokenStream>) -> TokenStream {
@@ -37,7 +40,7 @@ fn factorise(n: usize) -> TokenStream {
     for j in 0..n {
         let mjj = m(j, j);
         let terms = (0..j).map(|k| {
-            let (ljk, ujk) = (l(j, k), format_ident!("u_{}_{}", j, k));
+            let (ljk, ujk) = (l(j, k), u(j, k));
             quote!(#ljk * #ujk)
         });
         let d = minus_sum(quote!(#mjj), terms.collect());
@@ -46,11 +49,11 @@ fn factorise(n: usize) -> TokenStream {
         for i in j + 1..n {
             let mij = m(i, j);
             let terms = (0..j).map(|k| {
-                let (lik, ujk) = (l(i, k), format_ident!("u_{}_{}", j, k));
+                let (lik, ujk) = (l(i, k), u(j, k));
                 quote!(#lik * #ujk)
             });
             let num = minus_sum(quote!(#mij), terms.collect());
-            let (uij, lij) = (format_ident!("u_{}_{}", i, j), l(i, j));
+            let (uij, lij) = (u(i, j), l(i, j));
             out.extend(quote!(let #uij = #num; let #lij = #uij * #dj;));
         }
     }
@@ -108,10 +111,7 @@ fn factorise_blocks(n: usize) -> TokenStream {
         for a in bk.clone() {
             for b in bk.start..=a {
                 let terms = before.clone().map(|c| {
-                    let (lac, ubc) = (
-                        format_ident!("l_{}_{}", a, c),
-                        format_ident!("u_{}_{}", b, c),
-                    );
+                    let (lac, ubc) = (l(a, c), u(b, c));
                     quote!(#lac * #ubc)
                 });
                 let (sab, mab) = (format_ident!("s_{}_{}", a, b), m(a, b));
@@ -123,22 +123,19 @@ fn factorise_blocks(n: usize) -> TokenStream {
         for r in blocks[k + 1..].iter().flat_map(|b| b.clone()) {
             for a in bk.clone() {
                 let terms = before.clone().map(|c| {
-                    let (lrc, uac) = (
-                        format_ident!("l_{}_{}", r, c),
-                        format_ident!("u_{}_{}", a, c),
-                    );
+                    let (lrc, uac) = (l(r, c), u(a, c));
                     quote!(#lrc * #uac)
                 });
-                let (ura, mra) = (format_ident!("u_{}_{}", r, a), m(r, a));
+                let (ura, mra) = (u(r, a), m(r, a));
                 let v = minus_sum(quote!(#mra), terms.collect());
                 out.extend(quote!(let #ura = #v;));
             }
             for a in bk.clone() {
                 let terms = bk.clone().map(|b| {
-                    let (urb, dba) = (format_ident!("u_{}_{}", r, b), sym("di", b, a));
+                    let (urb, dba) = (u(r, b), sym("di", b, a));
                     quote!(#urb * #dba)
                 });
-                let lra = format_ident!("l_{}_{}", r, a);
+                let lra = l(r, a);
                 out.extend(quote!(let #lra = #(#terms)+*;));
             }
         }
@@ -210,7 +207,7 @@ fn substitute_blocks(n: usize) -> TokenStream {
         for a in b.clone() {
             let (ya, ha) = (format_ident!("y_{}", a), format_ident!("h_{}", a));
             let terms = (0..b.start).map(|c| {
-                let (lac, yc) = (format_ident!("l_{}_{}", a, c), format_ident!("y_{}", c));
+                let (lac, yc) = (l(a, c), format_ident!("y_{}", c));
                 quote!(#lac * #yc)
             });
             let r = minus_sum(quote!(tau[#a] - #ha), terms.collect());
@@ -224,7 +221,7 @@ fn substitute_blocks(n: usize) -> TokenStream {
                 quote!(#dac * #yc)
             });
             let terms = (b.end..n).map(|r| {
-                let (lra, xr) = (format_ident!("l_{}_{}", r, a), format_ident!("x_{}", r));
+                let (lra, xr) = (l(r, a), format_ident!("x_{}", r));
                 quote!(#lra * #xr)
             });
             let xa = format_ident!("x_{}", a);
