@@ -2,6 +2,8 @@
 //! the generated M (by blocks of three coordinates for q̈, by entries where the derivatives
 //! reuse its factors) and the solve M q̈ = τ − h, every entry a named `let`.
 
+use std::ops::Range;
+
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
@@ -60,32 +62,42 @@ fn factorise(n: usize) -> TokenStream {
     out
 }
 
+/// `let y_i = τ_i − h_i − Σ_k l_ik y_k;`, k over the earlier coordinates L couples to i.
+fn forward_row(i: usize, earlier: Range<usize>) -> TokenStream {
+    let (yi, hi) = (format_ident!("y_{}", i), format_ident!("h_{}", i));
+    let terms = earlier.map(|k| {
+        let (lik, yk) = (l(i, k), format_ident!("y_{}", k));
+        quote!(#lik * #yk)
+    });
+    let r = minus_sum(quote!(tau[#i] - #hi), terms.collect());
+    quote!(let #yi = #r;)
+}
+
+/// `let x_i = first − Σ_k l_ki x_k;`, k over the later coordinates L couples to i.
+fn back_row(i: usize, first: TokenStream, later: Range<usize>) -> TokenStream {
+    let terms = later.map(|k| {
+        let (lki, xk) = (l(k, i), format_ident!("x_{}", k));
+        quote!(#lki * #xk)
+    });
+    let (xi, x) = (format_ident!("x_{}", i), minus_sum(first, terms.collect()));
+    quote!(let #xi = #x;)
+}
+
 /// Forward and back substitution of L D Lᵀ x = r, r_i = τ_i − h_i, as `let x_i`.
 fn substitute(n: usize) -> TokenStream {
     let mut out = TokenStream::new();
     for i in 0..n {
-        let (yi, bi) = (format_ident!("y_{}", i), format_ident!("h_{}", i));
-        let terms = (0..i).map(|k| {
-            let (lik, yk) = (l(i, k), format_ident!("y_{}", k));
-            quote!(#lik * #yk)
-        });
-        let r = minus_sum(quote!(tau[#i] - #bi), terms.collect());
-        out.extend(quote!(let #yi = #r;));
+        out.extend(forward_row(i, 0..i));
     }
     for i in (0..n).rev() {
-        let (xi, yi, di) = (format_ident!("x_{}", i), format_ident!("y_{}", i), dinv(i));
-        let terms = (i + 1..n).map(|k| {
-            let (lki, xk) = (l(k, i), format_ident!("x_{}", k));
-            quote!(#lki * #xk)
-        });
-        let x = minus_sum(quote!(#yi * #di), terms.collect());
-        out.extend(quote!(let #xi = #x;));
+        let (yi, di) = (format_ident!("y_{}", i), dinv(i));
+        out.extend(back_row(i, quote!(#yi * #di), i + 1..n));
     }
     out
 }
 
 /// The blocks of [`factorise_blocks`]: consecutive coordinates, three at a time.
-fn blocks(n: usize) -> Vec<std::ops::Range<usize>> {
+fn blocks(n: usize) -> Vec<Range<usize>> {
     (0..n).step_by(BLOCK).map(|a| a..n.min(a + BLOCK)).collect()
 }
 
@@ -145,7 +157,7 @@ fn factorise_blocks(n: usize) -> TokenStream {
 
 /// `di` = S⁻¹ of one symmetric block of one to three coordinates (`s`'s lower triangle), by
 /// its cofactors over its determinant.
-fn inverse(b: std::ops::Range<usize>) -> TokenStream {
+fn inverse(b: Range<usize>) -> TokenStream {
     let i: Vec<usize> = b.collect();
     let s = |a: usize, b: usize| sym("s", i[a], i[b]);
     let di = |a: usize, b: usize| sym("di", i[a], i[b]);
@@ -205,13 +217,7 @@ fn substitute_blocks(n: usize) -> TokenStream {
     let mut out = TokenStream::new();
     for b in &blocks {
         for a in b.clone() {
-            let (ya, ha) = (format_ident!("y_{}", a), format_ident!("h_{}", a));
-            let terms = (0..b.start).map(|c| {
-                let (lac, yc) = (l(a, c), format_ident!("y_{}", c));
-                quote!(#lac * #yc)
-            });
-            let r = minus_sum(quote!(tau[#a] - #ha), terms.collect());
-            out.extend(quote!(let #ya = #r;));
+            out.extend(forward_row(a, 0..b.start));
         }
     }
     for b in blocks.iter().rev() {
@@ -220,13 +226,7 @@ fn substitute_blocks(n: usize) -> TokenStream {
                 let (dac, yc) = (sym("di", a, c), format_ident!("y_{}", c));
                 quote!(#dac * #yc)
             });
-            let terms = (b.end..n).map(|r| {
-                let (lra, xr) = (l(r, a), format_ident!("x_{}", r));
-                quote!(#lra * #xr)
-            });
-            let xa = format_ident!("x_{}", a);
-            let v = minus_sum(quote!(#(#z)+*), terms.collect());
-            out.extend(quote!(let #xa = #v;));
+            out.extend(back_row(a, quote!(#(#z)+*), b.end..n));
         }
     }
     out
