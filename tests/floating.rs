@@ -201,7 +201,8 @@ fn frame_pose<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, con
     (rot, tr)
 }
 
-/// Each frame's J v against the finite difference of its world pose along q ⊕ v t, the
+/// Each frame's J v against the finite difference of its world pose along q ⊕ v t, its J̇ v
+/// against that of J v, the
 /// centroidal momentum A_G v against the reference's momentum moved to the centre of mass,
 /// and its linear part against m ċ.
 fn kinematics<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
@@ -227,6 +228,21 @@ fn kinematics<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, con
             let w = |i: usize, j: usize| (0..3).map(|k| rdot(i, k) * p0.0[j][k]).sum::<f64>();
             let omega = [w(2, 1), w(0, 2), w(1, 0)];
             close(&jv[3..], &omega, 1e-7, "J v angular = ω");
+            close(
+                &r.frame_velocity(frame, &q, &v),
+                &jv,
+                1e-12,
+                "frame_velocity = J v",
+            );
+            // J̇ v = d/dt (J(q(t)) v) along q ⊕ v t, v held: central differences (error
+            // O(h²) and rounding ~1e-10 of the scale at h = 1e-6).
+            let (jp, jm) = (
+                mat_vec(&r.frame_jacobian(frame, &qp), &v),
+                mat_vec(&r.frame_jacobian(frame, &qm), &v),
+            );
+            let jdot_v: Vec<f64> = (0..6).map(|k| (jp[k] - jm[k]) / (2.0 * h)).collect();
+            let bias = r.frame_acceleration_bias(frame, &q, &v);
+            close(&bias, &jdot_v, 1e-6, "J̇ v by finite differences");
         }
         let ag = mat_vec(&r.centroidal_momentum_matrix(&q, &theta), &v);
         let (lin, ang0) = reference::momentum_floating(r.bodies(), &q, &v, &theta);

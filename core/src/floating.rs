@@ -72,6 +72,12 @@ pub trait FloatingRobot<const NQ: usize, const NV: usize, const P: usize>:
     /// The Jacobian of frame `frame` (named frames, then bodies, as for arms): 6 × NV, rows
     /// (v, ω) of the frame's origin in world axes (Pinocchio's LOCAL_WORLD_ALIGNED).
     fn frame_jacobian(&self, frame: usize, q: &[f64; NQ]) -> [[f64; NV]; 6];
+    /// J(q) v: the frame's velocity [v; ω], as the Jacobian's rows.
+    fn frame_velocity(&self, frame: usize, q: &[f64; NQ], v: &[f64; NV]) -> [f64; 6];
+    /// J̇(q, v) v: the classical acceleration of the frame's origin (and its angular
+    /// acceleration) when a = 0, so that [a_f; ω̇] = J a + J̇ v (a contact's or a task's drift
+    /// term), with q̇ = [`configuration_rate`](crate::floating::configuration_rate)`(q, v)`.
+    fn frame_acceleration_bias(&self, frame: usize, q: &[f64; NQ], v: &[f64; NV]) -> [f64; 6];
     /// World pose of the base, then of every body.
     fn body_poses(&self, q: &[f64; NQ]) -> alloc::vec::Vec<Pose>;
     /// The centre of mass of the whole robot in the world.

@@ -156,20 +156,33 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
         Literal::usize_unsuffixed(d.params),
     );
     let count = f.jacobians.len();
-    let arms = f.jacobians.iter().enumerate().map(|(i, (name, jac))| {
-        let i = Literal::usize_unsuffixed(i);
-        match jac {
-            Some(jac) => {
-                let b = function_body(&d.graph, &Out::matrix(jac), rt);
-                quote!(#i => { #b })
-            }
-            None => {
-                let msg =
-                    format!("frame `{name}` has no generated Jacobian: name it in `frames(..)`");
-                quote!(#i => panic!(#msg))
-            }
-        }
-    });
+    // One `match` over the frames per function, `part` picking the graph nodes of each.
+    let frame_arms = |part: &dyn Fn(&crate::derivation::FrameTerms) -> Out| -> Vec<TokenStream> {
+        f.jacobians
+            .iter()
+            .enumerate()
+            .map(|(i, (name, terms))| {
+                let i = Literal::usize_unsuffixed(i);
+                match terms {
+                    Some(t) => {
+                        let b = function_body(&d.graph, &part(t), rt);
+                        quote!(#i => { #b })
+                    }
+                    None => {
+                        let msg = format!(
+                            "frame `{name}` has no generated Jacobian: name it in `frames(..)`"
+                        );
+                        quote!(#i => panic!(#msg))
+                    }
+                }
+            })
+            .collect()
+    };
+    let arms = frame_arms(&|t| Out::matrix(&t.jacobian));
+    let velocity = frame_arms(&|t| Out::vector(&t.velocity));
+    let bias = frame_arms(&|t| Out::vector(&t.bias));
+    let out_of_range =
+        quote!(_ => panic!("frame index {} out of range: the robot has {} frames", frame, #count));
     let poses = Out::Array(
         f.body_poses
             .iter()
@@ -192,7 +205,19 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
         fn frame_jacobian(&self, frame: usize, q: &[f64; #nq]) -> [[f64; #nv]; 6] {
             match frame {
                 #(#arms,)*
-                _ => panic!("frame index {} out of range: the robot has {} frames", frame, #count),
+                #out_of_range
+            }
+        }
+        fn frame_velocity(&self, frame: usize, q: &[f64; #nq], qd: &[f64; #nv]) -> [f64; 6] {
+            match frame {
+                #(#velocity,)*
+                #out_of_range
+            }
+        }
+        fn frame_acceleration_bias(&self, frame: usize, q: &[f64; #nq], qd: &[f64; #nv]) -> [f64; 6] {
+            match frame {
+                #(#bias,)*
+                #out_of_range
             }
         }
         fn body_poses(&self, q: &[f64; #nq]) -> #rt::__private::Vec<#rt::Pose> {

@@ -39,9 +39,9 @@ pub struct FloatingTerms {
     /// World pose of the base, then of every body.
     pub body_poses: Vec<(M3, V3)>,
     /// The 6 × NV Jacobian (rows v then ω in world axes, at the frame's origin: Pinocchio's
-    /// LOCAL_WORLD_ALIGNED) of every frame of [`super::frame_targets`], `None` for one not
-    /// asked for; empty until [`Derivation::add_frames`].
-    pub jacobians: Vec<(String, Option<Vec<Vec<Id>>>)>,
+    /// LOCAL_WORLD_ALIGNED), J v and J̇ v of every frame of [`super::frame_targets`], `None`
+    /// for one not asked for; empty until [`Derivation::add_frames`].
+    pub jacobians: Vec<(String, Option<super::FrameTerms>)>,
     /// What each body pushes into its parent in τ, then in the bias τ(q, v, 0): force, then
     /// moment about the parent's origin, in the parent's axes. The code generator computes a
     /// family of isomorphic limbs' pushes in lanes, as it does their joints' terms.
@@ -418,6 +418,7 @@ pub(super) fn add_jacobians(
     };
     let mut cx = Ctx { g: &mut d.graph };
     let base = f.body_poses[0];
+    let rate = configuration_rate(&mut cx, f.nq, &base.0);
     f.jacobians = super::frame_targets(model)
         .into_iter()
         .map(|(frame, name)| {
@@ -426,11 +427,71 @@ pub(super) fn add_jacobians(
                 super::FrameRef::Body(b) => (Some(b), d.body_poses[b].1),
             };
             let named = matches!(frame, super::FrameRef::Named(_));
-            let jac = wanted(&name, named)
-                .then(|| frame_jacobian(&mut cx, model, &d.body_poses, base, body, p_f));
-            (name, jac)
+            let terms = wanted(&name, named).then(|| {
+                let jacobian = frame_jacobian(&mut cx, model, &d.body_poses, base, body, p_f);
+                frame_terms(&mut cx, jacobian, &rate)
+            });
+            (name, terms)
         })
         .collect();
+}
+
+/// dq/dt as a function of (q, v): R v_lin, ½ quat ⊗ (ω, 0), then the joints' rates, per
+/// entry of q (`rotation` = R(q₃..q₆)).
+fn configuration_rate(cx: &mut Ctx, nq: usize, rotation: &M3) -> Vec<Id> {
+    let v = |cx: &mut Ctx, k: usize| cx.g.var(Var::Qd(k as u16));
+    let lin = [0, 1, 2].map(|k| v(cx, k));
+    let mut rate = cx.mat_vec(rotation, lin).to_vec();
+    let [x, y, z, w] = [3, 4, 5, 6].map(|i| cx.g.var(Var::Q(i)));
+    let [a, b, c] = [3, 4, 5].map(|k| v(cx, k));
+    // quat ⊗ (ω, 0), (x, y, z, w) order: w ω + v × ω, then −v·ω.
+    let terms = [
+        [(w, a, 1.0), (y, c, 1.0), (z, b, -1.0)],
+        [(w, b, 1.0), (z, a, 1.0), (x, c, -1.0)],
+        [(w, c, 1.0), (x, b, 1.0), (y, a, -1.0)],
+        [(x, a, -1.0), (y, b, -1.0), (z, c, -1.0)],
+    ];
+    for t in terms {
+        let parts: Vec<Id> = t
+            .iter()
+            .map(|&(p, q, sign)| {
+                let pq = cx.g.mul(p, q);
+                let s = cx.c(0.5 * sign);
+                cx.g.mul(s, pq)
+            })
+            .collect();
+        rate.push(cx.g.sum(parts));
+    }
+    rate.extend((BASE_NQ..nq).map(|k| v(cx, k - 1)));
+    rate
+}
+
+/// J, J v (v = `qd`) and J̇ v = Σ_k ∂(J v)/∂q_k q̇_k with q̇ = `rate`: the frame's classical
+/// acceleration when a = 0, so that [a_f; ω̇] = J a + J̇ v.
+fn frame_terms(cx: &mut Ctx, jacobian: Vec<Vec<Id>>, rate: &[Id]) -> super::FrameTerms {
+    let velocity: Vec<Id> = jacobian
+        .iter()
+        .map(|row| {
+            let terms: Vec<Id> = row
+                .iter()
+                .enumerate()
+                .map(|(k, &j)| {
+                    let v = cx.g.var(Var::Qd(k as u16));
+                    cx.g.mul(j, v)
+                })
+                .collect();
+            cx.g.sum(terms)
+        })
+        .collect();
+    let bias = cx.g.derivative(&velocity, |var| match var {
+        Var::Q(k) => rate.get(k as usize).copied(),
+        _ => None,
+    });
+    super::FrameTerms {
+        jacobian,
+        velocity,
+        bias,
+    }
 }
 
 /// The world-aligned Jacobian of a point `p_f` (base axes) fixed to `body`: the base's columns
