@@ -76,7 +76,7 @@ pub trait FloatingRobot<const NQ: usize, const NV: usize, const P: usize>:
     fn frame_velocity(&self, frame: usize, q: &[f64; NQ], v: &[f64; NV]) -> [f64; 6];
     /// J̇(q, v) v: the classical acceleration of the frame's origin (and its angular
     /// acceleration) when a = 0, so that [a_f; ω̇] = J a + J̇ v (a contact's or a task's drift
-    /// term), with q̇ = [`configuration_rate`](crate::floating::configuration_rate)`(q, v)`.
+    /// term), with q̇ = [`configuration_rate`]`(q, v)`.
     fn frame_acceleration_bias(&self, frame: usize, q: &[f64; NQ], v: &[f64; NV]) -> [f64; 6];
     /// World pose of the base, then of every body.
     fn body_poses(&self, q: &[f64; NQ]) -> alloc::vec::Vec<Pose>;
