@@ -82,6 +82,7 @@ fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispat
 
     let mut mass_seeds = lanes::matrix_seeds(&families, &d.mass);
     mass_seeds.extend(lanes::pushed_seeds(model, first, &families, &f.added));
+    let mass_seeds_for_centroidal = mass_seeds.clone();
     let mut fd_seeds = mass_seeds.clone();
     fd_seeds.extend(lanes::vector_seeds(&families, &d.bias));
     fd_seeds.extend(pushed(1));
@@ -143,11 +144,50 @@ fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispat
     for (name, args, ret, b) in fns {
         items.extend(dispatch.function(name, args, ret, b));
     }
+    items.extend(dispatch.function(
+        "centroidal_momentum_matrix",
+        &["q", "theta"],
+        quote!([[f64; #nv]; 6]),
+        centroidal(d, f, &families, mass_seeds_for_centroidal, rt),
+    ));
     items.extend(kinematics(d, f, dispatch));
     items
 }
 
-/// The frame Jacobians, poses, centre of mass and centroidal momentum matrix.
+/// A_G = [R M_lin; R M_ang − R [h]× M_lin / m] from M's base rows (see [`FloatingTerms`]), the
+/// limbs' columns in lanes with the base rows of M they come from.
+fn centroidal(
+    d: &Derivation,
+    f: &FloatingTerms,
+    families: &[lanes::Family],
+    mut seeds: Vec<Vec<Id>>,
+    rt: &TokenStream,
+) -> TokenStream {
+    let [lin, ang, corr] = &f.centroidal;
+    for part in [lin, ang, corr] {
+        for row in part {
+            seeds.extend(lanes::vector_seeds(families, row));
+        }
+    }
+    let parts = Out::Tuple(vec![
+        Out::matrix(lin),
+        Out::matrix(ang),
+        Out::matrix(corr),
+        Out::Scalar(f.total_mass),
+    ]);
+    let body = schedule::lanes_body(&d.graph, &parts, rt, &seeds);
+    let nv = Literal::usize_unsuffixed(d.dof);
+    quote! {
+        let (lin, ang, corr, m) = { #body };
+        let inv = 1.0 / m;
+        let angular = |i: usize| -> [f64; #nv] {
+            ::core::array::from_fn(|j| ang[i][j] - corr[i][j] * inv)
+        };
+        [lin[0], lin[1], lin[2], angular(0), angular(1), angular(2)]
+    }
+}
+
+/// The frame Jacobians, poses and centre of mass.
 fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenStream {
     let rt = dispatch.rt;
     let (nq, nv, p) = (
@@ -193,14 +233,6 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
     let mut com = f.mass_moment.to_vec();
     com.push(f.total_mass);
     let com = function_body(&d.graph, &Out::vector(&com), rt);
-    let [lin, ang, corr] = &f.centroidal;
-    let parts = Out::Tuple(vec![
-        Out::matrix(lin),
-        Out::matrix(ang),
-        Out::matrix(corr),
-        Out::Scalar(f.total_mass),
-    ]);
-    let centroidal = function_body(&d.graph, &parts, rt);
     quote! {
         fn frame_jacobian(&self, frame: usize, q: &[f64; #nq]) -> [[f64; #nv]; 6] {
             match frame {
@@ -227,14 +259,6 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
         fn center_of_mass(&self, q: &[f64; #nq], theta: &[f64; #p]) -> [f64; 3] {
             let [x, y, z, m] = { #com };
             [x / m, y / m, z / m]
-        }
-        fn centroidal_momentum_matrix(&self, q: &[f64; #nq], theta: &[f64; #p]) -> [[f64; #nv]; 6] {
-            let (lin, ang, corr, m) = { #centroidal };
-            let inv = 1.0 / m;
-            let angular = |i: usize| -> [f64; #nv] {
-                ::core::array::from_fn(|j| ang[i][j] - corr[i][j] * inv)
-            };
-            [lin[0], lin[1], lin[2], angular(0), angular(1), angular(2)]
         }
     }
 }
