@@ -315,7 +315,7 @@ fn conserves_momentum<
     assert!(r0.iter().flatten().all(|x| x.is_finite()));
 }
 
-/// The AVX2 and the portable variants agree on τ, M, the forward dynamics and A_G. Where a robot has
+/// The AVX2 and the portable variants agree on τ, M, the forward dynamics, A_G and Y. Where a robot has
 /// isomorphic limbs (Solo 12's legs, the G1's legs and arms) these compute them in four lanes,
 /// in one AVX register or two SSE2 ones, products fused or not: each must be the graph's value
 /// to rounding (1e-12 relative; the forward dynamics solves with M, 1e-10), and the portable τ
@@ -325,7 +325,7 @@ fn variants_agree<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize,
 ) {
     let _only = crate::common::switch_variants();
     let theta = r.nominal_params();
-    let run = || -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let run = || -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
         (0..8)
             .map(|seed| {
                 let (q, v, a) = state::<NQ, NV>(seed);
@@ -338,7 +338,14 @@ fn variants_agree<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize,
                     .collect();
                 let fd = r.forward_dynamics(&q, &v, &tau.clone().try_into().unwrap(), &theta);
                 let ag = r.centroidal_momentum_matrix(&q, &theta);
-                (tau, m, fd.to_vec(), ag.iter().flatten().copied().collect())
+                let y = r.regressor(&q, &v, &a).iter().flatten().copied().collect();
+                (
+                    tau,
+                    m,
+                    fd.to_vec(),
+                    ag.iter().flatten().copied().collect(),
+                    y,
+                )
             })
             .collect()
     };
@@ -350,8 +357,9 @@ fn variants_agree<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize,
     symdyn::allow_avx2(true);
     let want = reference::rnea_floating(r.bodies(), r.gravity_vector(), &q, &v, &a, &theta);
     close(&tau, &want, 1e-11, "portable τ against the reference");
-    for ((t1, m1, f1, g1), (t2, m2, f2, g2)) in fast.iter().zip(&portable) {
+    for ((t1, m1, f1, g1, y1), (t2, m2, f2, g2, y2)) in fast.iter().zip(&portable) {
         close(g2, g1, 1e-12, "portable A_G against AVX2");
+        close(y2, y1, 1e-12, "portable Y against AVX2");
         close(t2, t1, 1e-12, "portable τ against AVX2");
         close(m2, m1, 1e-12, "portable M against AVX2");
         close(f2, f1, 1e-10, "portable forward dynamics against AVX2");

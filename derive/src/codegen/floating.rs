@@ -73,7 +73,6 @@ fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispat
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
-    let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
     // The isomorphic limbs (legs, arms) four lanes at a time where the functions' cost is.
     let first = crate::derivation::BASE_NV;
     let families = lanes::limb_families(model, first);
@@ -126,13 +125,19 @@ fn functions(model: &Model, d: &Derivation, f: &FloatingTerms, dispatch: &Dispat
             "regressor",
             &["q", "qd", "qdd"][..],
             quote!([[f64; #p]; #nv]),
-            body(&Out::matrix(&d.regressor)),
+            in_lanes(
+                &Out::matrix(&d.regressor),
+                lanes::regressor_seeds(model, first, &families, &d.regressor),
+            ),
         ),
         (
             "regressor_sl",
             &["q", "qd", "v", "a"][..],
             quote!([[f64; #p]; #nv]),
-            body(&Out::matrix(&d.regressor_sl)),
+            in_lanes(
+                &Out::matrix(&d.regressor_sl),
+                lanes::regressor_seeds(model, first, &families, &d.regressor_sl),
+            ),
         ),
         (
             "forward_dynamics",

@@ -182,6 +182,42 @@ pub(super) fn matrix_seeds(families: &[Family], m: &[Vec<Id>]) -> Vec<Vec<Id>> {
     seeds
 }
 
+/// The seed groups of a floating robot's regressor (rows v, columns θ with the base's ten
+/// first): each limb joint's row and its lanes' ancestors' rows (paired by depth, as in
+/// [`matrix_seeds`]) against each limb body's ten parameters.
+pub(super) fn regressor_seeds(
+    model: &Model,
+    first_coordinate: usize,
+    families: &[Family],
+    y: &[Vec<Id>],
+) -> Vec<Vec<Id>> {
+    use crate::model::PARAMS_PER_BODY;
+    let body_of = |v: usize| {
+        model
+            .bodies
+            .iter()
+            .position(|b| first_coordinate + b.coordinate == v)
+            .expect("a coordinate of a body")
+    };
+    let column = |v: usize, k: usize| PARAMS_PER_BODY * (body_of(v) + 1) + k;
+    let mut seeds = Vec::new();
+    for f in families {
+        let len = f.lanes[0].len();
+        for j in 0..len {
+            for k in 0..PARAMS_PER_BODY {
+                let lanes = || f.lanes.iter().zip(&f.ancestors);
+                for i in 0..len {
+                    seeds.push(lanes().map(|(l, _)| y[l[i]][column(l[j], k)]).collect());
+                }
+                for d in 0..f.ancestors[0].len() {
+                    seeds.push(lanes().map(|(l, up)| y[up[d]][column(l[j], k)]).collect());
+                }
+            }
+        }
+    }
+    seeds
+}
+
 /// An operand of a lane operation.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Operand {
@@ -542,6 +578,39 @@ mod tests {
                 vec![range(21..28), range(28..35)],
             ]
         );
+    }
+
+    #[test]
+    fn a_regressor_pairs_each_leg_with_its_own_bodies() {
+        // Solo 12's legs are v 6–8, 9–11, 12–14, 15–17 and bodies 0–2, 3–5, ...: θ column
+        // 10 (b + 1) + k. The HAA rows against each leg's first body's parameters make the
+        // first seeds, and the plan computes their Ixx entries (k = 4; the mass's are zero, its
+        // force acting on the HAA axis) as one group, each leg in its lane.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../generated/robots/solo12.toml");
+        let reading = crate::Reading {
+            strict: false,
+            floating: true,
+        };
+        let model = crate::load_as(&path, reading).expect("a shipped robot");
+        let d = crate::derivation::derive(&model);
+        let families = limb_families(&model, 6);
+        let seeds = regressor_seeds(&model, 6, &families, &d.regressor);
+        let entry = |k: usize| -> Vec<Id> {
+            (0..4)
+                .map(|l| d.regressor[6 + 3 * l][10 * (3 * l + 1) + k])
+                .collect()
+        };
+        assert_eq!(seeds[0], entry(0));
+        let want = entry(4);
+        // Per body parameter: the leg's three rows, then the base's six.
+        assert_eq!(seeds[4 * (3 + 6)], want);
+        let plan = plan(&d.graph, &seeds);
+        let (k, lane) = plan.owner[want[0].index()].expect("a group computes the seed");
+        assert_eq!(lane, 0);
+        for (l, id) in want.iter().enumerate() {
+            assert_eq!(plan.owner[id.index()], Some((k, l)), "leg {l}");
+        }
     }
 
     #[test]
