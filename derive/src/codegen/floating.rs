@@ -200,34 +200,12 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
         Literal::usize_unsuffixed(d.dof),
         Literal::usize_unsuffixed(d.params),
     );
-    let count = f.jacobians.len();
-    // One `match` over the frames per function, `part` picking the graph nodes of each.
-    let frame_arms = |part: &dyn Fn(&crate::derivation::FrameTerms) -> Out| -> Vec<TokenStream> {
-        f.jacobians
-            .iter()
-            .enumerate()
-            .map(|(i, (name, terms))| {
-                let i = Literal::usize_unsuffixed(i);
-                match terms {
-                    Some(t) => {
-                        let b = function_body(&d.graph, &part(t), rt);
-                        quote!(#i => { #b })
-                    }
-                    None => {
-                        let msg = format!(
-                            "frame `{name}` has no generated Jacobian: name it in `frames(..)`"
-                        );
-                        quote!(#i => panic!(#msg))
-                    }
-                }
-            })
-            .collect()
+    let frame = |part: &dyn Fn(&crate::derivation::FrameTerms) -> Out| {
+        super::frame_match(&d.graph, &f.jacobians, part, rt)
     };
-    let arms = frame_arms(&|t| Out::matrix(&t.jacobian));
-    let velocity = frame_arms(&|t| Out::vector(&t.velocity));
-    let bias = frame_arms(&|t| Out::vector(&t.bias));
-    let out_of_range =
-        quote!(_ => panic!("frame index {} out of range: the robot has {} frames", frame, #count));
+    let jacobian = frame(&|t| Out::matrix(&t.jacobian));
+    let velocity = frame(&|t| Out::vector(&t.velocity));
+    let bias = frame(&|t| Out::vector(&t.bias));
     let poses = Out::Array(
         f.body_poses
             .iter()
@@ -239,24 +217,9 @@ fn kinematics(d: &Derivation, f: &FloatingTerms, dispatch: &Dispatch) -> TokenSt
     com.push(f.total_mass);
     let com = function_body(&d.graph, &Out::vector(&com), rt);
     quote! {
-        fn frame_jacobian(&self, frame: usize, q: &[f64; #nq]) -> [[f64; #nv]; 6] {
-            match frame {
-                #(#arms,)*
-                #out_of_range
-            }
-        }
-        fn frame_velocity(&self, frame: usize, q: &[f64; #nq], qd: &[f64; #nv]) -> [f64; 6] {
-            match frame {
-                #(#velocity,)*
-                #out_of_range
-            }
-        }
-        fn frame_acceleration_bias(&self, frame: usize, q: &[f64; #nq], qd: &[f64; #nv]) -> [f64; 6] {
-            match frame {
-                #(#bias,)*
-                #out_of_range
-            }
-        }
+        fn frame_jacobian(&self, frame: usize, q: &[f64; #nq]) -> [[f64; #nv]; 6] { #jacobian }
+        fn frame_velocity(&self, frame: usize, q: &[f64; #nq], qd: &[f64; #nv]) -> [f64; 6] { #velocity }
+        fn frame_acceleration_bias(&self, frame: usize, q: &[f64; #nq], qd: &[f64; #nv]) -> [f64; 6] { #bias }
         fn body_poses(&self, q: &[f64; #nq]) -> #rt::__private::Vec<#rt::Pose> {
             let poses = { #poses };
             poses.into_iter().collect()

@@ -133,6 +133,15 @@ pub(super) fn vector_seeds(families: &[Family], v: &[Id]) -> Vec<Vec<Id>> {
     seeds
 }
 
+/// The body whose joint has velocity coordinate `v` (a limb's: no mimic joints in families).
+fn body_of(model: &Model, first_coordinate: usize, v: usize) -> usize {
+    model
+        .bodies
+        .iter()
+        .position(|b| first_coordinate + b.coordinate == v)
+        .expect("a coordinate of a body")
+}
+
 /// The seed groups of what each family's limbs push into their parent (`pushed`, per body).
 pub(super) fn pushed_seeds<const K: usize>(
     model: &Model,
@@ -140,20 +149,13 @@ pub(super) fn pushed_seeds<const K: usize>(
     families: &[Family],
     pushed: &[[Id; K]],
 ) -> Vec<Vec<Id>> {
-    let body_of = |v: usize| {
-        model
-            .bodies
-            .iter()
-            .position(|b| first_coordinate + b.coordinate == v)
-            .expect("a coordinate of a body")
-    };
     let mut seeds = Vec::new();
     for f in families {
         for c in 0..K {
             seeds.push(
                 f.lanes
                     .iter()
-                    .map(|limb| pushed[body_of(limb[0])][c])
+                    .map(|limb| pushed[body_of(model, first_coordinate, limb[0])][c])
                     .collect(),
             );
         }
@@ -192,14 +194,8 @@ pub(super) fn regressor_seeds(
     y: &[Vec<Id>],
 ) -> Vec<Vec<Id>> {
     use crate::model::PARAMS_PER_BODY;
-    let body_of = |v: usize| {
-        model
-            .bodies
-            .iter()
-            .position(|b| first_coordinate + b.coordinate == v)
-            .expect("a coordinate of a body")
-    };
-    let column = |v: usize, k: usize| PARAMS_PER_BODY * (body_of(v) + 1) + k;
+    let column =
+        |v: usize, k: usize| PARAMS_PER_BODY * (body_of(model, first_coordinate, v) + 1) + k;
     let mut seeds = Vec::new();
     for f in families {
         let len = f.lanes[0].len();

@@ -16,8 +16,8 @@ use dispatch::Dispatch;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::derivation::Derivation;
-use crate::expr::{Id, Node};
+use crate::derivation::{Derivation, FrameTerms};
+use crate::expr::{Graph, Id, Node};
 use crate::model::{JointKind, Model};
 use crate::options::{Function, Options, Variant};
 pub use emit::Lanes;
@@ -234,41 +234,50 @@ fn trait_impls(
     impls
 }
 
-/// The task-space functions: for each `frame` index a straight-line arm (a frame not picked
-/// panics with the fix, like an index out of range, since the signature has no error).
+/// The task-space functions: for each `frame` index a straight-line arm (see [`frame_match`]).
 fn frame_functions(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let n = Literal::usize_unsuffixed(d.dof);
-    let count = d.frames.len();
-    let dispatch = |out: &dyn Fn(&crate::derivation::FrameTerms) -> Out| {
-        let arms = d.frames.iter().enumerate().map(|(i, (name, terms))| {
-            let i = Literal::usize_unsuffixed(i);
-            match terms {
-                Some(t) => {
-                    let body = function_body(&d.graph, &out(t), rt);
-                    quote!(#i => { #body })
-                }
-                None => {
-                    let msg = format!(
-                        "frame `{name}` has no generated task-space functions: name it in `frames(..)`"
-                    );
-                    quote!(#i => panic!(#msg))
-                }
-            }
-        });
-        quote! {
-            match frame {
-                #(#arms,)*
-                _ => panic!("frame index {} out of range: the robot has {} frames", frame, #count),
-            }
-        }
-    };
-    let jac = dispatch(&|t| Out::matrix(&t.jacobian));
-    let vel = dispatch(&|t| Out::vector(&t.velocity));
-    let bias = dispatch(&|t| Out::vector(&t.bias));
+    let frame = |part: &dyn Fn(&FrameTerms) -> Out| frame_match(&d.graph, &d.frames, part, rt);
+    let jac = frame(&|t| Out::matrix(&t.jacobian));
+    let vel = frame(&|t| Out::vector(&t.velocity));
+    let bias = frame(&|t| Out::vector(&t.bias));
     quote! {
         fn frame_jacobian(&self, frame: usize, q: &[f64; #n]) -> [[f64; #n]; 6] { #jac }
         fn frame_velocity(&self, frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #vel }
         fn frame_acceleration_bias(&self, frame: usize, q: &[f64; #n], qd: &[f64; #n]) -> [f64; 6] { #bias }
+    }
+}
+
+/// `match frame { .. }` over `frames`, each arm the straight-line code of `part` of that
+/// frame's terms; a frame not picked panics with the fix, like an index out of range, since the
+/// signatures have no error (arms' and floating robots' task-space functions alike).
+pub(super) fn frame_match(
+    graph: &Graph,
+    frames: &[(String, Option<FrameTerms>)],
+    part: &dyn Fn(&FrameTerms) -> Out,
+    rt: &TokenStream,
+) -> TokenStream {
+    let count = frames.len();
+    let arms = frames.iter().enumerate().map(|(i, (name, terms))| {
+        let i = Literal::usize_unsuffixed(i);
+        match terms {
+            Some(t) => {
+                let body = function_body(graph, &part(t), rt);
+                quote!(#i => { #body })
+            }
+            None => {
+                let msg = format!(
+                    "frame `{name}` has no generated task-space functions: name it in `frames(..)`"
+                );
+                quote!(#i => panic!(#msg))
+            }
+        }
+    });
+    quote! {
+        match frame {
+            #(#arms,)*
+            _ => panic!("frame index {} out of range: the robot has {} frames", frame, #count),
+        }
     }
 }
 

@@ -444,7 +444,7 @@ fn configuration_rate(cx: &mut Ctx, nq: usize, rotation: &M3) -> Vec<Id> {
     let mut rate = cx.mat_vec(rotation, lin).to_vec();
     let [x, y, z, w] = [3, 4, 5, 6].map(|i| cx.g.var(Var::Q(i)));
     let [a, b, c] = [3, 4, 5].map(|k| v(cx, k));
-    // quat ⊗ (ω, 0), (x, y, z, w) order: w ω + v × ω, then −v·ω.
+    // quat ⊗ (ω, 0) in (x, y, z, w) order: w ω + (x, y, z) × ω, then −(x, y, z)·ω.
     let terms = [
         [(w, a, 1.0), (y, c, 1.0), (z, b, -1.0)],
         [(w, b, 1.0), (z, a, 1.0), (x, c, -1.0)],
