@@ -179,26 +179,14 @@ fn generated<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, cons
 
 type Pose3 = ([[f64; 3]; 3], [f64; 3]);
 
-/// World pose of frame `f` (named frames, then bodies) from the body poses.
+/// World pose of frame `f` (named frames, then bodies), as `frame_pose` gives it.
 fn frame_pose<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, const P: usize>(
     r: &R,
     q: &[f64; NQ],
     f: usize,
 ) -> Pose3 {
-    let poses = r.body_poses(q);
-    let Some(named) = r.frames().get(f) else {
-        let p = poses[f - r.frames().len() + 1];
-        return (p.rotation, p.translation);
-    };
-    let b = poses[named.body.map_or(0, |b| b + 1)];
-    let (o, t) = (named.offset.rotation, named.offset.translation);
-    let rot = std::array::from_fn(|i| {
-        std::array::from_fn(|j| (0..3).map(|k| b.rotation[i][k] * o[k][j]).sum())
-    });
-    let tr = std::array::from_fn(|i| {
-        b.translation[i] + (0..3).map(|k| b.rotation[i][k] * t[k]).sum::<f64>()
-    });
-    (rot, tr)
+    let p = r.frame_pose(f, q).expect("a frame of the robot");
+    (p.rotation, p.translation)
 }
 
 /// Each frame's J v against the finite difference of its world pose along q ⊕ v t, its J̇ v
@@ -214,6 +202,7 @@ fn kinematics<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, con
     for seed in 300..305 {
         let (q, v, _) = state::<NQ, NV>(seed);
         let (qp, qm) = (r.integrate(&q, &v, h), r.integrate(&q, &v, -h));
+        assert!(r.frame_pose(count, &q).is_none(), "a frame past the last");
         for frame in (0..count).filter(|&f| generated(r, f)) {
             let jv = mat_vec(&r.frame_jacobian(frame, &q), &v);
             let (pp, pm, p0) = (

@@ -80,6 +80,17 @@ pub trait FloatingRobot<const NQ: usize, const NV: usize, const P: usize>:
     fn frame_acceleration_bias(&self, frame: usize, q: &[f64; NQ], v: &[f64; NV]) -> [f64; 6];
     /// World pose of the base, then of every body.
     fn body_poses(&self, q: &[f64; NQ]) -> alloc::vec::Vec<Pose>;
+    /// World pose of frame `frame`, numbered as for [`frame_jacobian`](Self::frame_jacobian):
+    /// a named frame (its body's pose, then its offset), or a body; `None` past the last.
+    fn frame_pose(&self, frame: usize, q: &[f64; NQ]) -> Option<Pose> {
+        let poses = self.body_poses(q);
+        match self.frames().get(frame) {
+            // Body b's pose is entry b + 1 (the base's is the first); a frame on the base has
+            // no body.
+            Some(named) => Some(poses[named.body.map_or(0, |b| b + 1)].compose(&named.offset)),
+            None => poses.get(frame - self.frames().len() + 1).copied(),
+        }
+    }
     /// The centre of mass of the whole robot in the world.
     fn center_of_mass(&self, q: &[f64; NQ], theta: &[f64; P]) -> [f64; 3];
     /// A_G(q) with A_G v the momentum about the centre of mass in world axes, linear first

@@ -147,6 +147,19 @@ impl Pose {
         rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         translation: [0.0; 3],
     };
+
+    /// The pose of a frame whose pose in this one is `local`: R = R_self R_local,
+    /// t = t_self + R_self t_local.
+    pub fn compose(&self, local: &Pose) -> Pose {
+        let r = &self.rotation;
+        let row = |i: usize, x: [f64; 3]| (0..3).map(|k| r[i][k] * x[k]).sum::<f64>();
+        Pose {
+            rotation: core::array::from_fn(|i| {
+                core::array::from_fn(|j| row(i, core::array::from_fn(|k| local.rotation[k][j])))
+            }),
+            translation: core::array::from_fn(|i| self.translation[i] + row(i, local.translation)),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
