@@ -185,7 +185,7 @@ fn frame_pose<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, con
     q: &[f64; NQ],
     f: usize,
 ) -> Pose3 {
-    let p = r.frame_pose(f, q).expect("a frame of the robot");
+    let p = r.frame_pose(q, f).expect("a frame of the robot");
     (p.rotation, p.translation)
 }
 
@@ -202,7 +202,7 @@ fn kinematics<R: FloatingRobot<NQ, NV, P>, const NQ: usize, const NV: usize, con
     for seed in 300..305 {
         let (q, v, _) = state::<NQ, NV>(seed);
         let (qp, qm) = (r.integrate(&q, &v, h), r.integrate(&q, &v, -h));
-        assert!(r.frame_pose(count, &q).is_none(), "a frame past the last");
+        assert!(r.frame_pose(&q, count).is_none(), "a frame past the last");
         for frame in (0..count).filter(|&f| generated(r, f)) {
             let jv = mat_vec(&r.frame_jacobian(frame, &q), &v);
             let (pp, pm, p0) = (

@@ -81,8 +81,10 @@ pub trait FloatingRobot<const NQ: usize, const NV: usize, const P: usize>:
     /// World pose of the base, then of every body.
     fn body_poses(&self, q: &[f64; NQ]) -> alloc::vec::Vec<Pose>;
     /// World pose of frame `frame`, numbered as for [`frame_jacobian`](Self::frame_jacobian):
-    /// a named frame (its body's pose, then its offset), or a body; `None` past the last.
-    fn frame_pose(&self, frame: usize, q: &[f64; NQ]) -> Option<Pose> {
+    /// a named frame (its body's pose, then its offset), or a body; `None` past the last. The
+    /// arguments are in the order of the arms' `Kinematics::frame_pose`; it takes one pass of
+    /// [`body_poses`](Self::body_poses).
+    fn frame_pose(&self, q: &[f64; NQ], frame: usize) -> Option<Pose> {
         let poses = self.body_poses(q);
         match self.frames().get(frame) {
             // Body b's pose is entry b + 1 (the base's is the first); a frame on the base has

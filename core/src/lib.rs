@@ -152,12 +152,15 @@ impl Pose {
     /// t = t_self + R_self t_local.
     pub fn compose(&self, local: &Pose) -> Pose {
         let r = &self.rotation;
-        let row = |i: usize, x: [f64; 3]| (0..3).map(|k| r[i][k] * x[k]).sum::<f64>();
+        let times =
+            |i: usize, x: &dyn Fn(usize) -> f64| (0..3).map(|k| r[i][k] * x(k)).sum::<f64>();
         Pose {
             rotation: core::array::from_fn(|i| {
-                core::array::from_fn(|j| row(i, core::array::from_fn(|k| local.rotation[k][j])))
+                core::array::from_fn(|j| times(i, &|k| local.rotation[k][j]))
             }),
-            translation: core::array::from_fn(|i| self.translation[i] + row(i, local.translation)),
+            translation: core::array::from_fn(|i| {
+                self.translation[i] + times(i, &|k| local.translation[k])
+            }),
         }
     }
 }

@@ -469,20 +469,7 @@ fn configuration_rate(cx: &mut Ctx, nq: usize, rotation: &M3) -> Vec<Id> {
 /// J, J v (v = `qd`) and J̇ v = Σ_k ∂(J v)/∂q_k q̇_k with q̇ = `rate`: the frame's classical
 /// acceleration when a = 0, so that [a_f; ω̇] = J a + J̇ v.
 fn frame_terms(cx: &mut Ctx, jacobian: Vec<Vec<Id>>, rate: &[Id]) -> super::FrameTerms {
-    let velocity: Vec<Id> = jacobian
-        .iter()
-        .map(|row| {
-            let terms: Vec<Id> = row
-                .iter()
-                .enumerate()
-                .map(|(k, &j)| {
-                    let v = cx.g.var(Var::Qd(k as u16));
-                    cx.g.mul(j, v)
-                })
-                .collect();
-            cx.g.sum(terms)
-        })
-        .collect();
+    let velocity = super::frames::velocity(cx, &jacobian);
     let bias = cx.g.derivative(&velocity, |var| match var {
         Var::Q(k) => rate.get(k as usize).copied(),
         _ => None,

@@ -102,13 +102,7 @@ impl Derivation {
             .map(|k| cols.iter().map(|c| c[k]).collect())
             .collect();
         let qd: Vec<Id> = (0..dof).map(|j| cx.g.var(Var::Qd(j as u16))).collect();
-        let velocity: Vec<Id> = jacobian
-            .iter()
-            .map(|row| {
-                let terms: Vec<Id> = row.iter().zip(&qd).map(|(&a, &b)| cx.g.mul(a, b)).collect();
-                cx.g.sum(terms)
-            })
-            .collect();
+        let velocity = velocity(&mut cx, &jacobian);
         let mut bias = vec![zero; 6];
         for (j, &qd_j) in qd.iter().enumerate() {
             let d = cx.g.partial(&velocity, Var::Q(j as u16));
@@ -123,6 +117,20 @@ impl Derivation {
             bias,
         }
     }
+}
+
+/// J q̇, row by row, q̇ the `Qd` inputs (v for a floating robot).
+pub(super) fn velocity(cx: &mut Ctx, jacobian: &[Vec<Id>]) -> Vec<Id> {
+    let qd: Vec<Id> = (0..jacobian[0].len())
+        .map(|j| cx.g.var(Var::Qd(j as u16)))
+        .collect();
+    jacobian
+        .iter()
+        .map(|row| {
+            let terms: Vec<Id> = row.iter().zip(&qd).map(|(&a, &b)| cx.g.mul(a, b)).collect();
+            cx.g.sum(terms)
+        })
+        .collect()
 }
 
 /// The joint columns (v then ω, world axes) of the Jacobian of point `p_f` fixed to `body`:
