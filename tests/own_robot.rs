@@ -136,3 +136,57 @@ fn nalgebra_views_are_not_transposed() {
     let y_theta = y * nalgebra::SVector::from(theta);
     assert_close("Y θ", y_theta.as_slice(), direct.as_slice(), 1e-12, None);
 }
+
+// A six-joint arm's regressor and its batched form alone: large enough (400 operations or more)
+// that the batched form writes its register bodies straight into the output.
+symdyn::robot!(
+    ArmRegressor,
+    "generated/robots/ur5.toml",
+    functions(regressor),
+    variants(avx512, x8)
+);
+
+/// Each lane of the batched Y equals the scalar Y of its state, in every variant the CPU can
+/// run: the AVX-512 body on `Zmm8`, the AVX2 one on `Ymm4` (two passes, each writing one half
+/// of every entry, the first the structural zeros), and the portable one (the scalar Y per
+/// state). They run the same products and sums as the scalar Y of the variant, so they agree
+/// to its rounding, 1e-14 of the largest entry (see `batched_equal_scalar`); an entry a pass
+/// left unwritten or wrote to the wrong lane would be off by the entry itself.
+#[test]
+fn batched_regressor_equals_the_scalar_one_in_every_variant() {
+    let _switch = switch_variants();
+    let mut rng = rng(41);
+    let states: Vec<[[f64; 6]; 3]> = (0..8)
+        .map(|_| std::array::from_fn(|k| vector::<6>(&mut rng, [3.0, 2.0, 2.0][k])))
+        .collect();
+    let soa = |k: usize| -> [[f64; 8]; 6] {
+        std::array::from_fn(|i| std::array::from_fn(|l| states[l][k][i]))
+    };
+    let (q, qd, qdd) = (soa(0), soa(1), soa(2));
+    let check = |variant: &str| {
+        let y8 = ArmRegressor.regressor_x8(&q, &qd, &qdd);
+        for (l, [ql, qdl, qddl]) in states.iter().enumerate() {
+            let ys: Vec<f64> = ArmRegressor
+                .regressor(ql, qdl, qddl)
+                .iter()
+                .flatten()
+                .copied()
+                .collect();
+            let yl: Vec<f64> = y8.iter().flat_map(|r| r.iter().map(|x| x[l])).collect();
+            assert_close(
+                &format!("{variant} Y x8 lane {l}"),
+                &yl,
+                &ys,
+                1e-14,
+                Some(max_abs(&ys)),
+            );
+        }
+    };
+    check("fastest");
+    symdyn::allow_avx512(false);
+    check("AVX2");
+    symdyn::allow_avx2(false);
+    check("portable");
+    symdyn::allow_avx2(true);
+    symdyn::allow_avx512(true);
+}

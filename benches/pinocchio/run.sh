@@ -70,7 +70,9 @@ for _ in $(seq "${RUNS:-1}"); do
     "$work/pin_noavx512" "${args[@]}" >> "$work/pin_noavx512.json"
     cargo run --release --quiet --manifest-path "$here/symdyn-side/Cargo.toml" >> "$work/symdyn.json"
     for bin in "${casadi_bins[@]}"; do "$bin" >> "$work/casadi.json"; done
-    if $cg; then (cd "$work/cg" && "$work/bench_cg" "${args[@]}") >> "$work/pinocchio_cg.json"; fi
+    # The arms only (the first three robots): CppADCodeGen's gcc takes over 20 minutes on the
+    # G1's forward dynamics alone, and the floating robots' targets are against Pinocchio.
+    if $cg; then (cd "$work/cg" && "$work/bench_cg" "${args[@]:0:6}") >> "$work/pinocchio_cg.json"; fi
 done
 python3 "$here/compare.py" "$work/symdyn.json" "$work/pin_native.json" "$work/pin_noavx512.json" \
     "$work/casadi.json" "$work/pinocchio_cg.json"

@@ -74,6 +74,7 @@ pub(super) fn batched_functions(
             group: if nodes > 900 { 4 } else { 8 },
             fallback: None,
             into: None,
+            into_ymm: None,
             avx2: dispatch.avx2,
             avx512,
         };
@@ -145,12 +146,15 @@ type Rows = (TokenStream, TokenStream, TokenStream);
 type Bodies = (TokenStream, TokenStream, TokenStream);
 
 /// The batched regressor. Its output (N × P × 8 values, 31 KB for the Panda) bounds it by
-/// stores, not arithmetic: measured per state, its body on AVX2 lanes ran at 0.5-0.6x the
-/// scalar regressor's throughput, and eight scalar calls 1.15x faster than that on the UR5 and
-/// the Panda, with half the Panda's machine code; that stays the AVX2 and default variants'
-/// form. On `Zmm8` registers (AVX-512) the lane body is what it should be: UR5 40 against 291
-/// ns per state, Panda 61 against 481. Small regressors run on lanes everywhere: the 2R arm's
-/// took 10 ns per state so, and 55 ns by eight scalar calls, whose copying then dominates.
+/// stores, not arithmetic, so a large one writes it once, straight into the caller's return
+/// slot: on `Zmm8` registers (AVX-512; UR5 40 against 291 ns per state by eight scalar calls,
+/// Panda 61 against 481), and on `Ymm4` registers in two passes, each writing its half of every
+/// entry (AVX2). Measured on Zen 3 per state, one bench binary: UR5 99 ns against 455 by eight
+/// scalar calls copied into lanes, Panda 138 against 750, where the scalar Y took 210 and 260;
+/// through a four-lane array copied out, or with the output built on the stack and copied
+/// (a 23 KB `memcpy`), it was slower than the scalar Y. The default variant keeps the
+/// scalar calls. Small regressors run on lanes everywhere: the 2R arm's took 10 ns per state
+/// so, and 55 ns by eight scalar calls, whose copying then dominates.
 pub(super) fn regressor_x8(
     d: &Derivation,
     dispatch: &Dispatch,
@@ -166,12 +170,11 @@ pub(super) fn regressor_x8(
     let per_state = quote! {
         #rt::__private::per_state(&[q, qd, qdd], |[q, qd, qdd]| <Self as #rt::Regressor<#nl, #pl>>::regressor(self, q, qd, qdd))
     };
-    let (rows, rows_zmm, _) = state;
+    let (rows, rows_zmm, rows_ymm) = state;
     let reg = if large {
         Default::default()
     } else {
-        // The AVX2 variant keeps `Lanes<8>` (small regressors) or eight scalar calls (large
-        // ones): on `Ymm4` the Panda's lanes differed in the last bits from its scalar form's.
+        // A small regressor keeps `Lanes<8>` in the AVX2 variant too.
         let (bl, bz, _) = x8(&Out::matrix(&d.regressor), false);
         (quote!(#rows #bl), quote!(#rows_zmm #bz), TokenStream::new())
     };
@@ -184,6 +187,10 @@ pub(super) fn regressor_x8(
         into: (large && dispatch.avx512).then(|| {
             let b = schedule::reg_body_into(&d.graph, &Out::matrix(&d.regressor), rt, Reg::Zmm8);
             quote!(#rows_zmm #b)
+        }),
+        into_ymm: (large && dispatch.avx2).then(|| {
+            let b = schedule::reg_body_into(&d.graph, &Out::matrix(&d.regressor), rt, Reg::Ymm4);
+            quote!(#rows_ymm #b)
         }),
         avx2: dispatch.avx2,
         avx512: dispatch.avx512,
@@ -202,8 +209,11 @@ pub(super) struct Batched<'a> {
     /// What the function runs instead of the body on lanes, if not that.
     pub(super) fallback: Option<TokenStream>,
     /// With a fallback, the AVX-512 body as statements writing through `out_ptr` (see
-    /// `zmm_body_into`), for an output that starts uninitialised.
+    /// `reg_body_into`), for an output that starts uninitialised.
     pub(super) into: Option<TokenStream>,
+    /// With a fallback, the AVX2 body on `Ymm4` as such statements, one half of each leaf a
+    /// pass.
+    pub(super) into_ymm: Option<TokenStream>,
     /// Whether to compile an AVX2 + FMA variant, taken at run time where the CPU has them.
     pub(super) avx2: bool,
     /// Whether to compile an AVX-512 variant on `Zmm8`.
@@ -232,7 +242,9 @@ impl Batched<'_> {
         (body, body_zmm, body_ymm): Bodies,
     ) -> TokenStream {
         let sig = self.signature(name, args, shape);
-        let ymm = self.ymm_passes(&sig, shape, &body_ymm);
+        let ymm = self
+            .ymm_into(&sig)
+            .unwrap_or_else(|| self.ymm_passes(&sig, shape, &body_ymm));
         match &self.fallback {
             Some(fallback) => self.fallback_function(&sig, fallback, &body_zmm, &ymm),
             None => self.lanes_function(&sig, shape, &body, &body_zmm, &ymm),
@@ -369,7 +381,8 @@ impl Batched<'_> {
                 const L: usize = 8;
                 type T = #rt::__private::Fused;
                 use #rt::__private::Arith as _;
-                let out_ptr = out.as_mut_ptr().cast::<[f64; 8]>();
+                let out8 = out.as_mut_ptr().cast::<[f64; 8]>();
+                let out_ptr = out8;
                 #into
             }
             #[cfg(target_arch = "x86_64")]
@@ -390,6 +403,56 @@ impl Batched<'_> {
                 #fallback
             }
         }
+    }
+
+    /// With AVX2 and a body written through `out_ptr` (`into_ymm`), that body on `Ymm4`
+    /// registers in two passes of four lanes, each writing its half of every leaf of the
+    /// caller's uninitialised output, the first the structural zeros too. The Y of an arm is
+    /// such a body: its output (8 × N × P values) is what bounds it, and a pass into a
+    /// four-lane array copied out after, or eight scalar calls copied into lanes, wrote it twice
+    /// (measured per state against the scalar Y on Zen 3, see `regressor_x8`).
+    fn ymm_into(&self, sig: &Signature) -> Option<TokenStream> {
+        let into = self.into_ymm.as_ref().filter(|_| self.avx2)?;
+        let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
+        let (args, args4, args8) = (&sig.args, &sig.args4, &sig.args8);
+        let (ret8, call) = (&sig.ret8, &sig.call);
+        Some(quote! {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            #[inline(never)]
+            unsafe fn write_ymm(#args4, out8: *mut [f64; 8], half: usize) {
+                #[allow(dead_code)]
+                const L: usize = 4;
+                type T = #rt::__private::Fused;
+                use #rt::__private::Arith as _;
+                // SAFETY: `half` is 0 or 1, within the first leaf.
+                let out_ptr = unsafe { out8.cast::<[f64; 4]>().add(half) };
+                #into
+            }
+            // Not inlined and taking `&mut MaybeUninit`, so that the compiler hands it the
+            // caller's return slot (inline, the output was built on the stack and copied out).
+            #[cfg(target_arch = "x86_64")]
+            #[inline(never)]
+            unsafe fn write_ymm_passes(#args8, out: &mut ::core::mem::MaybeUninit<#ret8>) {
+                let out8 = out.as_mut_ptr().cast::<[f64; 8]>();
+                for half in [0, 1] {
+                    #(let #args = &#rt::__private::lane_group::<4, #n>(#args, 4 * half);)*
+                    // SAFETY: the caller's CPU has AVX2 and FMA.
+                    unsafe { write_ymm(#call, out8, half) };
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if #rt::has_avx2() {
+                let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
+                // SAFETY: the CPU has AVX2 and FMA (checked just above). The first pass
+                // writes the zeros and the first half of every other leaf, the second pass
+                // the second halves: all of `out`.
+                unsafe {
+                    write_ymm_passes(#call, &mut out);
+                    return out.assume_init();
+                }
+            }
+        })
     }
 
     /// With AVX-512 the body runs once on eight lanes, one register a value, whatever its

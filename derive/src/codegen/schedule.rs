@@ -145,7 +145,10 @@ impl Schedule<'_> {
             (Lanes::One | Lanes::X8 | Lanes::Tangent, None) => value,
         };
         if let Some(shape) = &self.into {
-            let flat = Literal::usize_unsuffixed(flat_index(shape, path));
+            // On `Ymm4` a pass writes one half of each eight-lane leaf: `out_ptr` points at
+            // [f64; 4] halves, two a leaf.
+            let halves = if self.reg == Some(Reg::Ymm4) { 2 } else { 1 };
+            let flat = Literal::usize_unsuffixed(halves * flat_index(shape, path));
             // SAFETY: `flat` is an index of the output array (`flat_index`).
             self.lets
                 .push(quote!({ let v = #value; unsafe { out_ptr.add(#flat).write(v) } }));
@@ -345,9 +348,11 @@ pub(super) fn reg_body(
     body(graph, out, rt, lanes, Target::Reg(reg))
 }
 
-/// [`reg_body`] as statements that write a rectangular array output of `[f64; L]` leaves
-/// through `out_ptr: *mut [f64; L]`, each element once (the structural zeros first, in runs),
-/// for an output that starts uninitialised.
+/// [`reg_body`] as statements that write a rectangular array output of `[f64; 8]` leaves
+/// through `out_ptr`, each element once (the structural zeros first, in runs, through `out8`),
+/// for an output that starts uninitialised. On `Zmm8` `out_ptr` is `*mut [f64; 8]`; on `Ymm4`
+/// it is `*mut [f64; 4]` at the pass's half of the first leaf, and the zeros are written by the
+/// pass with `half == 0` alone.
 pub(super) fn reg_body_into(graph: &Graph, out: &Out, rt: &TokenStream, reg: Reg) -> TokenStream {
     body(graph, out, rt, Lanes::Arrays, Target::RegInto(reg))
 }
@@ -370,8 +375,8 @@ fn flat_index(shape: &[usize], path: &[usize]) -> usize {
     })
 }
 
-/// The zero leaves' runs, written through `out_ptr` (to `[f64; 8]` leaves, or with `scalar`
-/// to f64 ones); checks that the leaves cover the array exactly once.
+/// The zero leaves' runs, written through `out8` (to `[f64; 8]` leaves), or with `scalar`
+/// through `out_ptr` (to f64 ones); checks that the leaves cover the array exactly once.
 fn zero_runs(
     graph: &Graph,
     shape: &[usize],
@@ -403,7 +408,7 @@ fn zero_runs(
         // SAFETY: [k, k + run) lies in the array; [[f64; 8]; run] has [f64; 8]'s alignment
         // ([f64; run] f64's).
         runs.push(match scalar {
-            false => quote!(unsafe { out_ptr.add(#at).cast::<[[f64; 8]; #len]>().write([[0.0f64; 8]; #len]) };),
+            false => quote!(unsafe { out8.add(#at).cast::<[[f64; 8]; #len]>().write([[0.0f64; 8]; #len]) };),
             true => quote!(unsafe { out_ptr.add(#at).cast::<[f64; #len]>().write([0.0f64; #len]) };),
         });
         k += run;
@@ -487,7 +492,11 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
     };
     if let (true, Some(leaves)) = (into, early.as_ref()) {
         let shape = shape_of(out);
-        s.lets.extend(zero_runs(graph, &shape, leaves, false));
+        let runs = zero_runs(graph, &shape, leaves, false);
+        s.lets.push(match reg {
+            Some(Reg::Ymm4) => quote!(if half == 0 { #(#runs)* }),
+            _ => quote!(#(#runs)*),
+        });
         s.into = Some(shape);
     } else if let Some(leaves) = early.as_ref() {
         let zeros = zeros(out, lanes);
