@@ -385,17 +385,15 @@ impl Batched<'_> {
                 let out_ptr = out8;
                 #into
             }
-            #[cfg(target_arch = "x86_64")]
-            if #rt::has_avx512() {
-                let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
-                // SAFETY: the CPU has AVX-512 (checked just above); `write_avx512`
-                // writes every element of `out`.
-                unsafe {
-                    write_avx512(#call, &mut out);
-                    return out.assume_init();
-                }
-            }
         };
+        // SAFETY (in the generated code): the CPU has AVX-512; `write_avx512` writes every
+        // element of `out`.
+        let avx512 = Self::return_written(
+            avx512,
+            quote!(#rt::has_avx512()),
+            quote!(write_avx512(#call, &mut out)),
+            ret8,
+        );
         quote! {
             fn #name(&self, #args8) -> #ret8 {
                 #avx512
@@ -416,7 +414,7 @@ impl Batched<'_> {
         let (rt, n) = (self.rt, Literal::usize_unsuffixed(self.dof));
         let (args, args4, args8) = (&sig.args, &sig.args4, &sig.args8);
         let (ret8, call) = (&sig.ret8, &sig.call);
-        Some(quote! {
+        let writers = quote! {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2,fma")]
             #[inline(never)]
@@ -441,18 +439,38 @@ impl Batched<'_> {
                     unsafe { write_ymm(#call, out8, half) };
                 }
             }
+        };
+        // SAFETY (in the generated code): the CPU has AVX2 and FMA. The first pass writes the
+        // zeros and the first half of every other leaf, the second pass the second halves: all
+        // of `out`.
+        Some(Self::return_written(
+            writers,
+            quote!(#rt::has_avx2()),
+            quote!(write_ymm_passes(#call, &mut out)),
+            ret8,
+        ))
+    }
+
+    /// `writers`, then where `check` holds: `write` (a call writing every element of `out`)
+    /// into an uninitialised `out`, returned. Through a non-inlined writer taking
+    /// `&mut MaybeUninit`, the compiler hands it the caller's return slot.
+    fn return_written(
+        writers: TokenStream,
+        check: TokenStream,
+        write: TokenStream,
+        ret8: &TokenStream,
+    ) -> TokenStream {
+        quote! {
+            #writers
             #[cfg(target_arch = "x86_64")]
-            if #rt::has_avx2() {
+            if #check {
                 let mut out = ::core::mem::MaybeUninit::<#ret8>::uninit();
-                // SAFETY: the CPU has AVX2 and FMA (checked just above). The first pass
-                // writes the zeros and the first half of every other leaf, the second pass
-                // the second halves: all of `out`.
                 unsafe {
-                    write_ymm_passes(#call, &mut out);
+                    #write;
                     return out.assume_init();
                 }
             }
-        })
+        }
     }
 
     /// With AVX-512 the body runs once on eight lanes, one register a value, whatever its
