@@ -1,5 +1,6 @@
-//! A robot brought the way a user brings one: `symdyn::robot!` on a URDF of the tests' own
-//! (`tests/robots/gripper.urdf`, two mimic joints), plus the nalgebra views' orientation.
+//! Robots brought the way a user brings one: `symdyn::robot!` on a URDF of the tests' own
+//! (`tests/robots/gripper.urdf`, two mimic joints), and on the shipped UR5's description for
+//! its batched Y in every variant; plus the nalgebra views' orientation.
 
 use symdyn::prelude::*;
 
