@@ -103,6 +103,11 @@ pub fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64, scale: Option<f6
     }
 }
 
+/// Argument `k` of eight states `[q, q̇, q̈]` in the batched forms' layout: lane l is state l.
+pub fn lanes_of<const N: usize>(states: &[[[f64; N]; 3]], k: usize) -> [[f64; 8]; N] {
+    std::array::from_fn(|i| std::array::from_fn(|l| states[l][k][i]))
+}
+
 pub fn flat<const N: usize>(m: &[[f64; N]; N]) -> Vec<f64> {
     m.iter().flatten().copied().collect()
 }

@@ -543,10 +543,11 @@ pub fn batched_equal_scalar<R: Full<N, P> + Batched<N, P>, const N: usize, const
             ]
         })
         .collect();
-    let soa = |k: usize| -> [[f64; 8]; N] {
-        std::array::from_fn(|i| std::array::from_fn(|l| states[l][k][i]))
-    };
-    let (q, qd, qdd) = (soa(0), soa(1), soa(2));
+    let (q, qd, qdd) = (
+        lanes_of(&states, 0),
+        lanes_of(&states, 1),
+        lanes_of(&states, 2),
+    );
     let tau = r.inverse_dynamics_x8(&q, &qd, &qdd, &theta);
     let m = r.mass_matrix_x8(&q, &theta);
     let g = r.gravity_x8(&q, &theta);

@@ -160,10 +160,11 @@ fn batched_regressor_equals_the_scalar_one_in_every_variant() {
     let states: Vec<[[f64; 6]; 3]> = (0..8)
         .map(|_| std::array::from_fn(|k| vector::<6>(&mut rng, [3.0, 2.0, 2.0][k])))
         .collect();
-    let soa = |k: usize| -> [[f64; 8]; 6] {
-        std::array::from_fn(|i| std::array::from_fn(|l| states[l][k][i]))
-    };
-    let (q, qd, qdd) = (soa(0), soa(1), soa(2));
+    let (q, qd, qdd) = (
+        lanes_of(&states, 0),
+        lanes_of(&states, 1),
+        lanes_of(&states, 2),
+    );
     let check = |variant: &str| {
         let y8 = ArmRegressor.regressor_x8(&q, &qd, &qdd);
         for (l, [ql, qdl, qddl]) in states.iter().enumerate() {
