@@ -1,0 +1,156 @@
+//! Times two forms of one robot's generated code (`SYMDYN_AB_A`, `SYMDYN_AB_B`) in one binary,
+//! alternating, each compiled `SYMDYN_AB_COPIES` times over: on the Zen 3 this project runs on,
+//! the same code at another address ran up to 1.5x slower, more than most changes it judges.
+//! A function's time at one copy is the median over 32 placements of its output modulo 4 KiB of
+//! the minimum over 7 repetitions of the mean over 1000 seeded states (125 batches of eight for
+//! the batched forms, per state), and the minimum of that over `AB_ROUNDS` rounds (default 4).
+//! The ratio compares the two forms' medians over their copies. `AB_ONLY=f,g` times those alone.
+
+use std::hint::black_box;
+use std::mem::MaybeUninit;
+use std::time::Instant;
+
+#[allow(unused_imports)]
+use symdyn::prelude::*;
+
+mod ab {
+    include!(concat!(env!("OUT_DIR"), "/ab.rs"));
+}
+
+/// A small LCG in [−2, 2), as `benches/pinocchio/symdyn-side` draws states.
+fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
+    let mut s = seed;
+    (0..1000)
+        .map(|_| {
+            std::array::from_fn(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((s >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
+            })
+        })
+        .collect()
+}
+
+/// As [`states`], with q[3..7] normalised to a unit quaternion.
+#[allow(dead_code)]
+fn floating_states<const NQ: usize>(seed: u64) -> Vec<[f64; NQ]> {
+    let mut q = states::<NQ>(seed);
+    for x in &mut q {
+        let n = x[3..7].iter().map(|c| c * c).sum::<f64>().sqrt();
+        x[3..7].iter_mut().for_each(|c| *c /= n);
+    }
+    q
+}
+
+/// The states in batches of eight, structure of arrays.
+#[allow(dead_code)]
+fn lanes<const N: usize>(v: &[[f64; N]]) -> Vec<[[f64; 8]; N]> {
+    (0..v.len() / 8)
+        .map(|b| std::array::from_fn(|i| std::array::from_fn(|l| v[b * 8 + l][i])))
+        .collect()
+}
+
+/// ns per state of `f`, writing its result at 32 placements in a page: the median of them.
+fn sweep<T>(per: f64, calls: usize, mut f: impl FnMut(&mut MaybeUninit<T>, usize)) -> f64 {
+    let mut buf: Vec<u8> = vec![0; std::mem::size_of::<T>() + 8192];
+    let base = (buf.as_mut_ptr() as usize + 4095) & !4095;
+    let mut at: Vec<f64> = (0..4096)
+        .step_by(128)
+        .map(|off| {
+            // SAFETY: `buf` holds size_of::<T>() bytes past base + off (< base + 4096), and
+            // every T here is made of f64, so 8-byte alignment is enough.
+            let out = unsafe { &mut *((base + off) as *mut MaybeUninit<T>) };
+            let mut best = f64::INFINITY;
+            for _ in 0..7 {
+                let t0 = Instant::now();
+                for k in 0..calls {
+                    f(out, black_box(k));
+                    black_box(&*out);
+                }
+                best = best.min(t0.elapsed().as_nanos() as f64 / calls as f64 / per);
+            }
+            best
+        })
+        .collect();
+    drop(buf);
+    at.sort_by(f64::total_cmp);
+    at[at.len() / 2]
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    (s[(n - 1) / 2] + s[n / 2]) / 2.0
+}
+
+fn show(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.1}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Prints one function's line: each copy's time for A and for B, and B over A by their best
+/// copies and by their medians. The copies of one form can fall into two groups (the shipped
+/// UR5's g, the same code four times: 46 ns twice and 59 twice), so both ratios count.
+fn report(label: &str, a: &[f64], b: &[f64]) {
+    let best = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    println!(
+        "{label:30} A {:>30}   B {:>30}   B/A best {:.3} median {:.3}",
+        show(a),
+        show(b),
+        best(b) / best(a),
+        median(b) / median(a)
+    );
+}
+
+/// Times `$call` (with `r` the robot, `t` its nominal θ, `k` the state) on every copy of each
+/// form, the copies of A then those of B in each round.
+#[macro_export]
+macro_rules! ab {
+    ($label:expr, $per:expr, $calls:expr, $rounds:expr, [$($ta:ty),*], [$($tb:ty),*],
+     |$r:ident, $t:ident, $k:ident| $call:expr) => {{
+        #[allow(unused_assignments)]
+        let mut a: Vec<f64> = vec![];
+        let mut b: Vec<f64> = vec![];
+        #[allow(unused_assignments)]
+        for round in 0..$rounds {
+            let mut i = 0;
+            $(
+                let $r = <$ta>::default();
+                #[allow(unused_variables)]
+                let $t = $r.nominal_params();
+                let x = $crate::sweep($per, $calls, |o, $k| { o.write($call); });
+                if round == 0 { a.push(x) } else { a[i] = a[i].min(x) }
+                i += 1;
+            )*
+            let mut i = 0;
+            $(
+                let $r = <$tb>::default();
+                #[allow(unused_variables)]
+                let $t = $r.nominal_params();
+                let x = $crate::sweep($per, $calls, |o, $k| { o.write($call); });
+                if round == 0 { b.push(x) } else { b[i] = b[i].min(x) }
+                i += 1;
+            )*
+            let _ = i;
+        }
+        $crate::report($label, &a, &b);
+    }};
+}
+
+fn main() {
+    let rounds = std::env::var("AB_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(4);
+    let only = std::env::var("AB_ONLY").ok();
+    let want = |f: &str| only.as_deref().is_none_or(|o| o.split(',').any(|x| x == f));
+    println!(
+        "{}: ns per state, each copy's (A, then B), and B over A",
+        ab::ROBOT
+    );
+    ab::run(rounds, &want);
+}
