@@ -78,6 +78,29 @@ fn sweep<T>(per: f64, calls: usize, mut f: impl FnMut(&mut MaybeUninit<T>, usize
     at[at.len() / 2]
 }
 
+/// The largest difference between A's and B's results over the first 16 states, relative to
+/// the largest entry: the two forms should compute the same function.
+fn difference<T>(mut fa: impl FnMut(usize) -> T, mut fb: impl FnMut(usize) -> T) -> f64 {
+    let words = std::mem::size_of::<T>() / 8;
+    let (mut diff, mut scale) = (0.0f64, 0.0f64);
+    for k in 0..16 {
+        let (a, b) = (fa(k), fb(k));
+        // SAFETY: every result here (arrays, tuples of arrays, `AllTerms`) is made of f64
+        // alone, so its bytes are `words` f64.
+        let (a, b) = unsafe {
+            (
+                std::slice::from_raw_parts(&a as *const T as *const f64, words),
+                std::slice::from_raw_parts(&b as *const T as *const f64, words),
+            )
+        };
+        for (x, y) in a.iter().zip(b) {
+            diff = diff.max((x - y).abs());
+            scale = scale.max(x.abs());
+        }
+    }
+    diff / scale.max(f64::MIN_POSITIVE)
+}
+
 fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
@@ -92,18 +115,27 @@ fn show(v: &[f64]) -> String {
         .join(" ")
 }
 
-/// Prints one function's line: each copy's time for A and for B, and B over A by their best
-/// copies and by their medians. The copies of one form can fall into two groups (the shipped
-/// UR5's g, the same code four times: 46 ns twice and 59 twice), so both ratios count.
-fn report(label: &str, a: &[f64], b: &[f64]) {
+/// Prints one function's line: each copy's time for A and for B, B over A by their best
+/// copies and by their medians, and how far B's results are from A's. The copies of one form
+/// can fall into two groups (the UR5's g, the same code four times: 46 ns twice and 59
+/// twice), so both ratios count.
+fn report(label: &str, a: &[f64], b: &[f64], diff: f64) {
     let best = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     println!(
-        "{label:30} A {:>30}   B {:>30}   B/A best {:.3} median {:.3}",
+        "{label:30} A {:>30}   B {:>30}   B/A best {:.3} median {:.3}   |B - A| {diff:.1e}",
         show(a),
         show(b),
         best(b) / best(a),
         median(b) / median(a)
     );
+}
+
+/// The first of a list of types.
+#[macro_export]
+macro_rules! first {
+    ($t:ty $(, $rest:ty)*) => {
+        $t
+    };
 }
 
 /// Times `$call` (with `r` the robot, `t` its nominal θ, `k` the state) on every copy of each
@@ -137,7 +169,15 @@ macro_rules! ab {
             )*
             let _ = i;
         }
-        $crate::report($label, &a, &b);
+        let diff = {
+            let (ra, rb) = (<$crate::first!($($ta),*)>::default(), <$crate::first!($($tb),*)>::default());
+            let (ta, tb) = (ra.nominal_params(), rb.nominal_params());
+            $crate::difference(
+                |$k| { let ($r, $t) = (&ra, &ta); $call },
+                |$k| { let ($r, $t) = (&rb, &tb); $call },
+            )
+        };
+        $crate::report($label, &a, &b, diff);
     }};
 }
 
