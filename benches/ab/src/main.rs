@@ -173,8 +173,12 @@ macro_rules! ab {
             let (ra, rb) = (<$crate::first!($($ta),*)>::default(), <$crate::first!($($tb),*)>::default());
             let (ta, tb) = (ra.nominal_params(), rb.nominal_params());
             $crate::difference(
-                |$k| { let ($r, $t) = (&ra, &ta); $call },
-                |$k| { let ($r, $t) = (&rb, &tb); $call },
+                |$k| { #[allow(unused_variables)]
+                    let $t = ta;
+                    let $r = &ra; $call },
+                |$k| { #[allow(unused_variables)]
+                    let $t = tb;
+                    let $r = &rb; $call },
             )
         };
         $crate::report($label, &a, &b, diff);
