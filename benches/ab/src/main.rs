@@ -17,19 +17,12 @@ mod ab {
     include!(concat!(env!("OUT_DIR"), "/ab.rs"));
 }
 
-/// A small LCG in [−2, 2), as `benches/pinocchio/symdyn-side` draws states.
+#[path = "../../common/states.rs"]
+mod common;
+
+/// 1000 seeded states, as `benches/pinocchio/symdyn-side` draws them.
 fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
-    let mut s = seed;
-    (0..1000)
-        .map(|_| {
-            std::array::from_fn(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((s >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
-            })
-        })
-        .collect()
+    common::states(seed, 1000)
 }
 
 /// As [`states`], with q[3..7] normalised to a unit quaternion.
@@ -138,49 +131,43 @@ macro_rules! first {
     };
 }
 
+/// Times `$call` once on each of the copies `$ty`, keeping in `$v` each copy's minimum over
+/// the rounds so far (`$round` the round).
+#[macro_export]
+macro_rules! time_copies {
+    ($v:ident, $round:ident, $per:expr, $calls:expr, [$($ty:ty),*],
+     |$r:ident, $t:ident, $k:ident| $call:expr) => {{
+        let mut i = 0;
+        $(
+            let $r = <$ty>::default();
+            #[allow(unused_variables)]
+            let $t = $r.nominal_params();
+            let x = $crate::sweep($per, $calls, |o, $k| { o.write($call); });
+            if $round == 0 { $v.push(x) } else { $v[i] = $v[i].min(x) }
+            i += 1;
+        )*
+        let _ = i;
+    }};
+}
+
 /// Times `$call` (with `r` the robot, `t` its nominal θ, `k` the state) on every copy of each
-/// form, the copies of A then those of B in each round.
+/// form, the copies of A then those of B in each round, and checks B's results against A's.
 #[macro_export]
 macro_rules! ab {
     ($label:expr, $per:expr, $calls:expr, $rounds:expr, [$($ta:ty),*], [$($tb:ty),*],
      |$r:ident, $t:ident, $k:ident| $call:expr) => {{
-        #[allow(unused_assignments)]
-        let mut a: Vec<f64> = vec![];
-        let mut b: Vec<f64> = vec![];
-        #[allow(unused_assignments)]
+        let (mut a, mut b): (Vec<f64>, Vec<f64>) = (vec![], vec![]);
         for round in 0..$rounds {
-            let mut i = 0;
-            $(
-                let $r = <$ta>::default();
-                #[allow(unused_variables)]
-                let $t = $r.nominal_params();
-                let x = $crate::sweep($per, $calls, |o, $k| { o.write($call); });
-                if round == 0 { a.push(x) } else { a[i] = a[i].min(x) }
-                i += 1;
-            )*
-            let mut i = 0;
-            $(
-                let $r = <$tb>::default();
-                #[allow(unused_variables)]
-                let $t = $r.nominal_params();
-                let x = $crate::sweep($per, $calls, |o, $k| { o.write($call); });
-                if round == 0 { b.push(x) } else { b[i] = b[i].min(x) }
-                i += 1;
-            )*
-            let _ = i;
+            $crate::time_copies!(a, round, $per, $calls, [$($ta),*], |$r, $t, $k| $call);
+            $crate::time_copies!(b, round, $per, $calls, [$($tb),*], |$r, $t, $k| $call);
         }
-        let diff = {
-            let (ra, rb) = (<$crate::first!($($ta),*)>::default(), <$crate::first!($($tb),*)>::default());
-            let (ta, tb) = (ra.nominal_params(), rb.nominal_params());
-            $crate::difference(
-                |$k| { #[allow(unused_variables)]
-                    let $t = ta;
-                    let $r = &ra; $call },
-                |$k| { #[allow(unused_variables)]
-                    let $t = tb;
-                    let $r = &rb; $call },
-            )
-        };
+        let (ra, rb) = (<$crate::first!($($ta),*)>::default(), <$crate::first!($($tb),*)>::default());
+        let (ta, tb) = (ra.nominal_params(), rb.nominal_params());
+        #[allow(unused_variables)]
+        let diff = $crate::difference(
+            |$k| { let ($r, $t) = (&ra, ta); $call },
+            |$k| { let ($r, $t) = (&rb, tb); $call },
+        );
         $crate::report($label, &a, &b, diff);
     }};
 }

@@ -46,19 +46,11 @@ fn time_ns<T>(mut f: impl FnMut(usize) -> T) -> f64 {
     best
 }
 
+#[path = "../../../common/states.rs"]
+mod common;
+
 fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
-    // A small LCG: reproducible, and no dependency for a benchmark helper.
-    let mut s = seed;
-    (0..S)
-        .map(|_| {
-            std::array::from_fn(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((s >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
-            })
-        })
-        .collect()
+    common::states(seed, S)
 }
 
 fn bench<R, const N: usize, const P: usize>()
