@@ -4,7 +4,8 @@
 //! A function's time at one copy is the median over 32 placements of its output modulo 4 KiB of
 //! the minimum over 7 repetitions of the mean over 1000 seeded states (125 batches of eight for
 //! the batched forms, per state), and the minimum of that over `AB_ROUNDS` rounds (default 4).
-//! The ratio compares the two forms' medians over their copies. `AB_ONLY=f,g` times those alone.
+//! B over A compares the two forms' best copies and their medians; the line also gives how far
+//! B's results are from A's. `AB_ONLY=f,g` times those functions alone.
 
 use std::hint::black_box;
 use std::mem::MaybeUninit;
