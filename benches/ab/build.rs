@@ -150,7 +150,10 @@ fn main() {
         .ok()
         .and_then(|c| c.parse().ok())
         .unwrap_or(4);
-    assert!(copies >= 1, "SYMDYN_AB_COPIES is {copies}: each form needs a copy at least");
+    assert!(
+        copies >= 1,
+        "SYMDYN_AB_COPIES is {copies}: each form needs a copy at least"
+    );
     let (ty, dims, floating) = robot(&a);
     let (ty_b, dims_b, _) = robot(&b);
     assert!(
