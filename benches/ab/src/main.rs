@@ -88,7 +88,13 @@ fn difference<T>(mut fa: impl FnMut(usize) -> T, mut fb: impl FnMut(usize) -> T)
             )
         };
         for (x, y) in a.iter().zip(b) {
-            diff = diff.max((x - y).abs());
+            // A NaN on one side only counts as the largest difference (f64::max would skip it).
+            let d = if x.is_nan() != y.is_nan() {
+                f64::INFINITY
+            } else {
+                (x - y).abs()
+            };
+            diff = diff.max(d);
             scale = scale.max(x.abs());
         }
     }
