@@ -15,3 +15,23 @@ pub fn states<const N: usize>(seed: u64, count: usize) -> Vec<[f64; N]> {
         })
         .collect()
 }
+
+/// [`states`] with q[3..7] normalised: a floating base's unit quaternion.
+#[allow(dead_code)]
+pub fn floating_states<const NQ: usize>(seed: u64, count: usize) -> Vec<[f64; NQ]> {
+    let mut q = states::<NQ>(seed, count);
+    for x in &mut q {
+        let n = x[3..7].iter().map(|c| c * c).sum::<f64>().sqrt();
+        x[3..7].iter_mut().for_each(|c| *c /= n);
+    }
+    q
+}
+
+/// The states in batches of eight, structure of arrays (lane l of batch b is state 8b + l), as
+/// the batched forms take them.
+#[allow(dead_code)]
+pub fn lanes<const N: usize>(v: &[[f64; N]]) -> Vec<[[f64; 8]; N]> {
+    (0..v.len() / 8)
+        .map(|b| std::array::from_fn(|i| std::array::from_fn(|l| v[b * 8 + l][i])))
+        .collect()
+}

@@ -26,23 +26,12 @@ fn states<const N: usize>(seed: u64) -> Vec<[f64; N]> {
     common::states(seed, 1000)
 }
 
-/// As [`states`], with q[3..7] normalised to a unit quaternion.
+use common::lanes;
+
+/// [`states`] with a unit quaternion in q[3..7].
 #[allow(dead_code)]
 fn floating_states<const NQ: usize>(seed: u64) -> Vec<[f64; NQ]> {
-    let mut q = states::<NQ>(seed);
-    for x in &mut q {
-        let n = x[3..7].iter().map(|c| c * c).sum::<f64>().sqrt();
-        x[3..7].iter_mut().for_each(|c| *c /= n);
-    }
-    q
-}
-
-/// The states in batches of eight, structure of arrays.
-#[allow(dead_code)]
-fn lanes<const N: usize>(v: &[[f64; N]]) -> Vec<[[f64; 8]; N]> {
-    (0..v.len() / 8)
-        .map(|b| std::array::from_fn(|i| std::array::from_fn(|l| v[b * 8 + l][i])))
-        .collect()
+    common::floating_states(seed, 1000)
 }
 
 /// ns per state of `f`, writing its result at 32 placements in a page: the median of them.

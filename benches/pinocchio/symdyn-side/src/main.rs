@@ -130,11 +130,7 @@ where
     R: Default + FloatingRobot<NQ, NV, P>,
 {
     let r = R::default();
-    let mut q = states::<NQ>(1);
-    for x in &mut q {
-        let n = x[3..7].iter().map(|c| c * c).sum::<f64>().sqrt();
-        x[3..7].iter_mut().for_each(|c| *c /= n);
-    }
+    let q = common::floating_states::<NQ>(1, S);
     let (v, a) = (states::<NV>(2), states::<NV>(3));
     let t = r.nominal_params();
     let report = |f: &str, ns: f64| {
@@ -180,12 +176,8 @@ fn bench_x8<R: Batched<N, P> + Default, const N: usize, const P: usize>() {
     let r = R::default();
     let (q, v, a) = (states::<N>(1), states::<N>(2), states::<N>(3));
     let t = r.nominal_params();
-    let soa = |x: &[[f64; N]], b: usize| -> [[f64; 8]; N] {
-        std::array::from_fn(|i| std::array::from_fn(|l| x[8 * b + l][i]))
-    };
-    let batches: Vec<_> = (0..S / 8)
-        .map(|b| (soa(&q, b), soa(&v, b), soa(&a, b)))
-        .collect();
+    let (q8, v8, a8) = (common::lanes(&q), common::lanes(&v), common::lanes(&a));
+    let batches: Vec<_> = (0..S / 8).map(|b| (q8[b], v8[b], a8[b])).collect();
     let report = |f: &str, ns: f64| {
         println!(
             "{{\"robot\": \"{}\", \"fn\": \"{f}\", \"ns\": {ns:.2}}}",
