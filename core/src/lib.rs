@@ -75,8 +75,11 @@ pub use zmm::{Zmm8, ZmmValue};
 /// `runtime_path` re-exports this module as its own `__private`.)
 #[doc(hidden)]
 pub mod __private {
+    #[cfg(target_arch = "x86_64")]
+    pub use crate::tangent::Avx4Wide;
     pub use crate::tangent::{ltdl_scale, ltdl_update};
     pub use crate::trig::sin_cos_joints_from;
+    pub use crate::x8::has_avx512_amd;
     pub use crate::{
         kernel_cos, kernel_sin, lane_group, per_state, sin_cos_joints, Arith, Lanes, MulAdd,
         NativeArith, NativeTangent, PortableTangent, PutLanes, Split, Tangent,

@@ -82,7 +82,7 @@ impl Arith for Lanes<4> {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub use avx::Avx4;
+pub use avx::{Avx4, Avx4Wide};
 #[cfg(target_arch = "x86_64")]
 pub use sse::Sse4;
 
@@ -258,59 +258,127 @@ mod avx {
     };
     use core::ops::{Add, Mul, Neg, Sub};
 
-    use crate::fused::{Arith, Fused, MulAdd};
+    use crate::fused::{Arith, Fused, MulAdd, Wide};
 
-    /// Four f64 lanes in one AVX register. A value exists only once [`Tangent::units`] (unsafe:
-    /// the caller has checked the CPU) has made the seeds, so every operation on one runs on a
-    /// CPU with AVX2 and FMA. It is the AVX2 variants' [`Arith`]: it fuses a·b + c.
-    ///
-    /// [`Tangent::units`]: super::Tangent::units
-    #[derive(Clone, Copy, Debug)]
-    #[repr(transparent)]
-    pub struct Avx4(__m256d);
+    /// The type `$ty`, four f64 lanes in one AVX register, and its operations; the two types
+    /// differ only in their `Arith` (below).
+    macro_rules! avx4 {
+        ($(#[$doc:meta])* $ty:ident) => {
+            $(#[$doc])*
+            #[derive(Clone, Copy, Debug)]
+            #[repr(transparent)]
+            pub struct $ty(__m256d);
 
-    // SAFETY (every block below): an Avx4 exists only on a CPU with AVX2 and FMA (see the type's
-    // doc).
-    impl Add for Avx4 {
-        type Output = Self;
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            unsafe { Avx4(_mm256_add_pd(self.0, o.0)) }
-        }
+            // SAFETY (every block below): a value of the type exists only on a CPU with AVX2 and
+            // FMA (see the type's doc).
+            impl Add for $ty {
+                type Output = Self;
+                #[inline(always)]
+                fn add(self, o: Self) -> Self {
+                    unsafe { $ty(_mm256_add_pd(self.0, o.0)) }
+                }
+            }
+
+            impl Sub for $ty {
+                type Output = Self;
+                #[inline(always)]
+                fn sub(self, o: Self) -> Self {
+                    unsafe { $ty(_mm256_sub_pd(self.0, o.0)) }
+                }
+            }
+
+            impl Neg for $ty {
+                type Output = Self;
+                /// The sign bit flipped, as f64's negation.
+                #[inline(always)]
+                fn neg(self) -> Self {
+                    unsafe { $ty(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
+                }
+            }
+
+            impl Mul for $ty {
+                type Output = Self;
+                #[inline(always)]
+                fn mul(self, o: Self) -> Self {
+                    unsafe { $ty(_mm256_mul_pd(self.0, o.0)) }
+                }
+            }
+
+            impl Mul<f64> for $ty {
+                type Output = Self;
+                #[inline(always)]
+                fn mul(self, o: f64) -> Self {
+                    unsafe { $ty(_mm256_mul_pd(self.0, _mm256_set1_pd(o))) }
+                }
+            }
+
+            impl MulAdd<f64, $ty> for $ty {
+                type Output = $ty;
+                #[inline(always)]
+                fn fused(self, b: f64, c: $ty) -> $ty {
+                    unsafe { $ty(_mm256_fmadd_pd(self.0, _mm256_set1_pd(b), c.0)) }
+                }
+                #[inline(always)]
+                fn split(self, b: f64, c: $ty) -> $ty {
+                    self * b + c
+                }
+            }
+
+            impl MulAdd<$ty, $ty> for $ty {
+                type Output = $ty;
+                #[inline(always)]
+                fn fused(self, b: $ty, c: $ty) -> $ty {
+                    unsafe { $ty(_mm256_fmadd_pd(self.0, b.0, c.0)) }
+                }
+                #[inline(always)]
+                fn split(self, b: $ty, c: $ty) -> $ty {
+                    self * b + c
+                }
+            }
+
+            impl super::Tangent for $ty {
+                #[inline(always)]
+                unsafe fn units() -> [Self; 4] {
+                    let e = super::Lanes::<4>::units::<4>();
+                    e.map(|u| unsafe { $ty(_mm256_loadu_pd(u.to_array().as_ptr())) })
+                }
+
+                #[inline(always)]
+                unsafe fn splat(x: f64) -> Self {
+                    unsafe { $ty(_mm256_set1_pd(x)) }
+                }
+
+                #[inline(always)]
+                unsafe fn from_array(a: [f64; 4]) -> Self {
+                    unsafe { $ty(_mm256_loadu_pd(a.as_ptr())) }
+                }
+
+                #[inline(always)]
+                fn to_array(self) -> [f64; 4] {
+                    let mut out = [0.0; 4];
+                    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+                    out
+                }
+            }
+        };
     }
 
-    impl Sub for Avx4 {
-        type Output = Self;
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            unsafe { Avx4(_mm256_sub_pd(self.0, o.0)) }
-        }
-    }
+    avx4!(
+        /// Four f64 lanes in one AVX register. A value exists only once [`Tangent::units`] (unsafe:
+        /// the caller has checked the CPU) has made the seeds, so every operation on one runs on a
+        /// CPU with AVX2 and FMA. It is the AVX2 variants' [`Arith`]: it fuses a·b + c.
+        ///
+        /// [`Tangent::units`]: super::Tangent::units
+        Avx4
+    );
 
-    impl Neg for Avx4 {
-        type Output = Self;
-        /// The sign bit flipped, as f64's negation.
-        #[inline(always)]
-        fn neg(self) -> Self {
-            unsafe { Avx4(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
-        }
-    }
-
-    impl Mul for Avx4 {
-        type Output = Self;
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            unsafe { Avx4(_mm256_mul_pd(self.0, o.0)) }
-        }
-    }
-
-    impl Mul<f64> for Avx4 {
-        type Output = Self;
-        #[inline(always)]
-        fn mul(self, o: f64) -> Self {
-            unsafe { Avx4(_mm256_mul_pd(self.0, _mm256_set1_pd(o))) }
-        }
-    }
+    avx4!(
+        /// [`Avx4`] for the AVX-512 variants of the functions with tangents: the same
+        /// operations, which the compiler gives 32 vector registers instead of 16, with the
+        /// sin/cos kernel called out of line on 256-bit vectors, as [`Wide`]'s (the kernel
+        /// inlined there runs in a 512-bit register, the mode that slowed τ on a Xeon).
+        Avx4Wide
+    );
 
     impl Arith for Avx4 {
         #[inline(always)]
@@ -319,52 +387,20 @@ mod avx {
         }
     }
 
-    impl MulAdd<f64, Avx4> for Avx4 {
-        type Output = Avx4;
+    impl Arith for Avx4Wide {
         #[inline(always)]
-        fn fused(self, b: f64, c: Avx4) -> Avx4 {
-            unsafe { Avx4(_mm256_fmadd_pd(self.0, _mm256_set1_pd(b), c.0)) }
-        }
-        #[inline(always)]
-        fn split(self, b: f64, c: Avx4) -> Avx4 {
-            self * b + c
-        }
-    }
-
-    impl MulAdd<Avx4, Avx4> for Avx4 {
-        type Output = Avx4;
-        #[inline(always)]
-        fn fused(self, b: Avx4, c: Avx4) -> Avx4 {
-            unsafe { Avx4(_mm256_fmadd_pd(self.0, b.0, c.0)) }
-        }
-        #[inline(always)]
-        fn split(self, b: Avx4, c: Avx4) -> Avx4 {
-            self * b + c
-        }
-    }
-
-    impl super::Tangent for Avx4 {
-        #[inline(always)]
-        unsafe fn units() -> [Self; 4] {
-            let e = super::Lanes::<4>::units::<4>();
-            e.map(|u| unsafe { Avx4(_mm256_loadu_pd(u.to_array().as_ptr())) })
+        fn mul_add<A: MulAdd<B, C>, B, C>(a: A, b: B, c: C) -> A::Output {
+            Fused::mul_add(a, b, c)
         }
 
         #[inline(always)]
-        unsafe fn splat(x: f64) -> Self {
-            unsafe { Avx4(_mm256_set1_pd(x)) }
+        fn sin_cos_joints<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+            Wide::sin_cos_joints(x)
         }
 
         #[inline(always)]
-        unsafe fn from_array(a: [f64; 4]) -> Self {
-            unsafe { Avx4(_mm256_loadu_pd(a.as_ptr())) }
-        }
-
-        #[inline(always)]
-        fn to_array(self) -> [f64; 4] {
-            let mut out = [0.0; 4];
-            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
-            out
+        fn sin_cos_joints_from<const N: usize>(x: &[f64; N], first: usize) -> ([f64; N], [f64; N]) {
+            Wide::sin_cos_joints_from(x, first)
         }
     }
 }

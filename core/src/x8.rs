@@ -255,6 +255,26 @@ pub fn has_avx512() -> bool {
     false
 }
 
+/// Whether the AVX-512 variants of the matrix-valued functions and the derivatives run (their
+/// AVX2 code with 32 registers, the generator's `wide_avx2_function`): where [`has_avx512`], on
+/// an AMD core. The compiler joins some of their stores into 512-bit ones; an AMD core runs
+/// those beside its 256-bit operations at full rate, while on an Intel core a 512-bit operation
+/// in flight closes a vector port, and a Sapphire Rapids Xeon ran Y and C slower with them.
+#[doc(hidden)]
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn has_avx512_amd() -> bool {
+    has_avx512() && AMD.get(detect_amd)
+}
+
+/// Never off x86_64.
+#[doc(hidden)]
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+pub fn has_avx512_amd() -> bool {
+    false
+}
+
 /// Lets the generated functions take their AVX-512 variants where the CPU has AVX-512 (the
 /// default), or keeps them to the AVX2 ones (which compute the same bits), for testing and
 /// timing.
@@ -273,6 +293,8 @@ struct Switch(core::sync::atomic::AtomicU8);
 static AVX2: Switch = Switch(core::sync::atomic::AtomicU8::new(0));
 #[cfg(target_arch = "x86_64")]
 static AVX512: Switch = Switch(core::sync::atomic::AtomicU8::new(0));
+#[cfg(target_arch = "x86_64")]
+static AMD: Switch = Switch(core::sync::atomic::AtomicU8::new(0));
 
 #[cfg(target_arch = "x86_64")]
 impl Switch {
@@ -311,6 +333,14 @@ fn detect_avx512() -> bool {
         // The OS saves the opmask (bit 5) and both halves of the 32 ZMM registers (6, 7).
         f && vl && xgetbv0() & 0b1110_0110 == 0b1110_0110
     }
+}
+
+/// Whether CPUID names the vendor AMD.
+#[cfg(target_arch = "x86_64")]
+fn detect_amd() -> bool {
+    let v = core::arch::x86_64::__cpuid(0);
+    // "AuthenticAMD", in EBX, EDX, ECX.
+    (v.ebx, v.edx, v.ecx) == (0x6874_7541, 0x6974_6e65, 0x444d_4163)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -11,8 +11,9 @@ use super::*;
 /// the target enables AVX2 and FMA (`-C target-cpu=native` on such a CPU), else the portable
 /// type (SSE2 on x86_64). With `avx2` it is compiled twice, AVX2 + FMA taken at run time where
 /// the CPU has them, and the portable type else; `avx512` adds a third compilation of τ (see
-/// [`Dispatch::wide_function`]). The variants agree to rounding; the same variant always gives
-/// the same bits.
+/// [`Dispatch::wide_function`]) and of M, C, Y, `all_terms` and the derivatives (see
+/// [`Dispatch::wide_avx2_function`]). The variants agree to rounding; the same variant always
+/// gives the same bits.
 pub(super) struct Dispatch<'a> {
     pub(super) rt: &'a TokenStream,
     pub(super) dof: usize,
@@ -32,15 +33,15 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
-        self.variants(name, args, ret, body, false)
+        self.variants(name, args, ret, body, None)
     }
 
     /// [`Self::function`] with a third variant where the CPU has AVX-512 (variant `avx512`):
     /// the same AVX2 code, which the compiler then gives 32 vector registers instead of 16, so
     /// that it spills less (the UR5's τ: 197 stack accesses instead of 370, 69.0 → 67.1 ns on
-    /// a Xeon). Only τ has it: on matrices the compiler's SLP vectoriser joins stores into
-    /// 512-bit registers, and the core's 512-bit mode then cost more than the spills saved
-    /// (Panda Y 187 → 231 ns, the UR5's C 104 → 153).
+    /// a Xeon). On matrices the compiler's SLP vectoriser joins stores into 512-bit registers,
+    /// and on that Xeon the core's 512-bit mode then cost more than the spills saved (Panda Y
+    /// 187 → 231 ns, the UR5's C 104 → 153): those take [`Self::wide_avx2_function`].
     pub(super) fn wide_function(
         &self,
         name: &str,
@@ -48,7 +49,25 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
-        self.variants(name, args, ret, body, self.avx512)
+        self.variants(name, args, ret, body, self.avx512.then_some(Wide::Arith))
+    }
+
+    /// [`Self::function`] with a third variant on an AMD CPU with AVX-512 (`has_avx512_amd`),
+    /// for the bodies that spill most, the matrices and the tangents: the AVX2 code on
+    /// `Avx4Wide`, with 32 vector registers instead of 16 and the sin/cos kernel out of line on
+    /// 256 bits. Against the AVX2 variant on a Zen 5, the same bits, `benches/ab` (medians of
+    /// four copies), UR5 and Panda: M 0.95 and 0.90 of the time, C 0.86 and 0.95, Y 0.95 and
+    /// 0.87, `all_terms` 0.90 and 0.72, ∂τ 0.85 and 0.85, ∂q̈ 0.85 and 0.87. g and the forward
+    /// dynamics gained under 3 % and keep two variants. Intel cores, on which 512-bit stores
+    /// slowed Y and C (see [`Self::wide_function`]), keep the AVX2 variant.
+    pub(super) fn wide_avx2_function(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+    ) -> TokenStream {
+        self.variants(name, args, ret, body, self.avx512.then_some(Wide::Tangent))
     }
 
     pub(super) fn variants(
@@ -57,7 +76,7 @@ impl Dispatch<'_> {
         args: &[&str],
         ret: TokenStream,
         body: TokenStream,
-        wide: bool,
+        wide: Option<Wide>,
     ) -> TokenStream {
         let rt = self.rt;
         let (n, nq, p) = (
@@ -75,10 +94,18 @@ impl Dispatch<'_> {
         let params = quote!(#(#params),*);
         let args = quote!(#(#names),*);
         // The wide variant's `Wide` is an `Arith` but no tangent: its functions take none.
-        let bound = if wide {
-            quote!(#rt::__private::Arith)
-        } else {
-            quote!(#rt::__private::Tangent)
+        let (bound, wide_type, has_wide) = match wide {
+            Some(Wide::Arith) => (
+                quote!(#rt::__private::Arith),
+                quote!(Wide),
+                quote!(#rt::has_avx512()),
+            ),
+            Some(Wide::Tangent) => (
+                quote!(#rt::__private::Tangent),
+                quote!(Avx4Wide),
+                quote!(#rt::__private::has_avx512_amd()),
+            ),
+            None => (quote!(#rt::__private::Tangent), quote!(), quote!()),
         };
         let generic = quote! {
             /// # Safety
@@ -98,16 +125,16 @@ impl Dispatch<'_> {
             };
         }
         let not_native = not_native();
-        let wide = wide.then(|| {
+        let wide = wide.map(|_| {
             quote! {
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
                 unsafe fn body_avx512(#params) -> #ret {
                     // SAFETY: this variant runs only where the CPU has AVX-512.
-                    unsafe { body::<#rt::__private::Wide>(#args) }
+                    unsafe { body::<#rt::__private::#wide_type>(#args) }
                 }
                 #[cfg(target_arch = "x86_64")]
-                if #rt::has_avx512() {
+                if #has_wide {
                     // SAFETY: the CPU has AVX-512 (checked just above).
                     return unsafe { body_avx512(#args) };
                 }
@@ -134,4 +161,13 @@ impl Dispatch<'_> {
             }
         }
     }
+}
+
+/// The type of a body's AVX-512 variant.
+#[derive(Clone, Copy)]
+pub(super) enum Wide {
+    /// `Wide`: scalar arithmetic, for bodies without tangents (τ).
+    Arith,
+    /// `Avx4Wide`: the AVX2 code with 32 registers, for the bodies that spill most.
+    Tangent,
 }

@@ -483,7 +483,7 @@ fn scalar_functions(
         )
     });
     add(Function::MassMatrix, "MassMatrix", &|| {
-        dispatch.function(
+        dispatch.wide_avx2_function(
             "mass_matrix",
             &["q", "theta"],
             matrix.clone(),
@@ -492,7 +492,7 @@ fn scalar_functions(
     });
     add(Function::CoriolisMatrix, "CoriolisMatrix", &|| {
         let cor = body(&coriolis_out(d));
-        dispatch.function(
+        dispatch.wide_avx2_function(
             "coriolis_matrix",
             &["q", "qd", "theta"],
             matrix.clone(),
@@ -513,7 +513,7 @@ fn scalar_functions(
         } else {
             body(&Out::matrix(&d.regressor))
         };
-        dispatch.function(
+        dispatch.wide_avx2_function(
             "regressor",
             &["q", "qd", "qdd"],
             quote!([[f64; #p]; #n]),
@@ -566,7 +566,7 @@ fn combined_functions(
                 Out::lane_rows(&d.tau_dq_dir, lanes),
                 Out::lane_rows(&d.tau_dqd_dir, lanes),
             ]));
-            dispatch.function(
+            dispatch.wide_avx2_function(
                 "inverse_dynamics_derivatives",
                 &state,
                 quote!((#matrix, #matrix)),
@@ -578,7 +578,7 @@ fn combined_functions(
         Function::ForwardDynamicsDerivatives,
         "ForwardDynamicsDerivatives",
         &|| {
-            dispatch.function(
+            dispatch.wide_avx2_function(
                 "forward_dynamics_derivatives",
                 &["q", "qd", "tau", "theta"],
                 quote!((#matrix, #matrix, #matrix)),
@@ -593,7 +593,7 @@ fn combined_functions(
             Out::vector(&d.gravity),
             Out::vector(&d.tau),
         ]));
-        dispatch.function(
+        dispatch.wide_avx2_function(
             "all_terms",
             &state,
             quote!(#rt::AllTerms<#n>),

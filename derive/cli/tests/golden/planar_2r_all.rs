@@ -572,6 +572,15 @@ pub mod planar_2r {
             unsafe fn body_avx2(q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
                 unsafe { body::<::symdyn::__private::Avx4>(q, theta) }
             }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn body_avx512(q: &[f64; 2], theta: &[f64; 20]) -> [[f64; 2]; 2] {
+                unsafe { body::<::symdyn::__private::Avx4Wide>(q, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if ::symdyn::__private::has_avx512_amd() {
+                return unsafe { body_avx512(q, theta) };
+            }
             #[cfg(
                 all(
                     target_arch = "x86_64",
@@ -647,6 +656,19 @@ pub mod planar_2r {
                 theta: &[f64; 20],
             ) -> [[f64; 2]; 2] {
                 unsafe { body::<::symdyn::__private::Avx4>(q, qd, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn body_avx512(
+                q: &[f64; 2],
+                qd: &[f64; 2],
+                theta: &[f64; 20],
+            ) -> [[f64; 2]; 2] {
+                unsafe { body::<::symdyn::__private::Avx4Wide>(q, qd, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if ::symdyn::__private::has_avx512_amd() {
+                return unsafe { body_avx512(q, qd, theta) };
             }
             #[cfg(
                 all(
@@ -761,6 +783,19 @@ pub mod planar_2r {
                 qdd: &[f64; 2],
             ) -> [[f64; 20]; 2] {
                 unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn body_avx512(
+                q: &[f64; 2],
+                qd: &[f64; 2],
+                qdd: &[f64; 2],
+            ) -> [[f64; 20]; 2] {
+                unsafe { body::<::symdyn::__private::Avx4Wide>(q, qd, qdd) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if ::symdyn::__private::has_avx512_amd() {
+                return unsafe { body_avx512(q, qd, qdd) };
             }
             #[cfg(
                 all(
@@ -1008,6 +1043,20 @@ pub mod planar_2r {
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
                 unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd, theta) }
             }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn body_avx512(
+                q: &[f64; 2],
+                qd: &[f64; 2],
+                qdd: &[f64; 2],
+                theta: &[f64; 20],
+            ) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
+                unsafe { body::<::symdyn::__private::Avx4Wide>(q, qd, qdd, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if ::symdyn::__private::has_avx512_amd() {
+                return unsafe { body_avx512(q, qd, qdd, theta) };
+            }
             #[cfg(
                 all(
                     target_arch = "x86_64",
@@ -1209,6 +1258,20 @@ pub mod planar_2r {
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2], [[f64; 2]; 2]) {
                 unsafe { body::<::symdyn::__private::Avx4>(q, qd, tau, theta) }
             }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn body_avx512(
+                q: &[f64; 2],
+                qd: &[f64; 2],
+                tau: &[f64; 2],
+                theta: &[f64; 20],
+            ) -> ([[f64; 2]; 2], [[f64; 2]; 2], [[f64; 2]; 2]) {
+                unsafe { body::<::symdyn::__private::Avx4Wide>(q, qd, tau, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if ::symdyn::__private::has_avx512_amd() {
+                return unsafe { body_avx512(q, qd, tau, theta) };
+            }
             #[cfg(
                 all(
                     target_arch = "x86_64",
@@ -1349,6 +1412,20 @@ pub mod planar_2r {
                 theta: &[f64; 20],
             ) -> ::symdyn::AllTerms<2> {
                 unsafe { body::<::symdyn::__private::Avx4>(q, qd, qdd, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+            unsafe fn body_avx512(
+                q: &[f64; 2],
+                qd: &[f64; 2],
+                qdd: &[f64; 2],
+                theta: &[f64; 20],
+            ) -> ::symdyn::AllTerms<2> {
+                unsafe { body::<::symdyn::__private::Avx4Wide>(q, qd, qdd, theta) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if ::symdyn::__private::has_avx512_amd() {
+                return unsafe { body_avx512(q, qd, qdd, theta) };
             }
             #[cfg(
                 all(
