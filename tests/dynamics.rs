@@ -665,12 +665,19 @@ pub fn portable_variants_agree<R: Full<N, P> + Batched<N, P>, const N: usize, co
     };
     let fast = run();
     // The AVX-512 variants (where the CPU has them, else these are the AVX2 ones again) run the
-    // AVX2 ones' operations: the same bits.
+    // AVX2 ones' operations: the same bits. Y may take its other form there (on lanes, where 32
+    // registers make it the faster one), which agrees to rounding.
     symdyn::allow_avx512(false);
     let avx2 = run();
     symdyn::allow_avx512(true);
-    let bits = |r: &[(&str, Vec<f64>, f64)]| format!("{r:?}");
-    assert_eq!(bits(&fast), bits(&avx2), "AVX-512 against AVX2 variants");
+    // Y's entries, and the bits of the rest.
+    let split = |r: &[(&'static str, Vec<f64>, f64)]| {
+        let (y, rest): (Vec<_>, Vec<_>) = r.iter().partition(|e| e.0 == "Y");
+        (y[0].1.clone(), format!("{rest:?}"))
+    };
+    let ((fast_y, fast_rest), (avx2_y, avx2_rest)) = (split(&fast), split(&avx2));
+    assert_eq!(fast_rest, avx2_rest, "AVX-512 against AVX2 variants");
+    assert_close("AVX-512 Y", &fast_y, &avx2_y, 1e-14, Some(max_abs(&avx2_y)));
     symdyn::allow_avx2(false);
     let portable = run();
     let lane0 = |v: &[[f64; 8]; N]| v.map(|x| x[0]);

@@ -67,7 +67,21 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
-        self.variants(name, args, ret, body, self.avx512.then_some(Wide::Tangent))
+        self.wide_avx2_function_with(name, args, ret, body, None)
+    }
+
+    /// [`Self::wide_avx2_function`] with another body for the AVX-512 variant, where a form
+    /// that spills on 16 registers is the faster one on 32.
+    pub(super) fn wide_avx2_function_with(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+        wide_body: Option<TokenStream>,
+    ) -> TokenStream {
+        let wide = self.avx512.then_some(Wide::Tangent);
+        self.variants_with(name, args, ret, body, wide, wide_body)
     }
 
     pub(super) fn variants(
@@ -77,6 +91,19 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
         wide: Option<Wide>,
+    ) -> TokenStream {
+        self.variants_with(name, args, ret, body, wide, None)
+    }
+
+    /// The function, its AVX-512 variant (if `wide`) on `wide_body` where given, else on `body`.
+    fn variants_with(
+        &self,
+        name: &str,
+        args: &[&str],
+        ret: TokenStream,
+        body: TokenStream,
+        wide: Option<Wide>,
+        wide_body: Option<TokenStream>,
     ) -> TokenStream {
         let rt = self.rt;
         let (n, nq, p) = (
@@ -126,12 +153,27 @@ impl Dispatch<'_> {
         }
         let not_native = not_native();
         let wide = wide.map(|_| {
+            // Its own body where it has one, inlined only into this variant.
+            let (wide_generic, call) = match &wide_body {
+                Some(b) => (
+                    quote! {
+                        #[cfg(target_arch = "x86_64")]
+                        #[inline(always)]
+                        unsafe fn body_wide<T: #bound>(#params) -> #ret {
+                            #b
+                        }
+                    },
+                    quote!(body_wide),
+                ),
+                None => (quote!(), quote!(body)),
+            };
             quote! {
+                #wide_generic
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
                 unsafe fn body_avx512(#params) -> #ret {
                     // SAFETY: this variant runs only where the CPU has AVX-512.
-                    unsafe { body::<#rt::__private::#wide_type>(#args) }
+                    unsafe { #call::<#rt::__private::#wide_type>(#args) }
                 }
                 #[cfg(target_arch = "x86_64")]
                 if #has_wide {

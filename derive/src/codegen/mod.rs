@@ -508,16 +508,17 @@ fn scalar_functions(
         )
     });
     add(Function::Regressor, "Regressor", &|| {
-        let reg = if regressor_on_lanes(d) {
-            body(&Out::lane_columns(&d.regressor_dir, lanes, d.dof))
-        } else {
-            body(&Out::matrix(&d.regressor))
+        let form = |on_lanes: bool| match on_lanes {
+            true => body(&Out::lane_columns(&d.regressor_dir, lanes, d.dof)),
+            false => body(&Out::matrix(&d.regressor)),
         };
-        dispatch.wide_avx2_function(
+        let (avx2, wide) = regressor_on_lanes(d);
+        dispatch.wide_avx2_function_with(
             "regressor",
             &["q", "qd", "qdd"],
             quote!([[f64; #p]; #n]),
-            reg,
+            form(avx2),
+            (wide != avx2).then(|| form(wide)),
         )
     });
     add(Function::RegressorSl, "RegressorSl", &|| {
@@ -689,10 +690,12 @@ fn coriolis_out(d: &Derivation) -> Out {
 /// form needs fewer operations, but its scalar coefficients are broadcast and its entries taken
 /// out of the lanes one by one, which only pays where it saves enough. Measured, with the lane
 /// form's share of the graph's products and sums: the Panda's Y (0.52) ran 1.19x faster,
-/// 193 -> 162 ns; the UR5's (0.82) 1.13x slower, the 2R arm's (1.36) 1.16x slower.
-fn regressor_on_lanes(d: &Derivation) -> bool {
+/// 193 -> 162 ns; the UR5's (0.82) 1.13x slower, the 2R arm's (1.36) 1.16x slower. With 32
+/// registers (the AVX-512 variant on AMD, Zen 5) the lane form spills less: the UR5's ran 0.88
+/// of the scalar one's time, the Panda's 0.73. So: (the AVX2 variants' form, the AVX-512 one's).
+fn regressor_on_lanes(d: &Derivation) -> (bool, bool) {
     if !lanes_compile_fast(d) {
-        return false;
+        return (false, false);
     }
     let ops = |rows: &[Vec<Id>]| {
         let roots: Vec<Id> = rows.iter().flatten().copied().collect();
@@ -703,5 +706,5 @@ fn regressor_on_lanes(d: &Derivation) -> bool {
             .count()
     };
     let (lanes, scalar) = (ops(&d.regressor_dir), ops(&d.regressor));
-    lanes * 5 <= scalar * 3
+    (lanes * 5 <= scalar * 3, lanes <= scalar)
 }
