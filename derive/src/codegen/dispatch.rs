@@ -33,7 +33,7 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
-        self.variants(name, args, ret, body, None)
+        self.variants(name, args, ret, body, None, None)
     }
 
     /// [`Self::function`] with a third variant where the CPU has AVX-512 (variant `avx512`):
@@ -49,7 +49,14 @@ impl Dispatch<'_> {
         ret: TokenStream,
         body: TokenStream,
     ) -> TokenStream {
-        self.variants(name, args, ret, body, self.avx512.then_some(Wide::Arith))
+        self.variants(
+            name,
+            args,
+            ret,
+            body,
+            self.avx512.then_some(Wide::Arith),
+            None,
+        )
     }
 
     /// [`Self::function`] with a third variant on an AMD CPU with AVX-512 (`has_avx512_amd`),
@@ -81,22 +88,11 @@ impl Dispatch<'_> {
         wide_body: Option<TokenStream>,
     ) -> TokenStream {
         let wide = self.avx512.then_some(Wide::Tangent);
-        self.variants_with(name, args, ret, body, wide, wide_body)
-    }
-
-    pub(super) fn variants(
-        &self,
-        name: &str,
-        args: &[&str],
-        ret: TokenStream,
-        body: TokenStream,
-        wide: Option<Wide>,
-    ) -> TokenStream {
-        self.variants_with(name, args, ret, body, wide, None)
+        self.variants(name, args, ret, body, wide, wide_body)
     }
 
     /// The function, its AVX-512 variant (if `wide`) on `wide_body` where given, else on `body`.
-    fn variants_with(
+    fn variants(
         &self,
         name: &str,
         args: &[&str],
