@@ -518,7 +518,8 @@ fn scalar_functions(
             &["q", "qd", "qdd"],
             quote!([[f64; #p]; #n]),
             form(avx2),
-            (wide != avx2).then(|| form(wide)),
+            // Built only where the AVX-512 variant is compiled.
+            (dispatch.avx512 && wide != avx2).then(|| form(wide)),
         )
     });
     add(Function::RegressorSl, "RegressorSl", &|| {
