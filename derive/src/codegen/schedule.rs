@@ -327,13 +327,33 @@ fn zeros(out: &Out, lanes: Lanes) -> TokenStream {
 
 /// The body of one function: `let`s for shared nodes, then the return expression.
 pub fn function_body(graph: &Graph, out: &Out, rt: &TokenStream) -> TokenStream {
-    body(graph, out, rt, Lanes::One, Target::Plain)
+    body(graph, out, rt, Lanes::One, Target::Plain, true)
 }
 
 /// [`function_body`] with outputs of the given lane type, for a variant body with a type `T: Arith` in scope, which computes each a·b + c
 /// whose product has no use but sums as `T::mul_add(a, b, c)`: fused in the AVX2 variants.
 pub(super) fn arith_body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes) -> TokenStream {
-    body(graph, out, rt, lanes, Target::Arith)
+    body(graph, out, rt, lanes, Target::Arith, true)
+}
+
+/// [`arith_body`] for a caller that binds `sin_q` and `cos_q` itself (by [`joint_trig`]), so
+/// that two bodies of one function share one pass of the sine kernel.
+pub(super) fn arith_body_given_trig(
+    graph: &Graph,
+    out: &Out,
+    rt: &TokenStream,
+    lanes: Lanes,
+) -> TokenStream {
+    body(graph, out, rt, lanes, Target::Arith, false)
+}
+
+/// The `let (sin_q, cos_q) = ..` that [`arith_body_given_trig`] bodies for `outs` need, on
+/// scalar or tangent lanes; `None` when none takes a joint angle's sine.
+pub(super) fn joint_trig(graph: &Graph, outs: &[&Out], rt: &TokenStream) -> Option<TokenStream> {
+    let mut roots = Vec::new();
+    outs.iter().for_each(|o| o.ids(&mut roots));
+    let first = kernel_start(graph, &graph.reachable(&roots))?;
+    Some(joint_sin_cos(rt, Lanes::One, Target::Arith, first))
 }
 
 /// [`arith_body`] on `reg` registers rather than `Lanes` (the batched AVX-512 and AVX2
@@ -345,7 +365,7 @@ pub(super) fn reg_body(
     lanes: Lanes,
     reg: Reg,
 ) -> TokenStream {
-    body(graph, out, rt, lanes, Target::Reg(reg))
+    body(graph, out, rt, lanes, Target::Reg(reg), true)
 }
 
 /// [`reg_body`] as statements that write a rectangular array output of `[f64; 8]` leaves
@@ -354,7 +374,7 @@ pub(super) fn reg_body(
 /// it is `*mut [f64; 4]` at the pass's half of the first leaf, and the zeros are written by the
 /// pass with `half == 0` alone.
 pub(super) fn reg_body_into(graph: &Graph, out: &Out, rt: &TokenStream, reg: Reg) -> TokenStream {
-    body(graph, out, rt, Lanes::Arrays, Target::RegInto(reg))
+    body(graph, out, rt, Lanes::Arrays, Target::RegInto(reg), true)
 }
 
 fn shape_of(out: &Out) -> Vec<usize> {
@@ -442,7 +462,15 @@ impl Target {
     }
 }
 
-fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target) -> TokenStream {
+/// `trig`: whether the body binds `sin_q` and `cos_q` itself.
+fn body(
+    graph: &Graph,
+    out: &Out,
+    rt: &TokenStream,
+    lanes: Lanes,
+    target: Target,
+    trig: bool,
+) -> TokenStream {
     let (fuse, reg) = (target.fuses(), target.reg());
     let into = matches!(target, Target::RegInto(_));
     let mut roots = Vec::new();
@@ -460,8 +488,9 @@ fn body(graph: &Graph, out: &Out, rt: &TokenStream, lanes: Lanes, target: Target
     if let Some(seeds) = direction_seeds(graph, &order, rt) {
         lets.push(seeds);
     }
-    if let Some(first) = kernel_start(graph, &order) {
-        lets.push(joint_sin_cos(rt, lanes, target, first));
+    match kernel_start(graph, &order) {
+        Some(first) if trig => lets.push(joint_sin_cos(rt, lanes, target, first)),
+        _ => {}
     }
     let tangents = tangent_nodes(graph, &order);
     let mut s = Schedule {

@@ -9,7 +9,7 @@ use quote::{format_ident, quote};
 
 use super::emit::Lanes;
 use super::emit::Out;
-use super::schedule::{arith_body, reg_body, Reg};
+use super::schedule::{arith_body, arith_body_given_trig, joint_trig, reg_body, Reg};
 use crate::derivation::Derivation;
 use crate::expr::Id;
 
@@ -242,9 +242,10 @@ enum Solve {
     Blocks,
 }
 
-/// M's lower triangle and h from one graph pass, the LDLᵀ factors, and q̈ as `x_0 ..`.
-fn factor_and_solve(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
-    factor_and_solve_with(d, &d.mass, &d.bias, rt, form, Solve::Ldlt)
+/// M's lower triangle and h from one graph pass, the LDLᵀ factors, and q̈ as `x_0 ..`, with
+/// `sin_q` and `cos_q` bound by the caller.
+fn factor_and_solve_given_trig(d: &Derivation, rt: &TokenStream) -> TokenStream {
+    factor_and_solve_with(d, &d.mass, &d.bias, rt, Form::Scalar, Solve::Ldlt, false)
 }
 
 /// [`factor_and_solve`] with the given M and h (the θ-argument ones, or the nominal).
@@ -255,6 +256,7 @@ fn factor_and_solve_with(
     rt: &TokenStream,
     form: Form,
     how: Solve,
+    trig: bool,
 ) -> TokenStream {
     let n = d.dof;
     let mut ids = Vec::new();
@@ -269,7 +271,8 @@ fn factor_and_solve_with(
     names.extend((0..n).map(|i| format_ident!("h_{}", i)));
     let out = Out::vector(&ids);
     let values = match form {
-        Form::Scalar => arith_body(&d.graph, &out, rt, Lanes::One),
+        Form::Scalar if trig => arith_body(&d.graph, &out, rt, Lanes::One),
+        Form::Scalar => arith_body_given_trig(&d.graph, &out, rt, Lanes::One),
         Form::Lanes => arith_body(&d.graph, &out, rt, Lanes::X8),
         Form::Zmm8 => reg_body(&d.graph, &out, rt, Lanes::X8, Reg::Zmm8),
         Form::Ymm4 => reg_body(&d.graph, &out, rt, Lanes::X8, Reg::Ymm4),
@@ -300,7 +303,7 @@ pub enum Form {
 /// The body of `forward_dynamics` (or of `forward_dynamics_x8` on lanes): M's lower triangle
 /// and h from one graph pass, then the block LDLᵀ.
 pub fn forward_dynamics_body(d: &Derivation, rt: &TokenStream, form: Form) -> TokenStream {
-    let statements = factor_and_solve_with(d, &d.mass, &d.bias, rt, form, Solve::Blocks);
+    let statements = factor_and_solve_with(d, &d.mass, &d.bias, rt, form, Solve::Blocks, true);
     let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
     let result = match form {
         Form::Scalar => quote!([#(#xs),*]),
@@ -398,6 +401,7 @@ pub fn forward_dynamics_nominal_body(d: &Derivation, rt: &TokenStream) -> TokenS
         rt,
         Form::Scalar,
         Solve::Blocks,
+        true,
     );
     let xs = (0..d.dof).map(|i| format_ident!("x_{}", i));
     quote! {
@@ -408,20 +412,21 @@ pub fn forward_dynamics_nominal_body(d: &Derivation, rt: &TokenStream) -> TokenS
 
 /// The body of `forward_dynamics_derivatives`, generic over the tangent type `T`: q̈ from M, h
 /// and LDLᵀ; ∂τ/∂q and ∂τ/∂q̇ at that q̈ in all directions at once; then the same factors
-/// solve M Z = −∂τ/∂x, four columns a vector operation, and M X = I for M⁻¹.
+/// solve M Z = −∂τ/∂x, four columns a vector operation, and M X = I for M⁻¹. Both passes take
+/// their sines from one run of the kernel: measured on a Zen 5, a second run cost the Panda's
+/// body 3 KB of code (of 43) and 8 % of its time.
 pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> TokenStream {
     let n = d.dof;
-    let statements = factor_and_solve(d, rt, Form::Scalar);
+    let mut mass_bias: Vec<Id> = (0..n).flat_map(|i| d.mass[i][..=i].to_vec()).collect();
+    mass_bias.extend(&d.bias);
+    let derivatives = Out::Tuple(vec![
+        Out::matrix(&d.tau_dq_dir),
+        Out::matrix(&d.tau_dqd_dir),
+    ]);
+    let trig = joint_trig(&d.graph, &[&Out::vector(&mass_bias), &derivatives], rt);
+    let statements = factor_and_solve_given_trig(d, rt);
     let xs = (0..n).map(|i| format_ident!("x_{}", i));
-    let tangents = arith_body(
-        &d.graph,
-        &Out::Tuple(vec![
-            Out::matrix(&d.tau_dq_dir),
-            Out::matrix(&d.tau_dqd_dir),
-        ]),
-        rt,
-        Lanes::Tangent,
-    );
+    let tangents = arith_body_given_trig(&d.graph, &derivatives, rt, Lanes::Tangent);
     let lanes = crate::derivation::DIRECTIONS;
     let groups = n.div_ceil(lanes);
     let mut solves = TokenStream::new();
@@ -447,6 +452,7 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
         group_matrix(&inv, n, false, rt),
     );
     quote! {
+        #trig
         #statements
         let qdd = [#(#xs),*];
         let (tau_dq, tau_dqd) = { #tangents };

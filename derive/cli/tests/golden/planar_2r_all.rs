@@ -1087,8 +1087,8 @@ pub mod planar_2r {
                 tau: &[f64; 2],
                 theta: &[f64; 20],
             ) -> ([[f64; 2]; 2], [[f64; 2]; 2], [[f64; 2]; 2]) {
+                let (sin_q, cos_q) = T::sin_cos_joints(q);
                 let [m_0_0, m_1_0, m_1_1, h_0, h_1] = {
-                    let (sin_q, cos_q) = T::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = s0 * 9.81;
@@ -1127,7 +1127,6 @@ pub mod planar_2r {
                     let dir = ::core::hint::black_box(unsafe {
                         <T as ::symdyn::__private::Tangent>::units()
                     });
-                    let (sin_q, cos_q) = T::sin_cos_joints(q);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = s0 * 9.81 - qd[0] * qd[0];
