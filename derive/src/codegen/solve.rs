@@ -248,7 +248,8 @@ fn factor_and_solve_given_trig(d: &Derivation, rt: &TokenStream) -> TokenStream 
     factor_and_solve_with(d, &d.mass, &d.bias, rt, Form::Scalar, Solve::Ldlt, false)
 }
 
-/// [`factor_and_solve`] with the given M and h (the θ-argument ones, or the nominal).
+/// [`factor_and_solve_given_trig`] with the given M and h (the θ-argument ones, or the nominal)
+/// and solve, the body binding `sin_q` and `cos_q` itself where `trig`.
 fn factor_and_solve_with(
     d: &Derivation,
     mass: &[Vec<Id>],
