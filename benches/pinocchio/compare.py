@@ -65,6 +65,11 @@ for label, fn in baked:
 # Against the code generators: CasADi's SX code generation (casadi-kin-dyn, C by casadi 3.8
 # with `cse`, gcc -O3 -march=native; its forward dynamics is the faster of its ABA and of a
 # symbolic LDLᵀ of M) and Pinocchio's CppADCodeGen backend (gcc -Ofast).
+def lead(x):
+    """A lead over the peers, bold when below the 2× target, as the docs' tables mark misses."""
+    return f"{x:.2f}×" if round(x, 2) >= 2.0 else f"**{x:.2f}×**"
+
+
 if peers:
     casadi, cg = peers.get("casadi", {}), peers.get("pinocchio-cg", {})
     print()
@@ -92,7 +97,7 @@ if peers:
                 continue
             ctext = "–" if not c else f"{c[0]:.0f}" + (" (LDLᵀ)" if c[1].endswith("_ldl") else "")
             gtext = "–" if not g else f"{g:.0f}"
-            cells.append(f"{a:.0f} / {ctext} / {gtext} (**{min(times) / a:.2f}×**)")
+            cells.append(f"{a:.0f} / {ctext} / {gtext} ({lead(min(times) / a)})")
         print(f"| {label} | " + " | ".join(cells) + " |")
 
     # Like for like: the peers' generated code has the URDF's inertias as constants, as
@@ -108,6 +113,6 @@ if peers:
             a = ours.get((r, fn + "_nominal"))
             theirs = [casadi.get((r, fn)), casadi.get((r, fn + "_ldl")), cg.get((r, fn))]
             theirs = [x for x in theirs if x]
-            cells.append(f"{a:.0f} / {min(theirs):.0f} (**{min(theirs) / a:.2f}×**)"
+            cells.append(f"{a:.0f} / {min(theirs):.0f} ({lead(min(theirs) / a)})"
                          if a and theirs else "–")
         print(f"| {label} | " + " | ".join(cells) + " |")
