@@ -14,12 +14,13 @@ pub enum Out {
     Tuple(Vec<Out>),
     /// `<runtime>::Pose { rotation, translation }`.
     Pose([[Id; 3]; 3], [Id; 3]),
-    /// `[f64; len]`: a row of a Jacobian whose columns come `lanes` at a time from the tangents
-    /// `ids`, each taken in all its directions at once (lane l of group k is column lanes·k + l).
+    /// `[f64; cells.len()]`: a row of a Jacobian whose columns come from the tangents `ids`,
+    /// each taken in all its directions at once: column j is lane `cells[j].1` of tangent
+    /// `ids[cells[j].0]`.
     LaneRow {
         ids: Vec<Id>,
         lanes: usize,
-        len: usize,
+        cells: Vec<(usize, usize)>,
     },
     /// `f64`: lane `.1` of the tangent `.0` (a zero constant is 0).
     Lane(Id, usize),
@@ -62,17 +63,59 @@ impl Out {
     /// An `n × n` Jacobian whose row i is the all-direction tangents `rows[i]`, one a group
     /// of `lanes` columns.
     pub fn lane_rows(rows: &[Vec<Id>], lanes: usize) -> Out {
-        let len = rows.len();
+        let cells: Vec<_> = (0..rows.len()).map(|j| (j / lanes, j % lanes)).collect();
         Out::Array(
             rows.iter()
                 .map(|ids| Out::LaneRow {
                     ids: ids.clone(),
                     lanes,
-                    len,
+                    cells: cells.clone(),
                 })
                 .collect(),
         )
     }
+
+    /// The `n × n` Jacobian ∂τ/∂(`var(0)` .. `var(n-1)`) of all-direction tangents `rows`
+    /// (`[row][group]`) whose groups' lanes carry the variables `groups`: each row takes only
+    /// the groups with one of its columns.
+    pub fn jacobian_rows(rows: &[Vec<Id>], groups: &[Vec<Var>], var: fn(u16) -> Var) -> Out {
+        let (used, cells) = lane_cells(groups, rows.len(), var);
+        let lanes = crate::derivation::DIRECTIONS;
+        Out::Array(
+            rows.iter()
+                .map(|row| Out::LaneRow {
+                    ids: used.iter().map(|&g| row[g]).collect(),
+                    lanes,
+                    cells: cells.clone(),
+                })
+                .collect(),
+        )
+    }
+}
+
+/// Where the columns `var(0)` .. `var(n-1)` lie among `groups`' lanes: the groups taken, in
+/// the order of their first column, and for each column (its index among those, its lane).
+pub(super) fn lane_cells(
+    groups: &[Vec<Var>],
+    n: usize,
+    var: fn(u16) -> Var,
+) -> (Vec<usize>, Vec<(usize, usize)>) {
+    let mut used = Vec::new();
+    let cells = (0..n as u16)
+        .map(|j| {
+            let (g, l) = groups
+                .iter()
+                .enumerate()
+                .find_map(|(g, vs)| vs.iter().position(|&v| v == var(j)).map(|l| (g, l)))
+                .expect("every column has a lane");
+            let k = used.iter().position(|&u| u == g).unwrap_or_else(|| {
+                used.push(g);
+                used.len() - 1
+            });
+            (k, l)
+        })
+        .collect();
+    (used, cells)
 }
 
 const ADD: u8 = 1;
@@ -321,7 +364,7 @@ impl Emitter<'_> {
                 }
             }
             Out::Lane(id, lane) => self.lane(*id, *lane),
-            Out::LaneRow { ids, lanes, len } => {
+            Out::LaneRow { ids, lanes, cells } => {
                 let rt = self.rt;
                 // A group with no dependence on the variables is a constant (zero).
                 let groups = ids.iter().map(|&id| match self.graph.const_value(id) {
@@ -337,9 +380,8 @@ impl Emitter<'_> {
                         quote!(#rt::__private::Tangent::to_array(#e))
                     }
                 });
-                let cells = (0..*len).map(|j| {
-                    let (g, k) = (j / lanes, Literal::usize_unsuffixed(j % lanes));
-                    let g = format_ident!("g{}", g);
+                let cells = cells.iter().map(|&(g, k)| {
+                    let (g, k) = (format_ident!("g{}", g), Literal::usize_unsuffixed(k));
                     quote!(#g[#k])
                 });
                 let names = (0..ids.len()).map(|g| format_ident!("g{}", g));

@@ -17,7 +17,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::derivation::{Derivation, FrameTerms};
-use crate::expr::{Graph, Id, Node};
+use crate::expr::{Graph, Id, Node, Var};
 use crate::model::{JointKind, Model};
 use crate::options::{Function, Options, Variant};
 pub use emit::Lanes;
@@ -551,7 +551,6 @@ fn combined_functions(
     let rt = dispatch.rt;
     let n = Literal::usize_unsuffixed(d.dof);
     let body = |out: &Out| arith_body(&d.graph, out, rt, Lanes::One);
-    let lanes = crate::derivation::DIRECTIONS;
     let matrix = quote!([[f64; #n]; #n]);
     let state = ["q", "qd", "qdd", "theta"];
     let mut impls = Vec::new();
@@ -565,8 +564,8 @@ fn combined_functions(
         "InverseDynamicsDerivatives",
         &|| {
             let id_derivs = body(&Out::Tuple(vec![
-                Out::lane_rows(&d.tau_dq_dir, lanes),
-                Out::lane_rows(&d.tau_dqd_dir, lanes),
+                Out::jacobian_rows(&d.tau_dx_dir, &d.dx_groups, Var::Q),
+                Out::jacobian_rows(&d.tau_dx_dir, &d.dx_groups, Var::Qd),
             ]));
             dispatch.wide_avx2_function(
                 "inverse_dynamics_derivatives",

@@ -8,10 +8,10 @@ use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
 use super::emit::Lanes;
-use super::emit::Out;
+use super::emit::{lane_cells, Out};
 use super::schedule::{arith_body, arith_body_given_trig, joint_trig, reg_body, Reg};
 use crate::derivation::Derivation;
-use crate::expr::Id;
+use crate::expr::{Id, Var};
 
 fn m(i: usize, j: usize) -> Ident {
     format_ident!("m_{}_{}", i, j)
@@ -367,24 +367,24 @@ fn solve_group(tag: &str, b: &[Option<TokenStream>], out: &mut TokenStream) -> V
     x
 }
 
-/// An `n × n` matrix, row-major, from solved groups: entry (i, j) is lane j mod 4 of group
-/// j / 4's x_i, negated when `negate`.
+/// An `n × n` matrix, row-major, from solved groups: entry (i, j) is the lane `cells[j]` of
+/// the groups `used` (as [`lane_cells`] gives them) of x_i, negated when `negate`.
 fn group_matrix(
     groups: &[Vec<Option<Ident>>],
+    (used, cells): &(Vec<usize>, Vec<(usize, usize)>),
     n: usize,
     negate: bool,
     rt: &TokenStream,
 ) -> TokenStream {
-    let lanes = crate::derivation::DIRECTIONS;
     let rows = (0..n).map(|i| {
-        let names: Vec<Ident> = (0..groups.len()).map(|g| format_ident!("g{}", g)).collect();
-        let values = groups.iter().map(|x| match &x[i] {
+        let names: Vec<Ident> = (0..used.len()).map(|g| format_ident!("g{}", g)).collect();
+        let values = used.iter().map(|&g| match &groups[g][i] {
             Some(v) if negate => quote!(#rt::__private::Tangent::to_array(-#v)),
             Some(v) => quote!(#rt::__private::Tangent::to_array(#v)),
             None => quote!([0.0f64; 4]),
         });
-        let cells = (0..n).map(|j| {
-            let (g, k) = (&names[j / lanes], j % lanes);
+        let cells = cells.iter().map(|&(g, k)| {
+            let g = &names[g];
             quote!(#g[#k])
         });
         quote!({ let (#(#names,)*) = (#(#values,)*); [#(#cells),*] })
@@ -420,43 +420,44 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
     let n = d.dof;
     let mut mass_bias: Vec<Id> = (0..n).flat_map(|i| d.mass[i][..=i].to_vec()).collect();
     mass_bias.extend(&d.bias);
-    let derivatives = Out::Tuple(vec![
-        Out::matrix(&d.tau_dq_dir),
-        Out::matrix(&d.tau_dqd_dir),
-    ]);
+    let derivatives = Out::matrix(&d.tau_dx_dir);
     let trig = joint_trig(&d.graph, &[&Out::vector(&mass_bias), &derivatives], rt);
     let statements = factor_and_solve_given_trig(d, rt);
     let xs = (0..n).map(|i| format_ident!("x_{}", i));
     let tangents = arith_body_given_trig(&d.graph, &derivatives, rt, Lanes::Tangent);
     let lanes = crate::derivation::DIRECTIONS;
-    let groups = n.div_ceil(lanes);
     let mut solves = TokenStream::new();
-    let mut solved = |name: &str, rhs: &dyn Fn(usize, usize) -> Option<TokenStream>| {
-        (0..groups)
-            .map(|g| {
-                let b: Vec<_> = (0..n).map(|i| rhs(i, g)).collect();
-                solve_group(&format!("{name}{g}"), &b, &mut solves)
-            })
-            .collect::<Vec<_>>()
-    };
-    let dq = solved("q", &|i, g| Some(quote!(tau_dq[#i][#g])));
-    let dqd = solved("v", &|i, g| Some(quote!(tau_dqd[#i][#g])));
-    let inv = solved("m", &|i, g| {
+    let mut solved =
+        |name: &str, groups: usize, rhs: &dyn Fn(usize, usize) -> Option<TokenStream>| {
+            (0..groups)
+                .map(|g| {
+                    let b: Vec<_> = (0..n).map(|i| rhs(i, g)).collect();
+                    solve_group(&format!("{name}{g}"), &b, &mut solves)
+                })
+                .collect::<Vec<_>>()
+        };
+    let dx = solved("x", d.dx_groups.len(), &|i, g| Some(quote!(tau_dx[#i][#g])));
+    let inv = solved("m", n.div_ceil(lanes), &|i, g| {
         (i / lanes == g).then(|| {
             let k = i % lanes;
             quote!(e[#k])
         })
     });
+    let cells = |var| lane_cells(&d.dx_groups, n, var);
+    let plain = (
+        (0..n.div_ceil(lanes)).collect(),
+        (0..n).map(|j| (j / lanes, j % lanes)).collect(),
+    );
     let (dq, dqd, inv) = (
-        group_matrix(&dq, n, true, rt),
-        group_matrix(&dqd, n, true, rt),
-        group_matrix(&inv, n, false, rt),
+        group_matrix(&dx, &cells(Var::Q), n, true, rt),
+        group_matrix(&dx, &cells(Var::Qd), n, true, rt),
+        group_matrix(&inv, &plain, n, false, rt),
     );
     quote! {
         #trig
         #statements
         let qdd = [#(#xs),*];
-        let (tau_dq, tau_dqd) = { #tangents };
+        let tau_dx = { #tangents };
         // The identity's columns, opaque to the optimiser as the derivative seeds are.
         let e = ::core::hint::black_box(unsafe { <T as #rt::__private::Tangent>::units() });
         #solves

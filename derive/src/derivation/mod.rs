@@ -48,12 +48,12 @@ pub struct Derivation {
     pub regressor_sl: Vec<Vec<Id>>,
     /// h_i(q, q̇; θ) = τ_i at q̈ = 0: C q̇ + g, the bias of the forward dynamics.
     pub bias: Vec<Id>,
-    /// ∂τ_i/∂q and ∂τ_i/∂q̇ in all directions at once, `[row i][group k]`: the columns go in
-    /// groups of `DIRECTIONS`, and each group's tangent is linear in the seeds `Var::Dir(l)`,
-    /// so that with seed e_l in lane l its lane l is entry (i, DIRECTIONS·k + l).
-    pub tau_dq_dir: Vec<Vec<Id>>,
-    /// ∂τ_i/∂q̇, grouped as `tau_dq_dir`.
-    pub tau_dqd_dir: Vec<Vec<Id>>,
+    /// ∂τ_i/∂x for x = (q, q̇) in all directions at once, `[row i][group k]`: the variables go
+    /// in groups of `DIRECTIONS` (`dx_groups`), and each group's tangent is linear in the seeds
+    /// `Var::Dir(l)`, so that with seed e_l in lane l its lane l is ∂τ_i/∂(dx_groups[k][l]).
+    pub tau_dx_dir: Vec<Vec<Id>>,
+    /// The variables of `tau_dx_dir`'s groups, lane by lane (see [`direction_groups`]).
+    pub dx_groups: Vec<Vec<Var>>,
     /// Row i of C in all directions at once, grouped as above: ½ ∂τ_i/∂q̇.
     pub coriolis_dir: Vec<Vec<Id>>,
     /// τ, M and g with θ the nominal parameters, folded in as constants.
@@ -112,8 +112,9 @@ pub fn derive(model: &Model) -> Derivation {
     let bias = graph.substitute(&tau, |v| matches!(v, Var::Qdd(_)).then_some(zero));
     let (nominal_tau, nominal_mass, nominal_gravity) =
         nominal(&mut graph, model, &tau, &mass, &gravity);
-    let tau_dq_dir = all_directions(&mut graph, &tau, dof, Var::Q);
-    let tau_dqd_dir = all_directions(&mut graph, &tau, dof, Var::Qd);
+    let dx_groups = direction_groups(dof);
+    let tau_dx_dir = directions(&mut graph, &tau, &dx_groups);
+    let tau_dqd_dir = qd_directions(&mut graph, &tau, &tau_dx_dir, &dx_groups);
     let half = graph.constant(0.5);
     let coriolis_dir = tau_dqd_dir
         .iter()
@@ -135,8 +136,8 @@ pub fn derive(model: &Model) -> Derivation {
         regressor_dir,
         regressor_sl,
         bias,
-        tau_dq_dir,
-        tau_dqd_dir,
+        tau_dx_dir,
+        dx_groups,
         coriolis_dir,
         nominal_tau,
         nominal_mass,
@@ -166,24 +167,76 @@ fn christoffel(graph: &mut Graph, tau: &[Id], dof: usize) -> Vec<Vec<Id>> {
     coriolis
 }
 
-/// Σ_j ∂rows_i/∂x_j · d_j with symbolic seeds d_j = `Var::Dir(j)`, for each group of
+/// Σ_j ∂rows_i/∂x_j · d_j with symbolic seeds d_j = `Var::Dir(j)`, for each group of up to
 /// [`DIRECTIONS`] variables: one forward pass a group whose tangents carry all of its
 /// directions, so that code evaluating it on lanes (d = e_l in lane l) gets the group's
 /// columns at once. One pass per column touched each node once per direction it depends on;
 /// this touches it once with a vector operation (measured: the Panda's ∂τ went from 6 141 scalar
 /// operations to 2 365, scalar and vector, and ran 4.6x faster).
-fn all_directions(graph: &mut Graph, rows: &[Id], n: usize, f: fn(u16) -> Var) -> Vec<Vec<Id>> {
+fn directions(graph: &mut Graph, rows: &[Id], groups: &[Vec<Var>]) -> Vec<Vec<Id>> {
     let mut out = vec![Vec::new(); rows.len()];
-    for first in (0..n).step_by(DIRECTIONS) {
-        let seeds: Vec<(Var, Id)> = (first..n.min(first + DIRECTIONS))
-            .map(|j| (f(j as u16), graph.var(Var::Dir((j - first) as u16))))
+    for group in groups {
+        let seeds: Vec<(Var, Id)> = group
+            .iter()
+            .enumerate()
+            .map(|(l, &v)| (v, graph.var(Var::Dir(l as u16))))
             .collect();
-        let group = graph.derivative(rows, |v| seeds.iter().find(|s| s.0 == v).map(|s| s.1));
-        for (row, t) in out.iter_mut().zip(group) {
+        let tangents = graph.derivative(rows, |v| seeds.iter().find(|s| s.0 == v).map(|s| s.1));
+        for (row, t) in out.iter_mut().zip(tangents) {
             row.push(t);
         }
     }
     out
+}
+
+/// ∂τ/∂q̇ in q̇'s own groups, as C takes it: those of `tau_dx_dir`'s groups that are q̇'s
+/// alone, and a pass for a q̇ group that shares its tangent with q there.
+fn qd_directions(
+    graph: &mut Graph,
+    tau: &[Id],
+    dx: &[Vec<Id>],
+    groups: &[Vec<Var>],
+) -> Vec<Vec<Id>> {
+    let mut out = vec![Vec::new(); tau.len()];
+    for group in plain_groups(tau.len(), Var::Qd) {
+        let column: Vec<Id> = match groups.iter().position(|g| *g == group) {
+            Some(k) => dx.iter().map(|row| row[k]).collect(),
+            None => directions(graph, tau, &[group])
+                .into_iter()
+                .flatten()
+                .collect(),
+        };
+        for (row, t) in out.iter_mut().zip(column) {
+            row.push(t);
+        }
+    }
+    out
+}
+
+/// The `n` variables `f(0) .. f(n-1)` in groups of [`DIRECTIONS`].
+fn plain_groups(n: usize, f: fn(u16) -> Var) -> Vec<Vec<Var>> {
+    let vars: Vec<Var> = (0..n as u16).map(f).collect();
+    vars.chunks(DIRECTIONS).map(<[Var]>::to_vec).collect()
+}
+
+/// The groups of ∂τ/∂x, x = (q, q̇): q's in groups of [`DIRECTIONS`], then q̇'s. Where the two
+/// remainders fit one group together (n mod 4 = 1 or 2: a 6-joint arm's q₄, q₅, q̇₄, q̇₅), they
+/// share it, one pass fewer: both remainders touch only the last bodies on the way out, so
+/// their union costs about what one of them does. Measured on the UR5: ∂τ/∂x's products and
+/// sums 2412 → 2248, with the primal τ's 640 among both.
+pub fn direction_groups(n: usize) -> Vec<Vec<Var>> {
+    let full = n / DIRECTIONS * DIRECTIONS;
+    let rest = n - full;
+    if rest == 0 || 2 * rest > DIRECTIONS {
+        let mut groups = plain_groups(n, Var::Q);
+        groups.extend(plain_groups(n, Var::Qd));
+        return groups;
+    }
+    let mut groups = plain_groups(full, Var::Q);
+    let shared = (full..n).map(|j| Var::Q(j as u16));
+    groups.push(shared.chain((full..n).map(|j| Var::Qd(j as u16))).collect());
+    groups.extend(plain_groups(full, Var::Qd));
+    groups
 }
 
 /// Directions per tangent: four f64, one AVX register.

@@ -965,65 +965,51 @@ pub mod planar_2r {
                 let t6 = dir[1] * s1;
                 let t7 = dir[0] * c0 * 9.81;
                 let t8 = dir[0] * s0 * 9.81;
-                let t9 = T::mul_add(t6, t0, -(t7 * c1)) - T::mul_add(t5, t1, -(t8 * s1));
-                let t10 = T::mul_add(t5, t0, t7 * s1) + T::mul_add(t6, t1, t8 * c1);
-                let t11 = T::mul_add(t10, theta[11], -(t9 * theta[12]));
-                let t12 = T::mul_add(dir[0], qd[0], dir[0] * qd[0]);
-                let t13 = t12 * c1;
-                let t14 = t12 * s1;
-                let t15 = T::mul_add(dir[0] + dir[1], t2, (dir[0] + dir[1]) * t2);
-                let t16 = T::mul_add(t14, theta[11], t13 * theta[12]);
+                let t9 = t7 - T::mul_add(dir[2], qd[0], dir[2] * qd[0]);
+                let t10 = T::mul_add(t6, t0, -(t9 * c1))
+                    - T::mul_add(t5, t1, -(t8 * s1));
+                let t11 = T::mul_add(t5, t0, t9 * s1) + T::mul_add(t6, t1, t8 * c1);
+                let t12 = T::mul_add(dir[2] + dir[3], t2, (dir[2] + dir[3]) * t2);
+                let t13 = T::mul_add(t11, theta[11], -(t10 * theta[12]));
+                let t14 = T::mul_add(t8, theta[1], t7 * theta[2])
+                    + (t13
+                        + (T::mul_add(
+                            t5,
+                            T::mul_add(
+                                T::mul_add(c1, t0, s1 * t1),
+                                -theta[10],
+                                T::mul_add(theta[11], t4, t3 * theta[12]),
+                            ),
+                            T::mul_add(t12, theta[11], t10 * theta[10]) * s1,
+                        )
+                            + T::mul_add(
+                                t6,
+                                T::mul_add(
+                                    T::mul_add(s1, t0, -(c1 * t1)),
+                                    -theta[10],
+                                    T::mul_add(t3, theta[11], -(theta[12] * t4)),
+                                ),
+                                T::mul_add(t12, theta[12], t11 * theta[10]) * c1,
+                            )));
                 (
                     [
                         {
-                            let (g0,) = (
-                                ::symdyn::__private::Tangent::to_array(
-                                    -(T::mul_add(t8, theta[1], t7 * theta[2])
-                                        + (t11
-                                            + (T::mul_add(
-                                                t5,
-                                                T::mul_add(
-                                                    T::mul_add(c1, t0, s1 * t1),
-                                                    -theta[10],
-                                                    T::mul_add(theta[11], t4, t3 * theta[12]),
-                                                ),
-                                                t9 * theta[10] * s1,
-                                            )
-                                                + T::mul_add(
-                                                    t6,
-                                                    T::mul_add(
-                                                        T::mul_add(s1, t0, -(c1 * t1)),
-                                                        -theta[10],
-                                                        T::mul_add(t3, theta[11], -(theta[12] * t4)),
-                                                    ),
-                                                    t10 * theta[10] * c1,
-                                                )))),
-                                ),
-                            );
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(-t14),);
                             [g0[0], g0[1]]
                         },
                         {
-                            let (g0,) = (::symdyn::__private::Tangent::to_array(-t11),);
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(-t13),);
                             [g0[0], g0[1]]
                         },
                     ],
                     [
                         {
-                            let (g0,) = (
-                                ::symdyn::__private::Tangent::to_array(
-                                    t16
-                                        - T::mul_add(
-                                            T::mul_add(t15, theta[11], t13 * theta[10]),
-                                            s1,
-                                            T::mul_add(t15, theta[12], -(t14 * theta[10])) * c1,
-                                        ),
-                                ),
-                            );
-                            [g0[0], g0[1]]
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(-t14),);
+                            [g0[2], g0[3]]
                         },
                         {
-                            let (g0,) = (::symdyn::__private::Tangent::to_array(t16),);
-                            [g0[0], g0[1]]
+                            let (g0,) = (::symdyn::__private::Tangent::to_array(-t13),);
+                            [g0[2], g0[3]]
                         },
                     ],
                 )
@@ -1123,7 +1109,7 @@ pub mod planar_2r {
                 let x_1 = y_1 * dinv_1;
                 let x_0 = y_0 * dinv_0 - (l_1_0 * x_1);
                 let qdd = [x_0, x_1];
-                let (tau_dq, tau_dqd) = {
+                let tau_dx = {
                     let dir = ::core::hint::black_box(unsafe {
                         <T as ::symdyn::__private::Tangent>::units()
                     });
@@ -1138,65 +1124,45 @@ pub mod planar_2r {
                     let t6 = dir[1] * s1;
                     let t7 = dir[0] * c0 * 9.81;
                     let t8 = dir[0] * s0 * 9.81;
-                    let t9 = T::mul_add(t6, t0, -(t7 * c1))
+                    let t9 = t7 - T::mul_add(dir[2], qd[0], dir[2] * qd[0]);
+                    let t10 = T::mul_add(t6, t0, -(t9 * c1))
                         - T::mul_add(t5, t1, -(t8 * s1));
-                    let t10 = T::mul_add(t5, t0, t7 * s1) + T::mul_add(t6, t1, t8 * c1);
-                    let t11 = T::mul_add(t10, theta[11], -(t9 * theta[12]));
-                    let t12 = T::mul_add(dir[0], qd[0], dir[0] * qd[0]);
-                    let t13 = t12 * c1;
-                    let t14 = t12 * s1;
-                    let t15 = T::mul_add(dir[0] + dir[1], t2, (dir[0] + dir[1]) * t2);
-                    let t16 = T::mul_add(t14, theta[11], t13 * theta[12]);
-                    (
+                    let t11 = T::mul_add(t5, t0, t9 * s1) + T::mul_add(t6, t1, t8 * c1);
+                    let t12 = T::mul_add(dir[2] + dir[3], t2, (dir[2] + dir[3]) * t2);
+                    let t13 = T::mul_add(t11, theta[11], -(t10 * theta[12]));
+                    [
                         [
-                            [
-                                -(T::mul_add(t8, theta[1], t7 * theta[2])
-                                    + (t11
-                                        + (T::mul_add(
-                                            t5,
+                            -(T::mul_add(t8, theta[1], t7 * theta[2])
+                                + (t13
+                                    + (T::mul_add(
+                                        t5,
+                                        T::mul_add(
+                                            T::mul_add(c1, t0, s1 * t1),
+                                            -theta[10],
+                                            T::mul_add(theta[11], t4, t3 * theta[12]),
+                                        ),
+                                        T::mul_add(t12, theta[11], t10 * theta[10]) * s1,
+                                    )
+                                        + T::mul_add(
+                                            t6,
                                             T::mul_add(
-                                                T::mul_add(c1, t0, s1 * t1),
+                                                T::mul_add(s1, t0, -(c1 * t1)),
                                                 -theta[10],
-                                                T::mul_add(theta[11], t4, t3 * theta[12]),
+                                                T::mul_add(t3, theta[11], -(theta[12] * t4)),
                                             ),
-                                            t9 * theta[10] * s1,
-                                        )
-                                            + T::mul_add(
-                                                t6,
-                                                T::mul_add(
-                                                    T::mul_add(s1, t0, -(c1 * t1)),
-                                                    -theta[10],
-                                                    T::mul_add(t3, theta[11], -(theta[12] * t4)),
-                                                ),
-                                                t10 * theta[10] * c1,
-                                            )))),
-                            ],
-                            [-t11],
+                                            T::mul_add(t12, theta[12], t11 * theta[10]) * c1,
+                                        )))),
                         ],
-                        [
-                            [
-                                t16
-                                    - T::mul_add(
-                                        T::mul_add(t15, theta[11], t13 * theta[10]),
-                                        s1,
-                                        T::mul_add(t15, theta[12], -(t14 * theta[10])) * c1,
-                                    ),
-                            ],
-                            [t16],
-                        ],
-                    )
+                        [-t13],
+                    ]
                 };
                 let e = ::core::hint::black_box(unsafe {
                     <T as ::symdyn::__private::Tangent>::units()
                 });
-                let yq0_0 = tau_dq[0usize][0usize];
-                let yq0_1 = tau_dq[1usize][0usize] - (yq0_0 * l_1_0);
-                let xq0_1 = yq0_1 * dinv_1;
-                let xq0_0 = yq0_0 * dinv_0 - (xq0_1 * l_1_0);
-                let yv0_0 = tau_dqd[0usize][0usize];
-                let yv0_1 = tau_dqd[1usize][0usize] - (yv0_0 * l_1_0);
-                let xv0_1 = yv0_1 * dinv_1;
-                let xv0_0 = yv0_0 * dinv_0 - (xv0_1 * l_1_0);
+                let yx0_0 = tau_dx[0usize][0usize];
+                let yx0_1 = tau_dx[1usize][0usize] - (yx0_0 * l_1_0);
+                let xx0_1 = yx0_1 * dinv_1;
+                let xx0_0 = yx0_0 * dinv_0 - (xx0_1 * l_1_0);
                 let ym0_0 = e[0usize];
                 let ym0_1 = e[1usize] - (ym0_0 * l_1_0);
                 let xm0_1 = ym0_1 * dinv_1;
@@ -1205,13 +1171,13 @@ pub mod planar_2r {
                     [
                         {
                             let (g0,) = (
-                                ::symdyn::__private::Tangent::to_array(-xq0_0),
+                                ::symdyn::__private::Tangent::to_array(-xx0_0),
                             );
                             [g0[0usize], g0[1usize]]
                         },
                         {
                             let (g0,) = (
-                                ::symdyn::__private::Tangent::to_array(-xq0_1),
+                                ::symdyn::__private::Tangent::to_array(-xx0_1),
                             );
                             [g0[0usize], g0[1usize]]
                         },
@@ -1219,15 +1185,15 @@ pub mod planar_2r {
                     [
                         {
                             let (g0,) = (
-                                ::symdyn::__private::Tangent::to_array(-xv0_0),
+                                ::symdyn::__private::Tangent::to_array(-xx0_0),
                             );
-                            [g0[0usize], g0[1usize]]
+                            [g0[2usize], g0[3usize]]
                         },
                         {
                             let (g0,) = (
-                                ::symdyn::__private::Tangent::to_array(-xv0_1),
+                                ::symdyn::__private::Tangent::to_array(-xx0_1),
                             );
-                            [g0[0usize], g0[1usize]]
+                            [g0[2usize], g0[3usize]]
                         },
                     ],
                     [
