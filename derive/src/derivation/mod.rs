@@ -50,9 +50,11 @@ pub struct Derivation {
     pub bias: Vec<Id>,
     /// ∂τ_i/∂x for x = (q, q̇) in all directions at once, `[row i][group k]`: the variables go
     /// in groups of `DIRECTIONS` (`dx_groups`), and each group's tangent is linear in the seeds
-    /// `Var::Dir(l)`, so that with seed e_l in lane l its lane l is ∂τ_i/∂(dx_groups[k][l]).
+    /// `Var::Dir(l)`, so that with seed e_l in lane l its lane l is ∂τ_i/∂x for the variable
+    /// x = `dx_groups[k][l]`.
     pub tau_dx_dir: Vec<Vec<Id>>,
-    /// The variables of `tau_dx_dir`'s groups, lane by lane (see [`direction_groups`]).
+    /// The variables of `tau_dx_dir`'s groups, lane by lane: q's in groups of four, then q̇'s,
+    /// the two remainders in one group where they fit (`direction_groups`).
     pub dx_groups: Vec<Vec<Var>>,
     /// Row i of C in all directions at once, grouped as above: ½ ∂τ_i/∂q̇.
     pub coriolis_dir: Vec<Vec<Id>>,
@@ -224,7 +226,7 @@ fn plain_groups(n: usize, f: fn(u16) -> Var) -> Vec<Vec<Var>> {
 /// share it, one pass fewer: both remainders touch only the last bodies on the way out, so
 /// their union costs about what one of them does. Measured on the UR5: ∂τ/∂x's products and
 /// sums 2412 → 2248, with the primal τ's 640 among both.
-pub fn direction_groups(n: usize) -> Vec<Vec<Var>> {
+fn direction_groups(n: usize) -> Vec<Vec<Var>> {
     let full = n / DIRECTIONS * DIRECTIONS;
     let rest = n - full;
     if rest == 0 || 2 * rest > DIRECTIONS {
