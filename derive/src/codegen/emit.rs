@@ -63,7 +63,7 @@ impl Out {
     /// An `n × n` Jacobian whose row i is the all-direction tangents `rows[i]`, one a group
     /// of `lanes` columns.
     pub fn lane_rows(rows: &[Vec<Id>], lanes: usize) -> Out {
-        let cells: Vec<_> = (0..rows.len()).map(|j| (j / lanes, j % lanes)).collect();
+        let (_, cells) = plain_cells(rows.len(), lanes);
         Out::Array(
             rows.iter()
                 .map(|ids| Out::LaneRow {
@@ -91,6 +91,13 @@ impl Out {
                 .collect(),
         )
     }
+}
+
+/// [`lane_cells`] for `n` columns in order, `lanes` a group: column j is lane j mod `lanes` of
+/// group j / `lanes`.
+pub(super) fn plain_cells(n: usize, lanes: usize) -> (Vec<usize>, Vec<(usize, usize)>) {
+    let cells = (0..n).map(|j| (j / lanes, j % lanes)).collect();
+    ((0..n.div_ceil(lanes)).collect(), cells)
 }
 
 /// Where the columns `var(0)` .. `var(n-1)` lie among `groups`' lanes: the groups taken, in

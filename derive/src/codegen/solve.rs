@@ -8,7 +8,7 @@ use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
 use super::emit::Lanes;
-use super::emit::{lane_cells, Out};
+use super::emit::{lane_cells, plain_cells, Out};
 use super::schedule::{arith_body, arith_body_given_trig, joint_trig, reg_body, Reg};
 use crate::derivation::Derivation;
 use crate::expr::{Id, Var};
@@ -368,7 +368,8 @@ fn solve_group(tag: &str, b: &[Option<TokenStream>], out: &mut TokenStream) -> V
 }
 
 /// An `n × n` matrix, row-major, from solved groups: entry (i, j) is the lane `cells[j]` of
-/// the groups `used` (as [`lane_cells`] gives them) of x_i, negated when `negate`.
+/// the groups `used` (as [`lane_cells`] or [`plain_cells`] give them) of x_i, negated when
+/// `negate`.
 fn group_matrix(
     groups: &[Vec<Option<Ident>>],
     (used, cells): &(Vec<usize>, Vec<(usize, usize)>),
@@ -444,14 +445,10 @@ pub fn forward_dynamics_derivatives_body(d: &Derivation, rt: &TokenStream) -> To
         })
     });
     let cells = |var| lane_cells(&d.dx_groups, n, var);
-    let plain = (
-        (0..n.div_ceil(lanes)).collect(),
-        (0..n).map(|j| (j / lanes, j % lanes)).collect(),
-    );
     let (dq, dqd, inv) = (
         group_matrix(&dx, &cells(Var::Q), n, true, rt),
         group_matrix(&dx, &cells(Var::Qd), n, true, rt),
-        group_matrix(&inv, &plain, n, false, rt),
+        group_matrix(&inv, &plain_cells(n, lanes), n, false, rt),
     );
     quote! {
         #trig
