@@ -28,12 +28,14 @@ pub trait Arith: Copy {
         crate::trig::sin_cos_joints_by::<Self, N>(x, first)
     }
 
-    /// The same for the lanes of the batched forms: each lane is the scalar value's bits.
+    /// The same for the lanes of the batched forms, of the joints `joints` alone (see
+    /// [`Lanes::sin_cos_joints_of`]): each lane is the scalar value's bits.
     #[inline(always)]
-    fn sin_cos_lanes<const L: usize, const N: usize>(
+    fn sin_cos_lanes<const L: usize, const N: usize, const M: usize>(
         q: &[Lanes<L>; N],
+        joints: &[usize; M],
     ) -> ([Lanes<L>; N], [Lanes<L>; N]) {
-        Lanes::sin_cos_joints_by::<Self, N>(q)
+        Lanes::sin_cos_joints_by::<Self, N, M>(q, joints)
     }
 
     /// sin x of an angle that is not a joint coordinate, by the same kernel.

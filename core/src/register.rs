@@ -121,30 +121,56 @@ macro_rules! register_lanes {
             /// the kernel's range is libm's throughout, as the scalar functions compute it.
             #[inline(always)]
             pub fn sin_cos_joints<const N: usize>(q: &[Self; N]) -> ([Self; N], [Self; N]) {
+                $ty::sin_cos_joints_of::<N, N>(q, &core::array::from_fn(|j| j))
+            }
+
+            /// The same of the joints `joints` alone, the others' entries left as q's (see
+            /// [`Lanes::sin_cos_joints_of`](crate::Lanes::sin_cos_joints_of)); the range test
+            /// covers every joint.
+            #[inline(always)]
+            pub fn sin_cos_joints_of<const N: usize, const M: usize>(
+                q: &[Self; N],
+                joints: &[usize; M],
+            ) -> ([Self; N], [Self; N]) {
                 let mut s = *q;
                 let mut c = *q;
                 let all = (1u32 << LANES) - 1;
                 let mut inside = all;
-                for j in 0..N {
+                for &j in joints {
                     (s[j], c[j]) = $ty::kernel(q[j]);
-                    inside &= unsafe { $prim::within(q[j].0, REDUCTION_LIMIT) };
+                }
+                for qj in q {
+                    inside &= unsafe { $prim::within(qj.0, REDUCTION_LIMIT) };
                 }
                 if inside != all {
-                    $ty::libm_lanes(q, &mut s, &mut c, inside);
+                    $ty::libm_lanes(q, joints, &mut s, &mut c, inside);
                 }
                 (s, c)
+            }
+
+            /// [`sin_cos_joints_of`](Self::sin_cos_joints_of) with the joints hidden from the
+            /// optimiser, so that the kernel stays a loop over them: unrolled into a large body
+            /// it spilled more (the UR5's forward dynamics x8 on `Ymm4`, five joints: 1.04-1.12×
+            /// the time), where a small one (τ x8) ran faster unrolled.
+            #[inline(always)]
+            pub fn sin_cos_joints_looped<const N: usize, const M: usize>(
+                q: &[Self; N],
+                joints: &[usize; M],
+            ) -> ([Self; N], [Self; N]) {
+                $ty::sin_cos_joints_of(q, core::hint::black_box(joints))
             }
 
             /// The lanes whose bit in `inside` is clear, by libm (beyond the kernel's range).
             #[cold]
             #[inline(never)]
-            fn libm_lanes<const N: usize>(
+            fn libm_lanes<const N: usize, const M: usize>(
                 q: &[Self; N],
+                joints: &[usize; M],
                 s: &mut [Self; N],
                 c: &mut [Self; N],
                 inside: u32,
             ) {
-                for j in 0..N {
+                for &j in joints {
                     let (qa, mut sa, mut ca) = (q[j].to_array(), s[j].to_array(), c[j].to_array());
                     for l in 0..LANES {
                         if inside >> l & 1 == 0 {

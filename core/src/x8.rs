@@ -69,28 +69,44 @@ impl<const L: usize> Lanes<L> {
     /// sin and cos of all joints' lanes in one pass.
     #[inline(always)]
     pub fn sin_cos_joints<const N: usize>(q: &[Self; N]) -> ([Self; N], [Self; N]) {
-        Self::sin_cos_joints_by::<crate::Split, N>(q)
+        Self::sin_cos_joints_of::<N, N>(q, &core::array::from_fn(|j| j))
     }
 
-    /// [`sin_cos_joints`](Self::sin_cos_joints) with `A`'s multiply-adds.
+    /// sin and cos of the joints `joints` alone (the others' entries are left 0): a body
+    /// takes no sine of a joint it does not read (an arm's first, about gravity's axis, in
+    /// M, g and τ). The range test still covers every joint, as the scalar functions' does.
     #[inline(always)]
-    pub(crate) fn sin_cos_joints_by<A: crate::Arith, const N: usize>(
+    pub fn sin_cos_joints_of<const N: usize, const M: usize>(
         q: &[Self; N],
+        joints: &[usize; M],
+    ) -> ([Self; N], [Self; N]) {
+        Self::sin_cos_joints_by::<crate::Split, N, M>(q, joints)
+    }
+
+    /// [`sin_cos_joints_of`](Self::sin_cos_joints_of) with `A`'s multiply-adds.
+    #[inline(always)]
+    pub(crate) fn sin_cos_joints_by<A: crate::Arith, const N: usize, const M: usize>(
+        q: &[Self; N],
+        joints: &[usize; M],
     ) -> ([Self; N], [Self; N]) {
         let mut s = [Lanes([0.0; L]); N];
         let mut c = [Lanes([0.0; L]); N];
+        for &j in joints {
+            for l in 0..L {
+                (s[j].0[l], c[j].0[l]) = trig::lane::<A>(q[j].0[l]);
+            }
+        }
         // One flag per lane, or-ed without a branch, so that the range test compiles to a few
         // vector compares: tested element by element with `all`, it was a compare and a branch
         // per lane and joint (48 for the UR5's eight states).
         let mut outside = [0u64; L];
-        for j in 0..N {
+        for qj in q {
             for l in 0..L {
-                (s[j].0[l], c[j].0[l]) = trig::lane::<A>(q[j].0[l]);
-                outside[l] |= u64::from(!(q[j].0[l].abs() <= trig::REDUCTION_LIMIT));
+                outside[l] |= u64::from(!(qj.0[l].abs() <= trig::REDUCTION_LIMIT));
             }
         }
         if outside.iter().fold(0, |a, &b| a | b) != 0 {
-            Self::libm_lanes(q, &mut s, &mut c, &outside);
+            Self::libm_lanes(q, joints, &mut s, &mut c, &outside);
         }
         (s, c)
     }
@@ -99,14 +115,15 @@ impl<const L: usize> Lanes<L> {
     /// kernel's range), as the scalar functions compute them.
     #[cold]
     #[inline(never)]
-    fn libm_lanes<const N: usize>(
+    fn libm_lanes<const N: usize, const M: usize>(
         q: &[Self; N],
+        joints: &[usize; M],
         s: &mut [Self; N],
         c: &mut [Self; N],
         outside: &[u64; L],
     ) {
         for l in (0..L).filter(|&l| outside[l] != 0) {
-            for j in 0..N {
+            for &j in joints {
                 (s[j].0[l], c[j].0[l]) = trig::libm_sin_cos(q[j].0[l]);
             }
         }
@@ -129,7 +146,7 @@ impl<const L: usize> Lanes<L> {
 impl<const L: usize> crate::trig::KernelTrig for Lanes<L> {
     #[inline(always)]
     fn kernel_sin_cos<A: crate::Arith>(self) -> (Self, Self) {
-        let ([s], [c]) = Self::sin_cos_joints_by::<A, 1>(&[self]);
+        let ([s], [c]) = Self::sin_cos_joints_by::<A, 1, 1>(&[self], &[0]);
         (s, c)
     }
 }
@@ -402,7 +419,8 @@ mod tests {
 
     /// Each lane is the scalar kernel's bits, in range and out of it: a state with one angle
     /// beyond the reduction's range (or NaN) takes libm for all its joints, as the scalar
-    /// functions do, and leaves the other lanes on the kernel.
+    /// functions do, and leaves the other lanes on the kernel. With some joints listed alone,
+    /// those are the same bits, and an unlisted joint out of range still sends its lane to libm.
     #[test]
     fn lanes_equal_the_scalar_kernel() {
         let mut x = 0.37f64;
@@ -416,13 +434,18 @@ mod tests {
         far[1][5] = 1e6;
         far[2][2] = f64::NAN;
         for q in [q, far] {
-            let (s, c) = Lanes::<8>::sin_cos_joints(&Lanes::rows(&q));
+            let all = Lanes::<8>::sin_cos_joints(&Lanes::rows(&q));
+            let some = Lanes::<8>::sin_cos_joints_of(&Lanes::rows(&q), &[0, 2]);
             for l in 0..8 {
                 let (ss, cs) = trig::sin_cos_joints(&[q[0][l], q[1][l], q[2][l]]);
+                let lane = |v: Lanes<8>| v.0[l].to_bits();
                 for j in 0..3 {
-                    let lane = |v: Lanes<8>| v.0[l].to_bits();
-                    assert_eq!(lane(s[j]), ss[j].to_bits(), "sin q[{j}][{l}]");
-                    assert_eq!(lane(c[j]), cs[j].to_bits(), "cos q[{j}][{l}]");
+                    assert_eq!(lane(all.0[j]), ss[j].to_bits(), "sin q[{j}][{l}]");
+                    assert_eq!(lane(all.1[j]), cs[j].to_bits(), "cos q[{j}][{l}]");
+                }
+                for j in [0, 2] {
+                    assert_eq!(lane(some.0[j]), ss[j].to_bits(), "listed sin q[{j}][{l}]");
+                    assert_eq!(lane(some.1[j]), cs[j].to_bits(), "listed cos q[{j}][{l}]");
                 }
             }
         }

@@ -353,7 +353,14 @@ pub(super) fn joint_trig(graph: &Graph, outs: &[&Out], rt: &TokenStream) -> Opti
     let mut roots = Vec::new();
     outs.iter().for_each(|o| o.ids(&mut roots));
     let first = kernel_start(graph, &graph.reachable(&roots))?;
-    Some(joint_sin_cos(rt, Lanes::One, Target::Arith, first))
+    Some(joint_sin_cos(
+        rt,
+        Lanes::One,
+        Target::Arith,
+        first,
+        &[],
+        false,
+    ))
 }
 
 /// [`arith_body`] on `reg` registers rather than `Lanes` (the batched AVX-512 and AVX2
@@ -489,7 +496,15 @@ fn body(
         lets.push(seeds);
     }
     match kernel_start(graph, &order) {
-        Some(first) if trig => lets.push(joint_sin_cos(rt, lanes, target, first)),
+        Some(first) if trig => {
+            let joints = trig_joints(graph, &order);
+            let large = order
+                .iter()
+                .filter(|&&id| matches!(graph.node(id), Node::Add(..) | Node::Mul(..)))
+                .count()
+                > LOOPED_KERNEL_OPS;
+            lets.push(joint_sin_cos(rt, lanes, target, first, &joints, large))
+        }
         _ => {}
     }
     let tangents = tangent_nodes(graph, &order);
@@ -553,8 +568,42 @@ fn body(
     s.finish(out, lanes, early.is_some())
 }
 
+/// Above this many operations (additions and multiplications) a batched body on registers
+/// keeps the sine kernel a loop over its joints (`sin_cos_joints_looped`).
+const LOOPED_KERNEL_OPS: usize = 900;
+
+/// The joints whose angle's sine or cosine the body takes, in order.
+fn trig_joints(graph: &Graph, order: &[Id]) -> Vec<usize> {
+    let mut joints: Vec<usize> = order
+        .iter()
+        .filter_map(|&id| match graph.node(id) {
+            Node::Sin(x) | Node::Cos(x) => match graph.node(x) {
+                Node::Var(Var::Q(j)) => Some(usize::from(j)),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect();
+    joints.sort_unstable();
+    joints.dedup();
+    joints
+}
+
 /// The `let (sin_q, cos_q) = ..` of the joint angles for the target's lanes and arithmetic.
-fn joint_sin_cos(rt: &TokenStream, lanes: Lanes, target: Target, first: usize) -> TokenStream {
+/// The scalar forms take every angle from `first` on (one vector pass of eight lanes costs the
+/// same for fewer); the batched forms, a pass per joint, take those in `joints` alone.
+fn joint_sin_cos(
+    rt: &TokenStream,
+    lanes: Lanes,
+    target: Target,
+    first: usize,
+    joints: &[usize],
+    large: bool,
+) -> TokenStream {
+    let joints: Vec<Literal> = joints
+        .iter()
+        .map(|&j| Literal::usize_unsuffixed(j))
+        .collect();
     match (lanes, target.fuses()) {
         (Lanes::One | Lanes::Tangent, false) if first > 0 => {
             quote!(let (sin_q, cos_q) = #rt::__private::sin_cos_joints_from(q, #first);)
@@ -569,14 +618,19 @@ fn joint_sin_cos(rt: &TokenStream, lanes: Lanes, target: Target, first: usize) -
             quote!(let (sin_q, cos_q) = T::sin_cos_joints(q);)
         }
         (Lanes::X8 | Lanes::Arrays, false) => {
-            quote!(let (sin_q, cos_q) = #rt::__private::Lanes::sin_cos_joints(&q);)
+            quote!(let (sin_q, cos_q) = #rt::__private::Lanes::sin_cos_joints_of(&q, &[#(#joints),*]);)
         }
         (Lanes::X8 | Lanes::Arrays, true) if target.reg().is_some() => {
             let r = target.reg().map(Reg::name);
-            quote!(let (sin_q, cos_q) = #rt::__private::#r::sin_cos_joints(&q);)
+            let f = if large {
+                quote!(sin_cos_joints_looped)
+            } else {
+                quote!(sin_cos_joints_of)
+            };
+            quote!(let (sin_q, cos_q) = #rt::__private::#r::#f(&q, &[#(#joints),*]);)
         }
         (Lanes::X8 | Lanes::Arrays, true) => {
-            quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q);)
+            quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[#(#joints),*]);)
         }
     }
 }

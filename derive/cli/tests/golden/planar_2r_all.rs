@@ -1676,7 +1676,7 @@ pub mod planar_2r {
                     ::symdyn::__private::Lanes::rows(qd),
                     ::symdyn::__private::Lanes::rows(qdd),
                 );
-                let (sin_q, cos_q) = T::sin_cos_lanes(&q);
+                let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[0, 1]);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
@@ -1737,7 +1737,10 @@ pub mod planar_2r {
                     unsafe { ::symdyn::__private::Zmm8::rows(qd) },
                     unsafe { ::symdyn::__private::Zmm8::rows(qdd) },
                 );
-                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints_of(
+                    &q,
+                    &[0, 1],
+                );
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
@@ -1847,7 +1850,7 @@ pub mod planar_2r {
                 theta: &[f64; 20],
             ) -> [[[f64; L]; 2]; 2] {
                 let (q,) = (::symdyn::__private::Lanes::rows(q),);
-                let (sin_q, cos_q) = T::sin_cos_lanes(&q);
+                let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[1]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
                 let t1 = theta[19] - t0;
@@ -1876,7 +1879,10 @@ pub mod planar_2r {
                 type T = ::symdyn::__private::Fused;
                 use ::symdyn::__private::Arith as _;
                 let (q,) = (unsafe { ::symdyn::__private::Zmm8::rows(q) },);
-                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints_of(
+                    &q,
+                    &[1],
+                );
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = T::mul_add(s1, theta[12], -(c1 * theta[11]));
                 let t1 = theta[19] - t0;
@@ -1947,7 +1953,7 @@ pub mod planar_2r {
                 theta: &[f64; 20],
             ) -> [[f64; L]; 2] {
                 let (q,) = (::symdyn::__private::Lanes::rows(q),);
-                let (sin_q, cos_q) = T::sin_cos_lanes(&q);
+                let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[0, 1]);
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
@@ -1973,7 +1979,10 @@ pub mod planar_2r {
                 type T = ::symdyn::__private::Fused;
                 use ::symdyn::__private::Arith as _;
                 let (q,) = (unsafe { ::symdyn::__private::Zmm8::rows(q) },);
-                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints_of(
+                    &q,
+                    &[0, 1],
+                );
                 let (s0, c0) = (sin_q[0], cos_q[0]);
                 let (s1, c1) = (sin_q[1], cos_q[1]);
                 let t0 = s0 * 9.81;
@@ -2057,7 +2066,7 @@ pub mod planar_2r {
                     ::symdyn::__private::Lanes::rows(tau),
                 );
                 let [m_0_0, m_1_0, m_1_1, h_0, h_1] = {
-                    let (sin_q, cos_q) = T::sin_cos_lanes(&q);
+                    let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[0, 1]);
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = s0 * 9.81;
@@ -2118,7 +2127,10 @@ pub mod planar_2r {
                     unsafe { ::symdyn::__private::Zmm8::rows(tau) },
                 );
                 let [m_0_0, m_1_0, m_1_1, h_0, h_1] = {
-                    let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
+                    let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints_of(
+                        &q,
+                        &[0, 1],
+                    );
                     let (s0, c0) = (sin_q[0], cos_q[0]);
                     let (s1, c1) = (sin_q[1], cos_q[1]);
                     let t0 = s0 * 9.81;
@@ -2235,7 +2247,7 @@ pub mod planar_2r {
                     ::symdyn::__private::Lanes::rows(qd),
                     ::symdyn::__private::Lanes::rows(qdd),
                 );
-                let (sin_q, cos_q) = T::sin_cos_lanes(&q);
+                let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[0, 1]);
                 let mut out = [[[0.0f64; L]; 20]; 2];
                 out[0][9] = ::symdyn::__private::Lanes::from(qdd[0]).to_array();
                 let (s0, c0) = (sin_q[0], cos_q[0]);
@@ -2285,7 +2297,10 @@ pub mod planar_2r {
                     unsafe { ::symdyn::__private::Zmm8::rows(qd) },
                     unsafe { ::symdyn::__private::Zmm8::rows(qdd) },
                 );
-                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints(&q);
+                let (sin_q, cos_q) = ::symdyn::__private::Zmm8::sin_cos_joints_of(
+                    &q,
+                    &[0, 1],
+                );
                 let mut out = [[[0.0f64; L]; 20]; 2];
                 out[0][9] = unsafe { ::symdyn::__private::Zmm8::lane(qdd[0]) }
                     .to_array();
