@@ -148,18 +148,6 @@ macro_rules! register_lanes {
                 (s, c)
             }
 
-            /// [`sin_cos_joints_of`](Self::sin_cos_joints_of) with the joints hidden from the
-            /// optimiser, so that the kernel stays a loop over them: unrolled into a large body
-            /// it spilled more (the UR5's forward dynamics x8 on `Ymm4`, five joints: 1.04-1.12×
-            /// the time), where a small one (τ x8) ran faster unrolled.
-            #[inline(always)]
-            pub fn sin_cos_joints_looped<const N: usize, const M: usize>(
-                q: &[Self; N],
-                joints: &[usize; M],
-            ) -> ([Self; N], [Self; N]) {
-                $ty::sin_cos_joints_of(q, core::hint::black_box(joints))
-            }
-
             /// The lanes whose bit in `inside` is clear, by libm (beyond the kernel's range).
             #[cold]
             #[inline(never)]

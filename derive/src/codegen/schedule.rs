@@ -569,7 +569,9 @@ fn body(
 }
 
 /// Above this many operations (additions and multiplications) a batched body on registers
-/// keeps the sine kernel a loop over its joints (`sin_cos_joints_looped`).
+/// takes the sine kernel of every joint, a loop the compiler keeps: with the joints it reads
+/// listed, it unrolled them into the body, which spilled more (the UR5's forward dynamics x8,
+/// five joints, 1.04-1.12× the time on Zen 3).
 const LOOPED_KERNEL_OPS: usize = 900;
 
 /// The joints whose angle's sine or cosine the body takes, in order.
@@ -622,12 +624,11 @@ fn joint_sin_cos(
         }
         (Lanes::X8 | Lanes::Arrays, true) if target.reg().is_some() => {
             let r = target.reg().map(Reg::name);
-            let f = if large {
-                quote!(sin_cos_joints_looped)
+            if large {
+                quote!(let (sin_q, cos_q) = #rt::__private::#r::sin_cos_joints(&q);)
             } else {
-                quote!(sin_cos_joints_of)
-            };
-            quote!(let (sin_q, cos_q) = #rt::__private::#r::#f(&q, &[#(#joints),*]);)
+                quote!(let (sin_q, cos_q) = #rt::__private::#r::sin_cos_joints_of(&q, &[#(#joints),*]);)
+            }
         }
         (Lanes::X8 | Lanes::Arrays, true) => {
             quote!(let (sin_q, cos_q) = T::sin_cos_lanes(&q, &[#(#joints),*]);)
