@@ -353,14 +353,12 @@ pub(super) fn joint_trig(graph: &Graph, outs: &[&Out], rt: &TokenStream) -> Opti
     let mut roots = Vec::new();
     outs.iter().for_each(|o| o.ids(&mut roots));
     let first = kernel_start(graph, &graph.reachable(&roots))?;
-    Some(joint_sin_cos(
-        rt,
-        Lanes::One,
-        Target::Arith,
-        first,
-        &[],
-        false,
-    ))
+    Some(scalar_sin_cos(rt, first))
+}
+
+/// [`joint_sin_cos`] of a scalar (or tangent) body over `T: Arith`.
+fn scalar_sin_cos(rt: &TokenStream, first: usize) -> TokenStream {
+    joint_sin_cos(rt, Lanes::One, Target::Arith, first, &[], false)
 }
 
 /// [`arith_body`] on `reg` registers rather than `Lanes` (the batched AVX-512 and AVX2

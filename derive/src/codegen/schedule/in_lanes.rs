@@ -57,14 +57,7 @@ pub(in crate::codegen) fn lanes_body(
     }
     let mut lets = Vec::new();
     if let Some(first) = kernel_start(graph, &order).or(lanes.trig.then_some(0)) {
-        lets.push(joint_sin_cos(
-            rt,
-            Lanes::One,
-            Target::Arith,
-            first,
-            &[],
-            false,
-        ));
+        lets.push(scalar_sin_cos(rt, first));
     }
     let mut s = Schedule {
         graph,
