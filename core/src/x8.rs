@@ -12,8 +12,8 @@ use crate::trig;
 
 /// L states' values of one quantity, 32-byte aligned: the bodies keep many of them on the
 /// stack, and at the eight bytes of a plain array an AVX2 access could straddle two cache
-/// lines, so that a body's speed hung on its caller's stack (the UR5's M x8 28.5-35.9 ns per
-/// state over four caller frames, 27.5 at every one aligned; Zen 3).
+/// lines, so that a body's speed hung on its caller's stack (the UR5's M x8 29.1-33.4 ns per
+/// state over four caller frames, 28.0 at every one aligned; Zen 3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
 pub struct Lanes<const L: usize>([f64; L]);
