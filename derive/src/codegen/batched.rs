@@ -61,11 +61,7 @@ pub(super) fn batched_functions(
     // The bound lies between the shipped UR5's forward dynamics (848 nodes: eight at once 74
     // ns per state, four 99) and the UR5 of example-robot-data's URDF (956 nodes: eight 176,
     // four 118; best of alternating runs on Zen 3 with AVX2).
-    let nodes = |ids: &[Id]| {
-        let ops = d.graph.reachable(ids).into_iter();
-        ops.filter(|&id| matches!(d.graph.node(id), Node::Add(..) | Node::Mul(..)))
-            .count()
-    };
+    let nodes = |ids: &[Id]| super::schedule::operations(&d.graph, &d.graph.reachable(ids));
     let f = |name: &str, args: &[&str], shape: &[usize], body: Bodies, nodes: usize| {
         let b = Batched {
             rt,

@@ -495,12 +495,14 @@ fn body(
     }
     match kernel_start(graph, &order) {
         Some(first) if trig => {
-            let joints = trig_joints(graph, &order);
-            let large = order
-                .iter()
-                .filter(|&&id| matches!(graph.node(id), Node::Add(..) | Node::Mul(..)))
-                .count()
-                > LOOPED_KERNEL_OPS;
+            // Only the batched forms list their joints; a scalar body takes them all.
+            let batched = matches!(lanes, Lanes::X8 | Lanes::Arrays);
+            let joints = if batched {
+                trig_joints(graph, &order)
+            } else {
+                Vec::new()
+            };
+            let large = batched && operations(graph, &order) > LOOPED_KERNEL_OPS;
             lets.push(joint_sin_cos(rt, lanes, target, first, &joints, large))
         }
         _ => {}
@@ -571,6 +573,14 @@ fn body(
 /// listed, it unrolled them into the body, which spilled more (the UR5's forward dynamics x8,
 /// five joints, 1.04-1.12× the time on Zen 3).
 const LOOPED_KERNEL_OPS: usize = 900;
+
+/// The additions and multiplications among `ids`: the size measure by which the batched
+/// forms choose their form.
+pub(super) fn operations(graph: &Graph, ids: &[Id]) -> usize {
+    ids.iter()
+        .filter(|&&id| matches!(graph.node(id), Node::Add(..) | Node::Mul(..)))
+        .count()
+}
 
 /// The joints whose angle's sine or cosine the body takes, in order.
 fn trig_joints(graph: &Graph, order: &[Id]) -> Vec<usize> {
