@@ -41,37 +41,87 @@ pub(crate) const C4: f64 = -2.755_731_435_139_066_330_35e-7;
 pub(crate) const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 pub(crate) const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
-/// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free. `A` fuses the
-/// multiply-adds or not: the reduction's products are exact either way, so only the
-/// polynomials round differently, and fused they lose 4 of 8 cycles of latency a step. The
-/// polynomials go by Estrin's scheme (three levels, not Horner's six) for the same reason: they
-/// stand at the head of every generated function's dependency chain.
+/// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free: [`block`] of one
+/// element, which the scalar functions' blocks of eight call lane by lane for the compiler to
+/// vectorise.
 #[inline(always)]
 pub(crate) fn lane<A: Arith>(x: f64) -> (f64, f64) {
-    let y = A::mul_add(x, FRAC_2_PI, ROUND_MAGIC);
-    let quadrant = y.to_bits();
-    let k = y - ROUND_MAGIC;
-    let r = A::mul_add(
-        -k,
-        PIO2_3,
-        A::mul_add(-k, PIO2_2, A::mul_add(-k, PIO2_1, x)),
-    );
-    let z = r * r;
-    let z2 = z * z;
-    let estrin = |c: [f64; 6]| {
-        let (a, b, d) = (
-            A::mul_add(z, c[1], c[0]),
-            A::mul_add(z, c[3], c[2]),
-            A::mul_add(z, c[5], c[4]),
-        );
-        A::mul_add(z2, A::mul_add(z2, d, b), a)
-    };
-    let sin_r = A::mul_add(r * z, estrin([S1, S2, S3, S4, S5, S6]), r);
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    let cos_r = w + A::mul_add(z2, estrin([C1, C2, C3, C4, C5, C6]), (1.0 - w) - hz);
-    // Quadrant k mod 4: odd swaps sin and cos; sin is negated in quadrants 2 and 3, cos in 1
-    // and 2. Bit selects and sign flips, so that the lanes stay branch-free.
+    let ([[s]], [[c]]) = block::<A, 1, 1>(&[[x]]);
+    (s, c)
+}
+
+/// `$e` for every element of M rows of L lanes: one step of [`block`] over all of them.
+macro_rules! each {
+    (|$m:ident, $l:ident| $e:expr) => {{
+        let mut out = [[0.0f64; L]; M];
+        for $m in 0..M {
+            for $l in 0..L {
+                out[$m][$l] = $e;
+            }
+        }
+        out
+    }};
+}
+
+/// (sin x, cos x) of every element of M rows of L lanes with |x| ≤ [`REDUCTION_LIMIT`],
+/// branch-free. `A` fuses the multiply-adds or not: the reduction's products are exact either
+/// way, so only the polynomials round differently, and fused they lose 4 of 8 cycles of latency
+/// a step. The polynomials go by Estrin's scheme (three levels, not Horner's six) for the same
+/// reason: they stand at the head of every generated function's dependency chain.
+///
+/// Each step runs on every element before the next, so that the rows' chains, independent,
+/// overlap: the batched forms' joints (rows of eight lanes) taken one after another waited on
+/// each one's latency (the UR5's five on eight lanes 107 → 83 ns alone, its g x8 0.84 of the
+/// time; Zen 3).
+#[inline(always)]
+pub(crate) fn block<A: Arith, const L: usize, const M: usize>(
+    x: &[[f64; L]; M],
+) -> ([[f64; L]; M], [[f64; L]; M]) {
+    let y = each!(|m, l| A::mul_add(x[m][l], FRAC_2_PI, ROUND_MAGIC));
+    let k = each!(|m, l| y[m][l] - ROUND_MAGIC);
+    let r = each!(|m, l| A::mul_add(-k[m][l], PIO2_1, x[m][l]));
+    let r = each!(|m, l| A::mul_add(-k[m][l], PIO2_2, r[m][l]));
+    let r = each!(|m, l| A::mul_add(-k[m][l], PIO2_3, r[m][l]));
+    let z = each!(|m, l| r[m][l] * r[m][l]);
+    let z2 = each!(|m, l| z[m][l] * z[m][l]);
+    // The steps in the order a lane's expressions evaluate in, which keeps the scalar bodies'
+    // code as it was when the kernel was written lane by lane.
+    let rz = each!(|m, l| r[m][l] * z[m][l]);
+    let ps = estrin::<A, L, M>(&z, &z2, [S1, S2, S3, S4, S5, S6]);
+    let sin_r = each!(|m, l| A::mul_add(rz[m][l], ps[m][l], r[m][l]));
+    let hz = each!(|m, l| 0.5 * z[m][l]);
+    let w = each!(|m, l| 1.0 - hz[m][l]);
+    let pc = estrin::<A, L, M>(&z, &z2, [C1, C2, C3, C4, C5, C6]);
+    let tail = each!(|m, l| (1.0 - w[m][l]) - hz[m][l]);
+    let cos_r = each!(|m, l| w[m][l] + A::mul_add(z2[m][l], pc[m][l], tail[m][l]));
+    let (mut s, mut c) = ([[0.0; L]; M], [[0.0; L]; M]);
+    for m in 0..M {
+        for l in 0..L {
+            (s[m][l], c[m][l]) = quadrant(y[m][l].to_bits(), sin_r[m][l], cos_r[m][l]);
+        }
+    }
+    (s, c)
+}
+
+/// c₀ + c₁z + … + c₅z⁵ for every element, by Estrin's scheme.
+#[inline(always)]
+fn estrin<A: Arith, const L: usize, const M: usize>(
+    z: &[[f64; L]; M],
+    z2: &[[f64; L]; M],
+    c: [f64; 6],
+) -> [[f64; L]; M] {
+    let a = each!(|m, l| A::mul_add(z[m][l], c[1], c[0]));
+    let b = each!(|m, l| A::mul_add(z[m][l], c[3], c[2]));
+    let d = each!(|m, l| A::mul_add(z[m][l], c[5], c[4]));
+    let e = each!(|m, l| A::mul_add(z2[m][l], d[m][l], b[m][l]));
+    each!(|m, l| A::mul_add(z2[m][l], e[m][l], a[m][l]))
+}
+
+/// sin and cos of x from those of its reduced angle, by the quadrant k mod 4 in the low bits of
+/// `quadrant`: odd swaps sin and cos; sin is negated in quadrants 2 and 3, cos in 1 and 2. Bit
+/// selects and sign flips, so that the lanes stay branch-free.
+#[inline(always)]
+fn quadrant(quadrant: u64, sin_r: f64, cos_r: f64) -> (f64, f64) {
     let swap = 0u64.wrapping_sub(quadrant & 1);
     let (sb, cb) = (sin_r.to_bits(), cos_r.to_bits());
     let sin_bits = (sb & !swap) | (cb & swap);

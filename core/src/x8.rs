@@ -89,12 +89,14 @@ impl<const L: usize> Lanes<L> {
         q: &[Self; N],
         joints: &[usize; M],
     ) -> ([Self; N], [Self; N]) {
+        // The listed joints as the rows of one block, each of the kernel's steps taken for all
+        // of them at once (see `trig::block`).
+        let x: [[f64; L]; M] = core::array::from_fn(|m| q[joints[m]].0);
+        let (bs, bc) = trig::block::<A, L, M>(&x);
         let mut s = [Lanes([0.0; L]); N];
         let mut c = [Lanes([0.0; L]); N];
-        for &j in joints {
-            for l in 0..L {
-                (s[j].0[l], c[j].0[l]) = trig::lane::<A>(q[j].0[l]);
-            }
+        for (m, &j) in joints.iter().enumerate() {
+            (s[j], c[j]) = (Lanes(bs[m]), Lanes(bc[m]));
         }
         // One flag per lane, or-ed without a branch, so that the range test compiles to a few
         // vector compares: tested element by element with `all`, it was a compare and a branch
