@@ -90,9 +90,19 @@ impl<const L: usize> Lanes<L> {
         joints: &[usize; M],
     ) -> ([Self; N], [Self; N]) {
         // The listed joints as the rows of one block, each of the kernel's steps taken for all
-        // of them at once (see `trig::block`).
+        // of them at once (see `trig::block`). One row goes lane by lane instead, a loop the
+        // compiler vectorises into whole registers: as a block it split the eight lanes across
+        // registers of four and two (the 2R arm's M x8, one joint, ran 1.26x slower).
         let x: [[f64; L]; M] = core::array::from_fn(|m| q[joints[m]].0);
-        let (bs, bc) = trig::block::<A, L, M>(&x);
+        let (bs, bc) = if M == 1 {
+            let (mut bs, mut bc) = ([[0.0; L]; M], [[0.0; L]; M]);
+            for l in 0..L {
+                (bs[0][l], bc[0][l]) = trig::lane::<A>(x[0][l]);
+            }
+            (bs, bc)
+        } else {
+            trig::block::<A, L, M>(&x)
+        };
         let mut s = [Lanes([0.0; L]); N];
         let mut c = [Lanes([0.0; L]); N];
         for (m, &j) in joints.iter().enumerate() {
@@ -438,6 +448,8 @@ mod tests {
         for q in [q, far] {
             let all = Lanes::<8>::sin_cos_joints(&Lanes::rows(&q));
             let some = Lanes::<8>::sin_cos_joints_of(&Lanes::rows(&q), &[0, 2]);
+            // One listed joint takes its own path (lane by lane, not a block).
+            let one = Lanes::<8>::sin_cos_joints_of(&Lanes::rows(&q), &[1]);
             for l in 0..8 {
                 let (ss, cs) = trig::sin_cos_joints(&[q[0][l], q[1][l], q[2][l]]);
                 let lane = |v: Lanes<8>| v.0[l].to_bits();
@@ -449,6 +461,8 @@ mod tests {
                     assert_eq!(lane(some.0[j]), ss[j].to_bits(), "listed sin q[{j}][{l}]");
                     assert_eq!(lane(some.1[j]), cs[j].to_bits(), "listed cos q[{j}][{l}]");
                 }
+                assert_eq!(lane(one.0[1]), ss[1].to_bits(), "one listed sin q[1][{l}]");
+                assert_eq!(lane(one.1[1]), cs[1].to_bits(), "one listed cos q[1][{l}]");
             }
         }
     }
