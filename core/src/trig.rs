@@ -42,8 +42,8 @@ pub(crate) const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 pub(crate) const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
 /// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free: [`block`] of one
-/// element, which the scalar functions' blocks of eight call lane by lane for the compiler to
-/// vectorise.
+/// element, which the scalar functions' blocks of eight (and a batched body's one listed joint)
+/// call lane by lane for the compiler to vectorise.
 #[inline(always)]
 pub(crate) fn lane<A: Arith>(x: f64) -> (f64, f64) {
     let ([[s]], [[c]]) = block::<A, 1, 1>(&[[x]]);
