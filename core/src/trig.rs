@@ -42,8 +42,8 @@ pub(crate) const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 pub(crate) const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
 /// (sin x, cos x) for one lane with |x| ≤ [`REDUCTION_LIMIT`]; branch-free: [`block`] of one
-/// element, which the scalar functions' blocks of eight (and a batched body's one listed joint)
-/// call lane by lane for the compiler to vectorise.
+/// element, which the scalar functions' blocks of eight (and a block of one row) call lane by
+/// lane for the compiler to vectorise.
 #[inline(always)]
 pub(crate) fn lane<A: Arith>(x: f64) -> (f64, f64) {
     let ([[s]], [[c]]) = block::<A, 1, 1>(&[[x]]);
@@ -77,6 +77,16 @@ macro_rules! each {
 pub(crate) fn block<A: Arith, const L: usize, const M: usize>(
     x: &[[f64; L]; M],
 ) -> ([[f64; L]; M], [[f64; L]; M]) {
+    if M == 1 && L > 1 {
+        // One row goes lane by lane, a loop the compiler vectorises into whole registers: as
+        // steps over a row it split eight lanes across registers of four and two (the 2R
+        // arm's M x8, one joint, ran 1.26x slower).
+        let (mut s, mut c) = ([[0.0; L]; M], [[0.0; L]; M]);
+        for l in 0..L {
+            (s[0][l], c[0][l]) = lane::<A>(x[0][l]);
+        }
+        return (s, c);
+    }
     let y = each!(|m, l| A::mul_add(x[m][l], FRAC_2_PI, ROUND_MAGIC));
     let k = each!(|m, l| y[m][l] - ROUND_MAGIC);
     let r = each!(|m, l| A::mul_add(-k[m][l], PIO2_1, x[m][l]));

@@ -90,19 +90,9 @@ impl<const L: usize> Lanes<L> {
         joints: &[usize; M],
     ) -> ([Self; N], [Self; N]) {
         // The listed joints as the rows of one block, each of the kernel's steps taken for all
-        // of them at once (see `trig::block`). One row goes lane by lane instead, a loop the
-        // compiler vectorises into whole registers: as a block it split the eight lanes across
-        // registers of four and two (the 2R arm's M x8, one joint, ran 1.26x slower).
+        // of them at once (see `trig::block`).
         let x: [[f64; L]; M] = core::array::from_fn(|m| q[joints[m]].0);
-        let (bs, bc) = if M == 1 {
-            let (mut bs, mut bc) = ([[0.0; L]; M], [[0.0; L]; M]);
-            for l in 0..L {
-                (bs[0][l], bc[0][l]) = trig::lane::<A>(x[0][l]);
-            }
-            (bs, bc)
-        } else {
-            trig::block::<A, L, M>(&x)
-        };
+        let (bs, bc) = trig::block::<A, L, M>(&x);
         let mut s = [Lanes([0.0; L]); N];
         let mut c = [Lanes([0.0; L]); N];
         for (m, &j) in joints.iter().enumerate() {
@@ -448,7 +438,7 @@ mod tests {
         for q in [q, far] {
             let all = Lanes::<8>::sin_cos_joints(&Lanes::rows(&q));
             let some = Lanes::<8>::sin_cos_joints_of(&Lanes::rows(&q), &[0, 2]);
-            // One listed joint takes its own path (lane by lane, not a block).
+            // One listed joint takes the block's own path for one row (lane by lane).
             let one = Lanes::<8>::sin_cos_joints_of(&Lanes::rows(&q), &[1]);
             for l in 0..8 {
                 let (ss, cs) = trig::sin_cos_joints(&[q[0][l], q[1][l], q[2][l]]);
